@@ -1,0 +1,27 @@
+#pragma once
+// The scalar reference: SPEC section 1 in double precision, written for clarity, sharing no code
+// with the kernels. Tests and benchmarks use it as the oracle.
+#include <cstdint>
+#include <vector>
+
+#include "clshade/gbuffer.hpp"
+#include "clshade/image.hpp"
+#include "clshade/scene.hpp"
+
+namespace clshade {
+
+struct ReferenceOptions {
+  // When set, each pixel gets 1 where its value is discontinuous in its inputs within a small
+  // margin (a light at the terminator with a specular term, a spot cone's edge, L + V near 0):
+  // there float32 and double may legitimately pick different sides. Tests skip those pixels.
+  std::vector<uint8_t>* near_discontinuity = nullptr;
+  double margin = 1e-4;
+};
+
+ImageD reference_shade(const Scene& scene, const GBuffer& gbuffer, const ReferenceOptions& options = {});
+
+// One texture's colour (RGBA) at (u, v) by SPEC s.3, in double except the nearest filter's texel
+// index (float32, as SPEC s.2 asks). Exposed for the texture tests.
+std::array<double, 4> reference_sample(const Texture& texture, float u, float v);
+
+}  // namespace clshade

@@ -1,0 +1,123 @@
+#pragma once
+// The scene of SPEC section 4: viewer, ambient light, lights, materials, textures, and either
+// analytic geometry to ray-cast or the path of a G-buffer EXR. Plain data in double precision;
+// the kernels get a float copy, the reference uses it as it is.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace clshade {
+
+using Vec3 = std::array<double, 3>;
+
+enum class LightType { Point, Directional, Spot };
+
+struct Light {
+  LightType type = LightType::Point;
+  Vec3 position{0, 0, 0};     // point, spot
+  Vec3 direction{0, 0, -1};   // directional, spot: the direction the light travels
+  Vec3 intensity{1, 1, 1};    // Ip
+  Vec3 attenuation{1, 0, 0};  // c1, c2, c3 of min(1 / (c1 + c2 d + c3 d^2), 1); point, spot
+  double cutoff_deg = 180;    // spot: [0, 90] or exactly 180 (no cone)
+  double exponent = 0;        // spot: e >= 0
+};
+
+enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance };
+
+struct Material {
+  Vec3 ka{1, 1, 1};
+  Vec3 kd{1, 1, 1};
+  Vec3 ks{0, 0, 0};
+  double shininess = 1;  // Phong and Blinn-Phong exponent s >= 0
+  SpecularModel specular = SpecularModel::Phong;
+  int texture0 = -1;  // index into Scene::textures, -1: none; sampled at uv0
+  int texture1 = -1;  // sampled at uv1
+  double mix = 0.5;   // T = (1 - mix) tex0 + mix tex1 when both are present
+  bool lit = true;    // false: the output is T alone
+  double roughness = 0.5;  // Cook-Torrance Beckmann m > 0
+  Vec3 f0{0.04, 0.04, 0.04};  // Cook-Torrance Schlick reflectance at normal incidence
+};
+
+enum class Filter { Nearest, Linear };
+enum class Wrap { Repeat, Clamp, Mirror };
+enum class ColorSpace { SRGB, Linear, Raw };
+
+struct Texture {
+  std::string path;  // as written in the scene (for messages and for saving the scene)
+  Filter filter = Filter::Nearest;
+  Wrap wrap = Wrap::Repeat;
+  bool flip_y = true;  // v = 0 is the image's bottom row
+  std::optional<ColorSpace> color_space;  // unset: from the file's pixel format (SPEC s.3)
+  int width = 0;
+  int height = 0;
+  // Linear RGBA after decoding (sRGB decoded, raw scaled), row 0 = the image's top row,
+  // width * height * 4 values. Filled by load_scene(), or by the caller.
+  std::vector<double> texels;
+};
+
+enum class ObjectType { Sphere, Plane, Box };
+
+struct Object {
+  ObjectType type = ObjectType::Sphere;
+  Vec3 center{0, 0, 0};  // sphere
+  double radius = 1;     // sphere
+  Vec3 point{0, 0, 0};   // plane
+  Vec3 normal{0, 1, 0};  // plane
+  Vec3 u_axis{1, 0, 0};  // plane: the direction of u
+  Vec3 min{-1, -1, -1};  // box
+  Vec3 max{1, 1, 1};     // box
+  int material = 0;
+};
+
+struct Camera {
+  double fov_deg = 60;  // vertical field of view
+  Vec3 target{0, 0, 0};
+  Vec3 up{0, 1, 0};
+};
+
+struct Geometry {
+  int width = 0;
+  int height = 0;
+  Camera camera;
+  std::vector<Object> objects;
+};
+
+struct Scene {
+  Vec3 eye{0, 0, 0};
+  Vec3 ambient{0, 0, 0};
+  Vec3 background{0, 0, 0};
+  std::vector<Texture> textures;
+  std::vector<Material> materials;
+  std::vector<Light> lights;
+  std::optional<Geometry> geometry;  // ray-cast into a G-buffer, or
+  std::string gbuffer;               // the G-buffer EXR, resolved against the scene's folder
+  std::string source;                // the file the scene came from (for messages); may be empty
+};
+
+// Reads and validates a scene file (SPEC s.4) and loads its textures. Throws InputError that
+// names the file, the key and what was expected; nothing is loaded on error.
+Scene load_scene(const std::string& path);
+
+// Parses a scene from JSON text; relative paths are taken against base_dir. `name` is used in
+// messages. Textures are loaded from disk unless load_textures is false.
+Scene parse_scene(const std::string& json_text, const std::string& name, const std::string& base_dir,
+                  bool load_textures = true);
+
+// Checks the invariants SPEC states (counts, ranges, indices, texel sizes); throws InputError.
+void validate_scene(const Scene& scene);
+
+// Writes a scene as SPEC s.4 JSON with every key written out. Texture paths are written as
+// stored in Texture::path; texels are not written.
+std::string scene_to_json(const Scene& scene);
+void save_scene(const Scene& scene, const std::string& path);
+
+// Reads an image with OpenImageIO and decodes it to linear RGBA as SPEC s.3 says; the texture's
+// color_space (or, if unset, the file's format) decides the decoding.
+void load_texture(Texture& texture, const std::string& resolved_path);
+
+// sRGB electro-optical transfer function (IEC 61966-2-1), and its inverse.
+double srgb_to_linear(double encoded);
+double linear_to_srgb(double linear);
+
+}  // namespace clshade

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+
+# Each test binary gets the source and golden folders as definitions, so it runs from anywhere.
+function(clshade_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE clshade GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    CLSHADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    CLSHADE_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/../shared/golden"
+    CLSHADE_CLI="$<TARGET_FILE:clshade-cli>")
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+clshade_test(test_scene_io test_scene_io.cpp)
+clshade_test(test_files test_files.cpp)
+clshade_test(test_reference test_reference.cpp)
+clshade_test(test_texture test_texture.cpp)
+clshade_test(test_kernel test_kernel.cpp)
+clshade_test(test_cli test_cli.cpp)
