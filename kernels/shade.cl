@@ -1,0 +1,247 @@
+// shade.cl: the deferred lighting pass of SPEC s.1, one packet of LANES pixels per work-item.
+//
+// I = Ia ka T + sum_i f_att,i Ip_i (kd T max(n.L_i, 0) + ks S_i)
+//   = Ia ka T + kd T * sum_i f_att,i Ip_i max(n.L_i, 0) + ks * sum_i f_att,i Ip_i S_i
+// The two sums are accumulated per pixel; the material's colours multiply them once at the end.
+//
+// Lights come sorted by type, in three arrays, so the loops hold no branch on the type. Light
+// positions (and the eye) come as float pairs hi + lo of their double values: Q - P is computed
+// as (hi - P) + lo, which keeps the direction accurate when P and Q are close together far from
+// the origin (positions 1e7 from the origin, SPEC s.2), where fl(Q) - P alone would lose it all.
+
+// Feature switches, set by the host from what the scene uses (kernel_config.cpp).
+#ifndef HAS_PHONG
+#define HAS_PHONG 1
+#endif
+#ifndef HAS_BLINN_PHONG
+#define HAS_BLINN_PHONG 1
+#endif
+#ifndef HAS_COOK_TORRANCE
+#define HAS_COOK_TORRANCE 1
+#endif
+#ifndef HAS_TEXTURES
+#define HAS_TEXTURES 1
+#endif
+#ifndef HAS_TWO_TEXTURES
+#define HAS_TWO_TEXTURES 1
+#endif
+#ifndef HAS_UNLIT
+#define HAS_UNLIT 1
+#endif
+
+// Layouts of the host's arrays (renderer.cpp writes them).
+#define POINT_STRIDE 16  // pos_hi[3] pos_lo[3] Ip[3] c1 c2 c3 f_const is_const
+#define DIRECTIONAL_STRIDE 8  // L[3] Ip[3]
+#define SPOT_STRIDE 20   // point's 14, then D[3] (unit, travel direction), t_cut, exponent
+#define MAT_STRIDE 24    // ka[3] kd[3] ks[3] s model tex0 tex1 w lit inv_m2 ct_norm f0[3]
+
+enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 = 12, M_MIX = 13,
+       M_LIT = 14, M_INV_M2 = 15, M_CT_NORM = 16, M_F0 = 17 };
+
+// What the light loops need to know of the surface at each lane.
+typedef struct {
+  vec3N P, n, V;
+  floatN nV, rcp_nV;
+  floatN s;  // shininess
+  intN model;
+  floatN inv_m2, ct_norm;
+  vec3N f0;
+  bool any_phong, any_blinn, any_ct;  // does any lane use the model
+} Surface;
+
+// Per-lane material parameter p: one broadcast load where the packet has one material (the
+// common case), a gather otherwise.
+inline floatN material_param(__global const float* restrict materials, const int* idx, bool uniform, int p) {
+  if (uniform) return (floatN)(materials[idx[0] * MAT_STRIDE + p]);
+  float a[LANES];
+  for (int k = 0; k < LANES; ++k) a[k] = materials[idx[k] * MAT_STRIDE + p];
+  return VLOADF(0, a);
+}
+inline vec3N material_rgb(__global const float* restrict materials, const int* idx, bool uniform, int p) {
+  return v3(material_param(materials, idx, uniform, p), material_param(materials, idx, uniform, p + 1),
+            material_param(materials, idx, uniform, p + 2));
+}
+
+// Adds one light's terms: `scale` is f_att (times the spot factor), L the unit direction to it.
+inline void add_light(const Surface* sf, vec3N L, floatN scale, float ir, float ig, float ib, vec3N* diffuse,
+                      vec3N* specular) {
+  const floatN nL = v3_dot(sf->n, L);
+  const intN front = nL > 0.0f;  // SPEC: no highlight from a light behind the surface
+  const vec3N Ip = v3s(ir, ig, ib);
+  *diffuse = v3_fma(Ip, scale * fmax(nL, 0.0f), *diffuse);
+
+  floatN S = 0.0f;
+#if HAS_PHONG
+  if (sf->any_phong) S = select(S, phong(sf->n, L, sf->V, nL, sf->s), sf->model == SPEC_PHONG);
+#endif
+#if HAS_BLINN_PHONG || HAS_COOK_TORRANCE
+  if (sf->any_blinn || sf->any_ct) {
+    const vec3N Hv = v3_add(L, sf->V);
+    const floatN h2 = v3_dot(Hv, Hv);
+    const intN h_valid = h2 > 0.0f;  // L + V = 0: no halfway vector
+    const vec3N H = v3_scale(Hv, rsqrt(select((floatN)(1.0f), h2, h_valid)));
+#if HAS_BLINN_PHONG
+    if (sf->any_blinn) S = select(S, blinn_phong(sf->n, H, h_valid, sf->s), sf->model == SPEC_BLINN_PHONG);
+#endif
+#if HAS_COOK_TORRANCE
+    if (sf->any_ct) {
+      const vec3N F = cook_torrance(sf->n, sf->V, H, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2, sf->ct_norm,
+                                    sf->f0);
+      const floatN k = select((floatN)(0.0f), scale, front & (sf->model == SPEC_COOK_TORRANCE));
+      *specular = v3_fma(v3_mul(Ip, F), k, *specular);
+    }
+#endif
+  }
+#endif
+  S = select((floatN)(0.0f), S, front);
+  *specular = v3_fma(Ip, scale * S, *specular);
+}
+
+__kernel void shade(const int n_pixels,
+                    __global const float* restrict px, __global const float* restrict py,
+                    __global const float* restrict pz, __global const float* restrict nx,
+                    __global const float* restrict ny, __global const float* restrict nz,
+                    __global const float* restrict u0, __global const float* restrict v0,
+                    __global const float* restrict u1, __global const float* restrict v1,
+                    __global const int* restrict mat, __global float4* restrict out,
+                    __global const float* restrict point_lights, const int n_point,
+                    __global const float* restrict directional_lights, const int n_directional,
+                    __global const float* restrict spot_lights, const int n_spot,
+                    __global const float* restrict materials, const int n_materials,
+                    __global const int4* restrict tex_info, __global const float4* restrict texels,
+                    const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
+                    __global int* restrict counters) {
+  const int packet = get_global_id(0);
+  const int base = packet * LANES;
+  if (base >= n_pixels) return;
+
+  vec3N P = v3(load_plane(px, packet, n_pixels), load_plane(py, packet, n_pixels), load_plane(pz, packet, n_pixels));
+  vec3N N = v3(load_plane(nx, packet, n_pixels), load_plane(ny, packet, n_pixels), load_plane(nz, packet, n_pixels));
+  intN m = load_plane_int(mat, packet, n_pixels);
+
+  // SPEC s.1: background where N is zero or P or N is not finite. Those lanes are given a
+  // harmless surface so that nothing below makes NaNs; their result is replaced at the end.
+  const intN finite = isfinite(P.x) & isfinite(P.y) & isfinite(P.z) & isfinite(N.x) & isfinite(N.y) & isfinite(N.z);
+  const intN bg = (finite == 0) | ((N.x == 0.0f) & (N.y == 0.0f) & (N.z == 0.0f));
+  P = v3_select(P, v3s(0.0f, 0.0f, 0.0f), bg);
+  N = v3_select(N, v3s(0.0f, 0.0f, 1.0f), bg);
+  const intN bad_material = ((m < 0) | (m >= n_materials)) & (bg == 0);
+  m = select(m, (intN)(0), bg | bad_material);
+
+  // Statistics the host reports: background pixels, and surface pixels whose material index is
+  // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
+  {
+    int b[LANES], e[LANES], count_bg = 0, count_bad = 0;
+    VSTOREI(bg, 0, b);
+    VSTOREI(bad_material, 0, e);
+    for (int k = 0; k < LANES; ++k) {
+      if (base + k < n_pixels) {
+        count_bg += b[k] != 0;
+        count_bad += e[k] != 0;
+      }
+    }
+    if (count_bg) atomic_add(&counters[0], count_bg);
+    if (count_bad) atomic_add(&counters[1], count_bad);
+  }
+
+  int idx[LANES];
+  VSTOREI(m, 0, idx);
+  const bool uniform = ALL(m == idx[0]);
+
+  // T: SPEC s.3. The host stores w = mix where both textures are present, 0 for tex0 alone, 1
+  // for tex1 alone; a lane without a texture samples 1.
+  vec3N T = v3s(1.0f, 1.0f, 1.0f);
+#if HAS_TEXTURES
+  {
+    const intN tex0 = TO_INTN(material_param(materials, idx, uniform, M_TEX0));
+    const floatN w = material_param(materials, idx, uniform, M_MIX);
+    const vec3N A = sample_texture(tex0, load_plane(u0, packet, n_pixels), load_plane(v0, packet, n_pixels),
+                                   tex_info, texels);
+#if HAS_TWO_TEXTURES
+    const intN tex1 = TO_INTN(material_param(materials, idx, uniform, M_TEX1));
+    const vec3N B = sample_texture(tex1, load_plane(u1, packet, n_pixels), load_plane(v1, packet, n_pixels),
+                                   tex_info, texels);
+    const vec3N mixed = v3_add(v3_scale(A, 1.0f - w), v3_scale(B, w));
+    T = v3_select(v3_select(mixed, A, w == 0.0f), B, w == 1.0f);
+#else
+    T = A;
+#endif
+  }
+#endif
+
+  vec3N color;
+  const intN lit = material_param(materials, idx, uniform, M_LIT) != 0.0f;
+  const intN shaded = lit & (bg == 0);
+  if (ANY(shaded)) {
+    Surface sf;
+    sf.P = P;
+    floatN nlen;
+    sf.n = normalize_scaled(N, v3s(0.0f, 0.0f, 1.0f), &nlen);
+    // V = (E - P) / |E - P|; an eye at the point has V = n.
+    const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
+    floatN elen;
+    sf.V = normalize_scaled(toE, sf.n, &elen);
+    sf.nV = v3_dot(sf.n, sf.V);
+    sf.rcp_nV = 1.0f / sf.nV;
+    sf.s = material_param(materials, idx, uniform, M_S);
+    sf.model = TO_INTN(material_param(materials, idx, uniform, M_MODEL));
+    sf.any_phong = ANY(shaded & (sf.model == SPEC_PHONG));
+    sf.any_blinn = ANY(shaded & (sf.model == SPEC_BLINN_PHONG));
+    sf.any_ct = ANY(shaded & (sf.model == SPEC_COOK_TORRANCE));
+#if HAS_COOK_TORRANCE
+    sf.inv_m2 = material_param(materials, idx, uniform, M_INV_M2);
+    sf.ct_norm = material_param(materials, idx, uniform, M_CT_NORM);
+    sf.f0 = material_rgb(materials, idx, uniform, M_F0);
+#endif
+
+    vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
+    for (int i = 0; i < n_point; ++i) {
+      __global const float* l = point_lights + i * POINT_STRIDE;
+      const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
+      floatN d;
+      const vec3N L = direction_to(D, sf.n, &d);
+      const floatN f = l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+      add_light(&sf, L, f, l[6], l[7], l[8], &diffuse, &specular);
+    }
+    for (int i = 0; i < n_directional; ++i) {
+      __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
+      add_light(&sf, v3s(l[0], l[1], l[2]), (floatN)(1.0f), l[3], l[4], l[5], &diffuse, &specular);
+    }
+    for (int i = 0; i < n_spot; ++i) {
+      __global const float* l = spot_lights + i * SPOT_STRIDE;
+      const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
+      floatN d;
+      const vec3N L = direction_to(D, sf.n, &d);
+      const floatN f = l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+      // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
+      // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
+      const vec3N LD = v3_add(L, v3s(l[14], l[15], l[16]));
+      const floatN t = 0.5f * v3_dot(LD, LD);
+      const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[18])), t <= l[17]);
+      add_light(&sf, L, f * cone, l[6], l[7], l[8], &diffuse, &specular);
+    }
+
+    const vec3N ka = material_rgb(materials, idx, uniform, M_KA);
+    const vec3N kd = material_rgb(materials, idx, uniform, M_KD);
+    const vec3N ks = material_rgb(materials, idx, uniform, M_KS);
+    const vec3N kaT = v3_mul(ka, T), kdT = v3_mul(kd, T);
+    color = v3(fma(kaT.x, ambient.x, fma(kdT.x, diffuse.x, ks.x * specular.x)),
+               fma(kaT.y, ambient.y, fma(kdT.y, diffuse.y, ks.y * specular.y)),
+               fma(kaT.z, ambient.z, fma(kdT.z, diffuse.z, ks.z * specular.z)));
+#if HAS_UNLIT
+    color = v3_select(T, color, lit);  // SPEC: a material with "lit": false outputs T alone
+#endif
+  } else {
+    color = T;  // no lit surface in this packet
+  }
+  color = v3_select(color, v3s(background.x, background.y, background.z), bg);
+  const floatN alpha = select((floatN)(1.0f), (floatN)(0.0f), bg);
+
+  float r[LANES], g[LANES], b[LANES], a[LANES];
+  VSTOREF(color.x, 0, r);
+  VSTOREF(color.y, 0, g);
+  VSTOREF(color.z, 0, b);
+  VSTOREF(alpha, 0, a);
+  const int count = min(LANES, n_pixels - base);
+  for (int k = 0; k < count; ++k) out[base + k] = (float4)(r[k], g[k], b[k], a[k]);
+}

@@ -1,0 +1,126 @@
+// texture.cl: SPEC s.3 texture sampling from a buffer of float4 texels (PoCL emulates image
+// sampling in software on CPUs; a gather from a buffer is simpler and as fast). All textures of a
+// scene live in one buffer; texture k is described by tex_info[k] = (width, height, offset of
+// its first texel, flags). Texels are linear RGBA, row 0 the image's top row, already decoded.
+// Which filters and wrap modes are compiled in is decided by the host (HAS_LINEAR, ...).
+
+#define TEX_LINEAR 1
+#define TEX_WRAP_SHIFT 1
+#define TEX_WRAP_MASK 3
+#define TEX_REPEAT 0
+#define TEX_CLAMP 1
+#define TEX_MIRROR 2
+#define TEX_FLIP_Y 8
+
+#ifndef HAS_NEAREST
+#define HAS_NEAREST 1
+#endif
+#ifndef HAS_LINEAR
+#define HAS_LINEAR 1
+#endif
+#ifndef HAS_REPEAT
+#define HAS_REPEAT 1
+#endif
+#ifndef HAS_CLAMP
+#define HAS_CLAMP 1
+#endif
+#ifndef HAS_MIRROR
+#define HAS_MIRROR 1
+#endif
+
+// The coordinate wrapped into [0, 1], in float32 exactly as SPEC s.3 writes it, so that the
+// reference (which does the same in float32) picks the same nearest texel at texel edges.
+inline floatN wrap_coordinate(floatN u, intN wrap) {
+  floatN x = u - floor(u);  // repeat
+#if HAS_CLAMP
+  x = select(x, fmin(fmax(u, 0.0f), 1.0f), wrap == TEX_CLAMP);
+#endif
+#if HAS_MIRROR
+  const floatN w = u - 2.0f * floor(u / 2.0f);
+  x = select(x, select(2.0f - w, w, w < 1.0f), wrap == TEX_MIRROR);
+#endif
+  return x;
+}
+
+// A texel index one step outside [0, size - 1] (bilinear's neighbours of a wrapped coordinate
+// reach -1 and size) wrapped again by the mode: repeat goes round, clamp stays at the edge,
+// mirror (period 2 size, the second copy reversed) reflects -1 to 0 and size to size - 1.
+inline intN wrap_index(intN i, intN size, intN wrap) {
+  intN repeat = select(select(i, i - size, i >= size), i + size, i < 0);
+  intN edge = clamp(i, 0, size - 1);
+  return select(repeat, edge, wrap != TEX_REPEAT);
+}
+
+// One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
+inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
+                            __global const float4* restrict texels) {
+  int id[LANES], w[LANES], h[LANES], off[LANES], fl[LANES];
+  VSTOREI(tex, 0, id);
+  for (int k = 0; k < LANES; ++k) {
+    const int4 t = tex_info[max(id[k], 0)];
+    w[k] = t.x;
+    h[k] = t.y;
+    off[k] = t.z;
+    fl[k] = t.w;
+  }
+  const intN W = VLOADI(0, w), H = VLOADI(0, h), flags = VLOADI(0, fl);
+  const intN wrap = (flags >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
+  const intN flip = (flags & TEX_FLIP_Y) != 0;
+  const floatN Wf = TO_FLOATN(W), Hf = TO_FLOATN(H);
+
+  // SPEC: non-finite texture coordinates sample as if they were 0.
+  u = select(u, (floatN)(0.0f), isfinite(u) == 0);
+  v = select(v, (floatN)(0.0f), isfinite(v) == 0);
+  const floatN x = wrap_coordinate(u, wrap);
+  const floatN y = wrap_coordinate(v, wrap);
+
+  // Nearest: i = min(floor(x W), W - 1). Bilinear: texel centres at half-integers.
+  intN i0 = TO_INTN(fmin(floor(x * Wf), Wf - 1.0f));
+  intN j0 = TO_INTN(fmin(floor(y * Hf), Hf - 1.0f));
+  intN i1 = i0, j1 = j0;
+  floatN fx = 0.0f, fy = 0.0f;
+#if HAS_LINEAR
+  const intN linear = (flags & TEX_LINEAR) != 0;
+  const floatN tx = x * Wf - 0.5f, ty = y * Hf - 0.5f;
+  const floatN bx = floor(tx), by = floor(ty);
+  const intN li = TO_INTN(bx), lj = TO_INTN(by);
+  i0 = select(i0, wrap_index(li, W, wrap), linear);
+  i1 = select(i1, wrap_index(li + 1, W, wrap), linear);
+  j0 = select(j0, wrap_index(lj, H, wrap), linear);
+  j1 = select(j1, wrap_index(lj + 1, H, wrap), linear);
+  fx = select(fx, tx - bx, linear);
+  fy = select(fy, ty - by, linear);
+#endif
+  // flip_y: v = 0 is the image's bottom row.
+  const intN r0 = select(j0, H - 1 - j0, flip), r1 = select(j1, H - 1 - j1, flip);
+
+  const intN a00 = r0 * W + i0, a01 = r0 * W + i1, a10 = r1 * W + i0, a11 = r1 * W + i1;
+  int e00[LANES], e01[LANES], e10[LANES], e11[LANES];
+  float wx[LANES], wy[LANES], cr[LANES], cg[LANES], cb[LANES];
+  VSTOREI(a00, 0, e00);
+  VSTOREI(a01, 0, e01);
+  VSTOREI(a10, 0, e10);
+  VSTOREI(a11, 0, e11);
+  VSTOREF(fx, 0, wx);
+  VSTOREF(fy, 0, wy);
+  for (int k = 0; k < LANES; ++k) {
+    float4 c;
+    if (id[k] < 0) {
+      c = (float4)(1.0f);
+    } else {
+      __global const float4* t = texels + off[k];
+      c = t[e00[k]];
+#if HAS_LINEAR
+      if (fl[k] & TEX_LINEAR) {
+        const float4 top = mix(c, t[e01[k]], wx[k]);
+        const float4 bottom = mix(t[e10[k]], t[e11[k]], wx[k]);
+        c = mix(top, bottom, wy[k]);
+      }
+#endif
+    }
+    cr[k] = c.x;
+    cg[k] = c.y;
+    cb[k] = c.z;
+  }
+  return v3(VLOADF(0, cr), VLOADF(0, cg), VLOADF(0, cb));
+}

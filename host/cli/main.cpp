@@ -1,1 +1,336 @@
-int main() { return 0; }
+// clshade: the command-line front end. Each command is a few calls into the library; the work
+// (loading, ray-casting, shading, comparing) lives there.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clshade/clshade.hpp"
+
+namespace {
+
+using namespace clshade;
+using json = nlohmann::json;
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const char* kTopHelp =
+    "usage: clshade COMMAND [ARGS]\n"
+    "\n"
+    "Deferred shading of G-buffers with OpenCL kernels (SPEC.md).\n"
+    "\n"
+    "commands:\n"
+    "  render SCENE.json -o OUT.{png,exr,jpg,tif}   shade the scene's G-buffer on an OpenCL device\n"
+    "  gbuffer SCENE.json -o G.exr                   write the ray-cast G-buffer of the scene's geometry\n"
+    "  reference SCENE.json -o OUT.exr               shade with the double-precision scalar reference\n"
+    "  compare A.exr B.exr                           error of B against the reference A (SPEC s.2)\n"
+    "  devices                                       list the OpenCL devices\n"
+    "\n"
+    "Run 'clshade COMMAND --help' for a command's options.\n";
+
+const std::map<std::string, std::string> kHelp = {
+    {"render",
+     "usage: clshade render SCENE.json -o OUT.{png,exr,jpg,tif} [options]\n"
+     "\n"
+     "Shades the scene's G-buffer (ray-cast from its `geometry`, or read from its `gbuffer`)\n"
+     "with the OpenCL kernels and writes the image: EXR as linear float RGBA, the others as\n"
+     "8-bit sRGB.\n"
+     "\n"
+     "options:\n"
+     "  -o, --output PATH   the image to write (required)\n"
+     "  --device SPEC       OpenCL device, PLATFORM:DEVICE substrings (default: $CLSHADE_DEVICE,\n"
+     "                      else PoCL's CPU device)\n"
+     "  --gbuffer G.exr     take the G-buffer from this file instead of the scene's\n"
+     "  --layer NAME        the view layer of a multi-layer (Blender) G-buffer\n"
+     "  --repeat N          shade N times and report the median kernel time\n"
+     "  --encode srgb|raw   8-bit outputs: sRGB-encode (default) or clamp only\n"
+     "  --stats             print statistics (pixels, lights, device, build and kernel time)\n"
+     "  --json              print the statistics as one JSON object on stdout\n"},
+    {"gbuffer",
+     "usage: clshade gbuffer SCENE.json -o G.exr\n"
+     "\n"
+     "Ray-casts the scene's `geometry` (SPEC s.4) and writes the G-buffer (SPEC s.5).\n"
+     "\n"
+     "options:\n"
+     "  -o, --output PATH   the EXR to write (required)\n"},
+    {"reference",
+     "usage: clshade reference SCENE.json -o OUT.exr [options]\n"
+     "\n"
+     "Shades the scene with the scalar double-precision reference (slow, exact) and writes the\n"
+     "image (EXR: float RGBA).\n"
+     "\n"
+     "options:\n"
+     "  -o, --output PATH   the image to write (required)\n"
+     "  --gbuffer G.exr     take the G-buffer from this file instead of the scene's\n"
+     "  --layer NAME        the view layer of a multi-layer G-buffer\n"},
+    {"compare",
+     "usage: clshade compare A.exr B.exr [options]\n"
+     "\n"
+     "Prints SPEC s.2's error figures of B against the reference A: max absolute error, max\n"
+     "relative error where |A| > floor, RMSE, PSNR (peak 1) and the pixels whose 8-bit sRGB value\n"
+     "differs.\n"
+     "\n"
+     "options:\n"
+     "  --floor F           relative errors only where |A| > F (default 1e-3)\n"
+     "  --max-abs X         exit with status 1 if the max absolute error exceeds X\n"
+     "  --max-rel X         exit with status 1 if the max relative error exceeds X\n"
+     "  --json              print the figures as one JSON object\n"},
+    {"devices",
+     "usage: clshade devices [--json]\n"
+     "\n"
+     "Lists the OpenCL platforms and devices, and which one clshade picks by default.\n"},
+};
+
+// Arguments of one command: positionals, flags (--stats) and options with a value (--device X).
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;
+  std::map<std::string, bool> flags;
+
+  bool flag(const std::string& name) const { return flags.count(name) > 0; }
+  std::optional<std::string> value(const std::string& name) const {
+    auto it = values.find(name);
+    if (it == values.end()) return std::nullopt;
+    return it->second;
+  }
+};
+
+Args parse(const std::string& command, int argc, char** argv, const std::vector<std::string>& with_value,
+           const std::vector<std::string>& flags, size_t positionals) {
+  Args a;
+  for (int i = 0; i < argc; ++i) {
+    std::string s = argv[i];
+    if (s == "-o") s = "--output";
+    if (s.rfind("--", 0) == 0) {
+      std::string name = s.substr(2), val;
+      const auto eq = name.find('=');
+      const bool inline_value = eq != std::string::npos;
+      if (inline_value) {
+        val = name.substr(eq + 1);
+        name = name.substr(0, eq);
+      }
+      if (std::find(with_value.begin(), with_value.end(), name) != with_value.end()) {
+        if (!inline_value) {
+          if (i + 1 >= argc) throw UsageError(command + ": --" + name + " needs a value");
+          val = argv[++i];
+        }
+        a.values[name] = val;
+      } else if (std::find(flags.begin(), flags.end(), name) != flags.end() && !inline_value) {
+        a.flags[name] = true;
+      } else {
+        throw UsageError(command + ": unknown option " + s + " (see clshade " + command + " --help)");
+      }
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  if (a.positional.size() != positionals)
+    throw UsageError(command + ": expected " + std::to_string(positionals) + " argument" +
+                     (positionals == 1 ? "" : "s") + ", got " + std::to_string(a.positional.size()) +
+                     " (see clshade " + command + " --help)");
+  return a;
+}
+
+std::string lower_extension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string e = path.substr(dot + 1);
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e;
+}
+
+// Checked before any work, so a typo costs nothing and writes nothing.
+std::string output_path(const Args& a, const std::string& command, const std::vector<std::string>& extensions) {
+  auto out = a.value("output");
+  if (!out || out->empty()) throw UsageError(command + ": -o OUT is required (see clshade " + command + " --help)");
+  const std::string e = lower_extension(*out);
+  if (std::find(extensions.begin(), extensions.end(), e) == extensions.end()) {
+    std::string list;
+    for (const auto& x : extensions) list += (list.empty() ? "." : ", .") + x;
+    throw UsageError(command + ": " + *out + ": unsupported output type; expected " + list);
+  }
+  return *out;
+}
+
+int positive_int(const Args& a, const std::string& name, int fallback) {
+  auto v = a.value(name);
+  if (!v) return fallback;
+  char* end = nullptr;
+  const long n = std::strtol(v->c_str(), &end, 10);
+  if (end == v->c_str() || *end != '\0' || n < 1 || n > 1000000)
+    throw UsageError("--" + name + " " + *v + ": expected a positive integer");
+  return int(n);
+}
+
+double number(const Args& a, const std::string& name, double fallback) {
+  auto v = a.value(name);
+  if (!v) return fallback;
+  char* end = nullptr;
+  const double x = std::strtod(v->c_str(), &end);
+  if (end == v->c_str() || *end != '\0' || !(x >= 0)) throw UsageError("--" + name + " " + *v + ": expected a number >= 0");
+  return x;
+}
+
+GBuffer gbuffer_for(const Scene& scene, const Args& a) {
+  const std::string layer = a.value("layer").value_or("");
+  if (auto path = a.value("gbuffer")) {
+    GBuffer g = read_gbuffer(*path, layer);
+    validate_gbuffer(g, scene, *path);
+    return g;
+  }
+  return scene_gbuffer(scene, layer);
+}
+
+const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif", "tiff"};
+
+int cmd_render(int argc, char** argv) {
+  const Args a = parse("render", argc, argv, {"output", "device", "gbuffer", "layer", "repeat", "encode"},
+                       {"stats", "json"}, 1);
+  const std::string out = output_path(a, "render", kImageTypes);
+  const int repeat = positive_int(a, "repeat", 1);
+  const std::string encode = a.value("encode").value_or("srgb");
+  if (encode != "srgb" && encode != "raw") throw UsageError("--encode " + encode + ": expected srgb or raw");
+
+  const Scene scene = load_scene(a.positional[0]);
+  const GBuffer g = gbuffer_for(scene, a);
+  Context context(a.value("device").value_or(""));
+  Renderer renderer(context, scene);
+  Image image;
+  std::vector<double> times;
+  for (int i = 0; i < repeat; ++i) {
+    renderer.shade(g, image);
+    times.push_back(renderer.stats().kernel_ms);
+  }
+  std::sort(times.begin(), times.end());
+  const double median = times[times.size() / 2];
+  write_image(image, out, encode == "raw" ? Encoding::Raw : Encoding::SRGB);
+
+  const FrameStats& s = renderer.stats();
+  if (a.flag("json")) {
+    json j = {{"output", out},
+              {"width", g.width},
+              {"height", g.height},
+              {"pixels", s.pixels},
+              {"background_pixels", s.background_pixels},
+              {"lights", s.lights},
+              {"materials", s.materials},
+              {"device", s.device},
+              {"lanes", s.lanes},
+              {"build_options", s.build_options},
+              {"build_ms", s.build_ms},
+              {"kernel_ms", median},
+              {"kernel_ms_min", times.front()},
+              {"kernel_ms_max", times.back()},
+              {"repeat", repeat}};
+    std::cout << j.dump() << "\n";
+  } else if (a.flag("stats")) {
+    std::printf("output             %s\n", out.c_str());
+    std::printf("pixels             %zu (%d x %d)\n", s.pixels, g.width, g.height);
+    std::printf("background pixels  %zu\n", s.background_pixels);
+    std::printf("lights             %zu\n", s.lights);
+    std::printf("materials          %zu\n", s.materials);
+    std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
+    std::printf("build time         %.1f ms%s\n", s.build_ms, s.build_ms == 0 ? " (cached)" : "");
+    std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
+  }
+  return 0;
+}
+
+int cmd_gbuffer(int argc, char** argv) {
+  const Args a = parse("gbuffer", argc, argv, {"output"}, {}, 1);
+  const std::string out = output_path(a, "gbuffer", {"exr"});
+  const Scene scene = load_scene(a.positional[0]);
+  if (!scene.geometry) throw InputError(a.positional[0], "geometry", "the scene has no geometry to ray-cast");
+  write_gbuffer(raycast(scene), out);
+  return 0;
+}
+
+int cmd_reference(int argc, char** argv) {
+  const Args a = parse("reference", argc, argv, {"output", "gbuffer", "layer"}, {}, 1);
+  const std::string out = output_path(a, "reference", kImageTypes);
+  const Scene scene = load_scene(a.positional[0]);
+  const GBuffer g = gbuffer_for(scene, a);
+  write_image(to_float(reference_shade(scene, g)), out);
+  return 0;
+}
+
+int cmd_compare(int argc, char** argv) {
+  const Args a = parse("compare", argc, argv, {"floor", "max-abs", "max-rel"}, {"json"}, 2);
+  const ImageD ref = read_image(a.positional[0]);
+  const ImageD test = read_image(a.positional[1]);
+  const ErrorStats e = compare_images(ref, test, number(a, "floor", 1e-3));
+  std::cout << (a.flag("json") ? e.to_json() : e.to_text()) << "\n";
+  bool ok = true;
+  if (auto x = a.value("max-abs")) ok &= e.max_abs <= number(a, "max-abs", 0) && e.nonfinite == 0;
+  if (auto x = a.value("max-rel")) ok &= e.max_rel <= number(a, "max-rel", 0) && e.nonfinite == 0;
+  if (!ok) std::cerr << "clshade: compare: the error exceeds the bound given\n";
+  return ok ? 0 : 1;
+}
+
+int cmd_devices(int argc, char** argv) {
+  const Args a = parse("devices", argc, argv, {}, {"json"}, 0);
+  const auto devices = list_devices();
+  std::string chosen;
+  try {
+    Context c;
+    chosen = c.info().platform + ":" + c.info().name;
+  } catch (const Error&) {
+  }
+  if (a.flag("json")) {
+    json list = json::array();
+    for (const auto& d : devices)
+      list.push_back({{"platform", d.platform},
+                      {"name", d.name},
+                      {"type", d.type},
+                      {"version", d.version},
+                      {"compute_units", d.compute_units},
+                      {"preferred_float_width", d.preferred_float_width},
+                      {"default", d.platform + ":" + d.name == chosen}});
+    std::cout << list.dump() << "\n";
+  } else {
+    for (const auto& d : devices)
+      std::printf("%s %s: %s (%s, %u compute units, %s)\n", d.platform + ":" + d.name == chosen ? "*" : " ",
+                  d.platform.c_str(), d.name.c_str(), d.type.c_str(), d.compute_units, d.version.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help") {
+    std::fputs(kTopHelp, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  for (int i = 2; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+      auto it = kHelp.find(command);
+      if (it == kHelp.end()) break;
+      std::fputs(it->second.c_str(), stdout);
+      return 0;
+    }
+  try {
+    if (command == "render") return cmd_render(argc - 2, argv + 2);
+    if (command == "gbuffer") return cmd_gbuffer(argc - 2, argv + 2);
+    if (command == "reference") return cmd_reference(argc - 2, argv + 2);
+    if (command == "compare") return cmd_compare(argc - 2, argv + 2);
+    if (command == "devices") return cmd_devices(argc - 2, argv + 2);
+    std::fprintf(stderr, "clshade: unknown command '%s' (see clshade --help)\n", command.c_str());
+    return 2;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "clshade: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "clshade: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -43,6 +43,9 @@ class Renderer {
   // used in place by the device (CL_MEM_USE_HOST_PTR): no copy. Throws InputError if a surface
   // pixel's material index is out of range.
   Image shade(const GBuffer& gbuffer);
+  // The same into `image` (resized if its size differs): a caller that shades many frames
+  // keeps one image, and tests poison it before the launch.
+  void shade(const GBuffer& gbuffer, Image& image);
 
   // Device buffers in and out, no copy: `rgba` must hold width * height float4 (RGBA). Waits
   // for the kernel to finish. Throws InputError if a surface pixel's material index is out of
@@ -53,6 +56,8 @@ class Renderer {
   const KernelConfig& config() const { return config_; }
 
  private:
+  void launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba);
+
   Context& context_;
   KernelConfig config_;
   cl::Kernel kernel_;
