@@ -1,1 +1,761 @@
-// placeholder: being written
+// The scene file of SPEC section 4: strict reading (every key known and applicable, every value
+// of the right type and range), validation of scenes built in code, and writing.
+//
+// Reading is in two steps. The JSON is first turned into a Scene, checking only structure (keys,
+// types, array lengths, required keys); then check_fields() checks the ranges and indices on the
+// Scene itself. The key paths of a Scene's fields are the same as the JSON's ("lights[2].direction"),
+// so the one range check serves files and scenes built in code alike.
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "clshade/error.hpp"
+#include "clshade/scene.hpp"
+
+namespace clshade {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using ordered_json = nlohmann::ordered_json;
+
+// Generous limits for a ray-cast frame: beyond them width * height overflows the kernels' int math.
+constexpr int kMaxImageSide = 65536;
+
+// ---------------------------------------------------------------------------------------------
+// Names of the enumerations, shared by reading and writing so the two cannot drift apart.
+
+template <typename E>
+struct Name {
+  const char* name;
+  E value;
+};
+
+constexpr Name<LightType> kLightTypes[] = {
+    {"point", LightType::Point}, {"directional", LightType::Directional}, {"spot", LightType::Spot}};
+constexpr Name<SpecularModel> kSpecularModels[] = {{"none", SpecularModel::None},
+                                                   {"phong", SpecularModel::Phong},
+                                                   {"blinn-phong", SpecularModel::BlinnPhong},
+                                                   {"cook-torrance", SpecularModel::CookTorrance}};
+constexpr Name<Filter> kFilters[] = {{"nearest", Filter::Nearest}, {"linear", Filter::Linear}};
+constexpr Name<Wrap> kWraps[] = {{"repeat", Wrap::Repeat}, {"clamp", Wrap::Clamp}, {"mirror", Wrap::Mirror}};
+constexpr Name<ColorSpace> kColorSpaces[] = {
+    {"srgb", ColorSpace::SRGB}, {"linear", ColorSpace::Linear}, {"raw", ColorSpace::Raw}};
+constexpr Name<ObjectType> kObjectTypes[] = {
+    {"sphere", ObjectType::Sphere}, {"plane", ObjectType::Plane}, {"box", ObjectType::Box}};
+
+template <typename E, std::size_t N>
+const char* name_of(const Name<E> (&names)[N], E value) {
+  for (const Name<E>& n : names)
+    if (n.value == value) return n.name;
+  return "?";
+}
+
+template <typename E, std::size_t N>
+std::string list_names(const Name<E> (&names)[N]) {
+  std::string s;
+  for (std::size_t i = 0; i < N; ++i) s += (i ? ", \"" : "\"") + std::string(names[i].name) + "\"";
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Small text helpers for messages.
+
+// Shortest text that reads back as the same double, so a message shows the value as written.
+std::string format_number(double x) {
+  if (std::isnan(x)) return "NaN";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buffer[32];
+  auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
+  return std::string(buffer, result.ptr);
+}
+
+std::string child_key(const std::string& parent, std::string_view key) {
+  return parent.empty() ? std::string(key) : parent + "." + std::string(key);
+}
+
+std::string element_key(const std::string& parent, std::size_t i) {
+  return parent + "[" + std::to_string(i) + "]";
+}
+
+// "a string", "an array of 2 values", "-1.5"...: what was found instead of what was expected.
+std::string describe(const json& j) {
+  if (j.is_array()) return "an array of " + std::to_string(j.size()) + (j.size() == 1 ? " value" : " values");
+  if (j.is_object()) return "an object";
+  if (j.is_string()) return "the string " + j.dump();
+  if (j.is_number() || j.is_boolean()) return j.dump();
+  return std::string(j.type_name());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing the text. Duplicate keys are an error: nlohmann::json would silently keep the last one.
+
+class DuplicateKeyCheck {
+ public:
+  explicit DuplicateKeyCheck(const std::string& file) : file_(file) {}
+
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start: frames_.push_back({false, 0, "", {}}); break;
+      case json::parse_event_t::array_start: frames_.push_back({true, 0, "", {}}); break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        count_element();
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second) throw InputError(file_, path(), "key appears twice in one object");
+        break;
+      }
+      case json::parse_event_t::value: count_element(); break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool is_array;
+    std::size_t index;  // arrays: the element being read
+    std::string key;    // objects: the key being read
+    std::set<std::string> keys;
+  };
+
+  void count_element() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+  }
+
+  std::string path() const {
+    std::string p;
+    for (const Frame& f : frames_) p = f.is_array ? element_key(p, f.index) : child_key(p, f.key);
+    return p;
+  }
+
+  std::string file_;
+  std::vector<Frame> frames_;
+};
+
+json parse_json(const std::string& text, const std::string& file) {
+  try {
+    return json::parse(text, DuplicateKeyCheck(file));
+  } catch (const json::exception& e) {
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep the line and column.
+    std::string why = e.what();
+    if (auto end = why.find("] "); why.rfind("[json.exception", 0) == 0 && end != std::string::npos)
+      why.erase(0, end + 2);
+    throw InputError(file, "", "malformed JSON: " + why);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading one JSON object: it knows its file, its key path and what it is ("a point light"), so
+// each error names all three.
+
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, const std::string& file, const std::string& path, std::string what)
+      : j_(j), file_(file), path_(path), what_(std::move(what)) {
+    if (!j.is_object()) throw InputError(file_, path_, "expected " + what_ + " (a JSON object), got " + describe(j));
+  }
+
+  // Every key present must be one of `keys`: unknown keys and keys of another kind of object
+  // (a `direction` on a point light) are both mistakes the user wants to hear about.
+  void allow(std::initializer_list<std::string_view> keys) const {
+    for (const auto& item : j_.items()) {
+      if (std::find(keys.begin(), keys.end(), item.key()) != keys.end()) continue;
+      std::string list;
+      for (std::string_view k : keys) list += (list.empty() ? "" : ", ") + std::string(k);
+      throw InputError(file_, key(item.key()), "not a key of " + what_ + " (its keys: " + list + ")");
+    }
+  }
+
+  bool has(const char* k) const { return j_.contains(k); }
+  std::string key(std::string_view k) const { return child_key(path_, k); }
+  const std::string& file() const { return file_; }
+
+  [[noreturn]] void fail(const char* k, const std::string& why) const { throw InputError(file_, key(k), why); }
+
+  void require(const char* k, const std::string& expected) const {
+    if (!has(k)) fail(k, "missing: " + what_ + " needs " + expected);
+  }
+
+  double number(const char* k, double fallback) const {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (!v.is_number()) fail(k, "expected a number, got " + describe(v));
+    return v.get<double>();
+  }
+
+  Vec3 vec3(const char* k, const Vec3& fallback) const {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (!v.is_array() || v.size() != 3 || !std::all_of(v.begin(), v.end(), [](const json& c) { return c.is_number(); }))
+      fail(k, "expected an array of 3 numbers, got " + describe(v));
+    return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+  }
+
+  Vec3 required_vec3(const char* k) const {
+    require(k, "a \"" + std::string(k) + "\" [x, y, z]");
+    return vec3(k, {});
+  }
+
+  // An integer; a float with an integral value (1.0) is accepted, as JSON writers differ there.
+  int integer(const char* k, int fallback) const {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    const double x = v.is_number() ? v.get<double>() : 0.5;
+    if (!v.is_number() || x != std::floor(x) || x < -2147483648.0 || x > 2147483647.0)
+      fail(k, "expected an integer, got " + describe(v));
+    return int(x);
+  }
+
+  bool boolean(const char* k, bool fallback) const {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (!v.is_boolean()) fail(k, "expected true or false, got " + describe(v));
+    return v.get<bool>();
+  }
+
+  std::string string(const char* k) const {
+    const json& v = j_.at(k);
+    if (!v.is_string() || v.get_ref<const std::string&>().empty())
+      fail(k, "expected a non-empty string, got " + describe(v));
+    return v.get<std::string>();
+  }
+
+  template <typename E, std::size_t N>
+  E choice(const char* k, const Name<E> (&names)[N], E fallback) const {
+    if (!has(k)) return fallback;
+    const json& v = j_.at(k);
+    if (v.is_string())
+      for (const Name<E>& n : names)
+        if (v.get_ref<const std::string&>() == n.name) return n.value;
+    fail(k, "expected one of " + list_names(names) + ", got " + describe(v));
+  }
+
+  // An array of objects, each read by `read(element, its key path)`; absent: empty.
+  template <typename T, typename F>
+  std::vector<T> array(const char* k, F read) const {
+    std::vector<T> out;
+    if (!has(k)) return out;
+    const json& v = j_.at(k);
+    if (!v.is_array()) fail(k, "expected an array, got " + describe(v));
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(read(v[i], element_key(key(k), i)));
+    return out;
+  }
+
+  const json& at(const char* k) const { return j_.at(k); }
+
+ private:
+  const json& j_;
+  const std::string& file_;
+  std::string path_;
+  std::string what_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// JSON to Scene: structure only; ranges are check_fields()'s.
+
+Texture read_texture(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "a texture");
+  r.allow({"path", "filter", "wrap", "flip_y", "color_space"});
+  Texture t;
+  r.require("path", "a \"path\" to its image");
+  t.path = r.string("path");
+  t.filter = r.choice("filter", kFilters, t.filter);
+  t.wrap = r.choice("wrap", kWraps, t.wrap);
+  t.flip_y = r.boolean("flip_y", t.flip_y);
+  if (r.has("color_space")) t.color_space = r.choice("color_space", kColorSpaces, ColorSpace::SRGB);
+  return t;
+}
+
+Material read_material(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "a material");
+  r.allow({"ka", "kd", "ks", "shininess", "specular", "texture0", "texture1", "mix", "lit", "roughness", "f0"});
+  Material m;  // its initialisers are SPEC s.4's defaults
+  m.ka = r.vec3("ka", m.ka);
+  m.kd = r.vec3("kd", m.kd);
+  m.ks = r.vec3("ks", m.ks);
+  m.shininess = r.number("shininess", m.shininess);
+  m.specular = r.choice("specular", kSpecularModels, m.specular);
+  m.texture0 = r.integer("texture0", m.texture0);
+  m.texture1 = r.integer("texture1", m.texture1);
+  // -1 is how a Scene says "no texture"; in a file that is said by leaving the key out.
+  if (r.has("texture0") && m.texture0 < 0) r.fail("texture0", "expected a texture index >= 0, got " + describe(r.at("texture0")));
+  if (r.has("texture1") && m.texture1 < 0) r.fail("texture1", "expected a texture index >= 0, got " + describe(r.at("texture1")));
+  m.mix = r.number("mix", m.mix);
+  m.lit = r.boolean("lit", m.lit);
+  m.roughness = r.number("roughness", m.roughness);
+  m.f0 = r.vec3("f0", m.f0);
+  return m;
+}
+
+Light read_light(const json& j, const std::string& file, const std::string& path) {
+  // The type decides which keys apply, so it is read before the keys are checked.
+  ObjectReader untyped(j, file, path, "a light");
+  untyped.require("type", "a \"type\" (" + list_names(kLightTypes) + ")");
+  Light l;
+  l.type = untyped.choice("type", kLightTypes, l.type);
+  ObjectReader r(j, file, path, std::string("a ") + name_of(kLightTypes, l.type) + " light");
+  switch (l.type) {
+    case LightType::Point: r.allow({"type", "position", "intensity", "attenuation"}); break;
+    case LightType::Directional: r.allow({"type", "direction", "intensity"}); break;
+    case LightType::Spot:
+      r.allow({"type", "position", "direction", "intensity", "attenuation", "cutoff_deg", "exponent"});
+      break;
+  }
+  if (l.type != LightType::Directional) l.position = r.required_vec3("position");
+  if (l.type != LightType::Point) l.direction = r.required_vec3("direction");
+  l.intensity = r.vec3("intensity", l.intensity);
+  l.attenuation = r.vec3("attenuation", l.attenuation);
+  l.cutoff_deg = r.number("cutoff_deg", l.cutoff_deg);
+  l.exponent = r.number("exponent", l.exponent);
+  return l;
+}
+
+Object read_object(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader untyped(j, file, path, "an object");
+  untyped.require("type", "a \"type\" (" + list_names(kObjectTypes) + ")");
+  Object o;
+  o.type = untyped.choice("type", kObjectTypes, o.type);
+  ObjectReader r(j, file, path, std::string("a ") + name_of(kObjectTypes, o.type));
+  switch (o.type) {
+    case ObjectType::Sphere: r.allow({"type", "center", "radius", "material"}); break;
+    case ObjectType::Plane: r.allow({"type", "point", "normal", "u_axis", "material"}); break;
+    case ObjectType::Box: r.allow({"type", "min", "max", "material"}); break;
+  }
+  // The shape keys default to the Object's initialisers (the unit sphere, the y = 0 plane, the
+  // [-1, 1] cube): SPEC s.4 names no shape key as required.
+  o.center = r.vec3("center", o.center);
+  o.radius = r.number("radius", o.radius);
+  o.point = r.vec3("point", o.point);
+  o.normal = r.vec3("normal", o.normal);
+  o.u_axis = r.vec3("u_axis", o.u_axis);
+  o.min = r.vec3("min", o.min);
+  o.max = r.vec3("max", o.max);
+  o.material = r.integer("material", o.material);
+  return o;
+}
+
+Camera read_camera(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "a camera");
+  r.allow({"fov_deg", "target", "up"});
+  Camera c;
+  c.fov_deg = r.number("fov_deg", c.fov_deg);
+  c.target = r.vec3("target", c.target);
+  c.up = r.vec3("up", c.up);
+  return c;
+}
+
+Geometry read_geometry(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "geometry");
+  r.allow({"width", "height", "camera", "objects"});
+  Geometry g;
+  r.require("width", "a \"width\" in pixels");
+  r.require("height", "a \"height\" in pixels");
+  g.width = r.integer("width", 0);
+  g.height = r.integer("height", 0);
+  if (r.has("camera")) g.camera = read_camera(r.at("camera"), file, r.key("camera"));
+  g.objects = r.array<Object>("objects", [&](const json& e, const std::string& p) { return read_object(e, file, p); });
+  return g;
+}
+
+// Relative paths are the scene file's folder's; the result is made absolute so that the scene
+// still names the same file after it is saved elsewhere.
+std::string resolve(const std::string& path, const std::string& base_dir) {
+  const fs::path p(path);
+  if (p.is_absolute()) return path;
+  return fs::absolute(base_dir.empty() ? p : fs::path(base_dir) / p).string();
+}
+
+Scene read_scene(const json& root, const std::string& file, const std::string& base_dir) {
+  ObjectReader r(root, file, "", "a scene");
+  r.allow({"version", "eye", "ambient", "background", "textures", "materials", "lights", "geometry", "gbuffer"});
+  r.require("version", "\"version\": 1");
+  if (r.integer("version", 0) != 1) r.fail("version", "expected 1 (the only version), got " + describe(r.at("version")));
+
+  Scene s;
+  s.source = file;
+  s.eye = r.required_vec3("eye");
+  s.ambient = r.vec3("ambient", s.ambient);
+  s.background = r.vec3("background", s.background);
+  s.textures = r.array<Texture>("textures", [&](const json& e, const std::string& p) { return read_texture(e, file, p); });
+  r.require("materials", "\"materials\" with at least one material");
+  s.materials =
+      r.array<Material>("materials", [&](const json& e, const std::string& p) { return read_material(e, file, p); });
+  s.lights = r.array<Light>("lights", [&](const json& e, const std::string& p) { return read_light(e, file, p); });
+
+  // SPEC s.4: one or the other. Neither leaves the renderer nothing to shade.
+  if (r.has("geometry") && r.has("gbuffer"))
+    r.fail("gbuffer", "a scene has \"geometry\" or \"gbuffer\", not both");
+  if (!r.has("geometry") && !r.has("gbuffer"))
+    throw InputError(file, "", "expected a \"geometry\" or a \"gbuffer\" key (a scene has one of them)");
+  if (r.has("geometry")) s.geometry = read_geometry(r.at("geometry"), file, "geometry");
+  if (r.has("gbuffer")) s.gbuffer = resolve(r.string("gbuffer"), base_dir);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Range checks on a Scene (SPEC s.1, s.3, s.4), shared by files and scenes built in code.
+
+class FieldCheck {
+ public:
+  explicit FieldCheck(const std::string& file) : file_(file) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& why) const { throw InputError(file_, key, why); }
+
+  void finite(const std::string& key, double x) const {
+    if (!std::isfinite(x)) fail(key, "expected a finite number, got " + format_number(x));
+  }
+  void finite(const std::string& key, const Vec3& v) const {
+    for (double x : v)
+      if (!std::isfinite(x)) fail(key, "expected 3 finite numbers, got " + text(v));
+  }
+  void at_least(const std::string& key, double x, double low) const {
+    finite(key, x);
+    if (!(x >= low)) fail(key, "expected a number >= " + format_number(low) + ", got " + format_number(x));
+  }
+  void above(const std::string& key, double x, double low) const {
+    finite(key, x);
+    if (!(x > low)) fail(key, "expected a number > " + format_number(low) + ", got " + format_number(x));
+  }
+  void in_range(const std::string& key, double x, double low, double high) const {
+    finite(key, x);
+    if (!(x >= low && x <= high))
+      fail(key, "expected a number in [" + format_number(low) + ", " + format_number(high) + "], got " + format_number(x));
+  }
+  void non_negative(const std::string& key, const Vec3& v) const {
+    finite(key, v);
+    for (double x : v)
+      if (x < 0) fail(key, "expected 3 numbers >= 0, got " + text(v));
+  }
+  void non_zero(const std::string& key, const Vec3& v) const {
+    finite(key, v);
+    if (v[0] == 0 && v[1] == 0 && v[2] == 0) fail(key, "expected a vector of non-zero length, got [0, 0, 0]");
+  }
+  void index(const std::string& key, int i, std::size_t count, const char* what) const {
+    if (i >= 0 && std::size_t(i) < count) return;
+    const std::string plural = std::string(what) + (count == 1 ? "" : "s");
+    if (count == 0) fail(key, "got " + std::string(what) + " index " + std::to_string(i) + ", but the scene has no " + plural);
+    fail(key, "expected a " + std::string(what) + " index in [0, " + std::to_string(count) + "), got " +
+                  std::to_string(i) + " (the scene has " + std::to_string(count) + " " + plural + ")");
+  }
+
+  static std::string text(const Vec3& v) {
+    return "[" + format_number(v[0]) + ", " + format_number(v[1]) + ", " + format_number(v[2]) + "]";
+  }
+
+ private:
+  const std::string& file_;
+};
+
+// Scaled so that huge or tiny components neither overflow nor underflow the cross product.
+bool parallel(const Vec3& a, const Vec3& b) {
+  auto scaled = [](const Vec3& v) {
+    const double m = std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
+    return Vec3{v[0] / m, v[1] / m, v[2] / m};
+  };
+  const Vec3 x = scaled(a), y = scaled(b);
+  return x[1] * y[2] - x[2] * y[1] == 0 && x[2] * y[0] - x[0] * y[2] == 0 && x[0] * y[1] - x[1] * y[0] == 0;
+}
+
+void check_texture(const FieldCheck& c, const Texture& t, const std::string& key) {
+  if (t.path.empty()) c.fail(child_key(key, "path"), "expected a non-empty path");
+}
+
+void check_material(const FieldCheck& c, const Material& m, const std::string& key, std::size_t textures) {
+  c.finite(child_key(key, "ka"), m.ka);
+  c.finite(child_key(key, "kd"), m.kd);
+  c.finite(child_key(key, "ks"), m.ks);
+  c.at_least(child_key(key, "shininess"), m.shininess, 0);
+  if (m.texture0 != -1) c.index(child_key(key, "texture0"), m.texture0, textures, "texture");
+  if (m.texture1 != -1) c.index(child_key(key, "texture1"), m.texture1, textures, "texture");
+  c.in_range(child_key(key, "mix"), m.mix, 0, 1);
+  c.above(child_key(key, "roughness"), m.roughness, 0);
+  c.finite(child_key(key, "f0"), m.f0);
+}
+
+void check_light(const FieldCheck& c, const Light& l, const std::string& key) {
+  c.finite(child_key(key, "intensity"), l.intensity);
+  if (l.type != LightType::Directional) {
+    c.finite(child_key(key, "position"), l.position);
+    c.non_negative(child_key(key, "attenuation"), l.attenuation);
+  }
+  if (l.type != LightType::Point) c.non_zero(child_key(key, "direction"), l.direction);
+  if (l.type == LightType::Spot) {
+    const std::string cutoff = child_key(key, "cutoff_deg");
+    c.finite(cutoff, l.cutoff_deg);
+    if (!((l.cutoff_deg >= 0 && l.cutoff_deg <= 90) || l.cutoff_deg == 180))
+      c.fail(cutoff, "expected a number in [0, 90] or exactly 180 (no cone), got " + format_number(l.cutoff_deg));
+    c.at_least(child_key(key, "exponent"), l.exponent, 0);
+  }
+}
+
+void check_object(const FieldCheck& c, const Object& o, const std::string& key, std::size_t materials) {
+  switch (o.type) {
+    case ObjectType::Sphere:
+      c.finite(child_key(key, "center"), o.center);
+      c.above(child_key(key, "radius"), o.radius, 0);
+      break;
+    case ObjectType::Plane:
+      c.finite(child_key(key, "point"), o.point);
+      c.non_zero(child_key(key, "normal"), o.normal);
+      c.non_zero(child_key(key, "u_axis"), o.u_axis);
+      // u_axis is made perpendicular to the normal: along the normal it has nothing left.
+      if (parallel(o.u_axis, o.normal)) c.fail(child_key(key, "u_axis"), "expected a direction not parallel to the normal");
+      break;
+    case ObjectType::Box:
+      c.finite(child_key(key, "min"), o.min);
+      c.finite(child_key(key, "max"), o.max);
+      // The UVs divide by max - min: a flat box has none.
+      for (int k = 0; k < 3; ++k)
+        if (!(o.min[k] < o.max[k]))
+          c.fail(child_key(key, "max"), "expected each component above min's, got min " + FieldCheck::text(o.min) +
+                                            " and max " + FieldCheck::text(o.max));
+      break;
+  }
+  c.index(child_key(key, "material"), o.material, materials, "material");
+}
+
+void check_geometry(const FieldCheck& c, const Geometry& g, const Vec3& eye, std::size_t materials) {
+  if (g.width < 1 || g.width > kMaxImageSide)
+    c.fail("geometry.width", "expected an integer in [1, " + std::to_string(kMaxImageSide) + "], got " + std::to_string(g.width));
+  if (g.height < 1 || g.height > kMaxImageSide)
+    c.fail("geometry.height",
+           "expected an integer in [1, " + std::to_string(kMaxImageSide) + "], got " + std::to_string(g.height));
+  const Camera& cam = g.camera;
+  c.finite("geometry.camera.fov_deg", cam.fov_deg);
+  if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
+    c.fail("geometry.camera.fov_deg", "expected a number in (0, 180), got " + format_number(cam.fov_deg));
+  c.finite("geometry.camera.target", cam.target);
+  c.non_zero("geometry.camera.up", cam.up);
+  // The camera's frame needs a view direction and an up that is not along it.
+  const Vec3 view{cam.target[0] - eye[0], cam.target[1] - eye[1], cam.target[2] - eye[2]};
+  if (view[0] == 0 && view[1] == 0 && view[2] == 0)
+    c.fail("geometry.camera.target", "expected a point other than the eye " + FieldCheck::text(eye));
+  if (parallel(cam.up, view)) c.fail("geometry.camera.up", "expected a direction not parallel to the view direction");
+  for (std::size_t i = 0; i < g.objects.size(); ++i)
+    check_object(c, g.objects[i], element_key("geometry.objects", i), materials);
+}
+
+void check_fields(const Scene& s, const std::string& file) {
+  const FieldCheck c(file);
+  c.finite("eye", s.eye);
+  c.finite("ambient", s.ambient);
+  c.finite("background", s.background);
+  for (std::size_t i = 0; i < s.textures.size(); ++i) check_texture(c, s.textures[i], element_key("textures", i));
+  if (s.materials.empty()) c.fail("materials", "expected at least one material");
+  for (std::size_t i = 0; i < s.materials.size(); ++i)
+    check_material(c, s.materials[i], element_key("materials", i), s.textures.size());
+  for (std::size_t i = 0; i < s.lights.size(); ++i) check_light(c, s.lights[i], element_key("lights", i));
+  if (s.geometry && !s.gbuffer.empty()) c.fail("gbuffer", "a scene has \"geometry\" or \"gbuffer\", not both");
+  if (s.geometry) check_geometry(c, *s.geometry, s.eye, s.materials.size());
+}
+
+void check_texels(const Scene& s, const std::string& file) {
+  const FieldCheck c(file);
+  for (std::size_t i = 0; i < s.textures.size(); ++i) {
+    const Texture& t = s.textures[i];
+    const std::string key = element_key("textures", i);
+    if (t.width < 1 || t.height < 1)
+      c.fail(key, "expected a loaded image of at least 1x1 texels, got " + std::to_string(t.width) + "x" +
+                      std::to_string(t.height));
+    const std::size_t expected = std::size_t(t.width) * std::size_t(t.height) * 4;
+    if (t.texels.size() != expected)
+      c.fail(key, "expected width * height * 4 = " + std::to_string(expected) + " texel values, got " +
+                      std::to_string(t.texels.size()));
+    for (std::size_t k = 0; k < expected; ++k)
+      if (!std::isfinite(t.texels[k])) c.fail(key, "texel value " + std::to_string(k) + " is not finite");
+  }
+}
+
+// All textures are looked for before any is read, so a missing one costs nothing; a Scene is
+// only returned whole, so nothing half-loaded escapes on error.
+void load_textures_of(Scene& s, const std::string& file, const std::string& base_dir) {
+  std::vector<std::string> resolved;
+  for (std::size_t i = 0; i < s.textures.size(); ++i) {
+    resolved.push_back(resolve(s.textures[i].path, base_dir));
+    std::error_code ec;
+    if (!fs::is_regular_file(resolved.back(), ec))
+      throw InputError(file, element_key("textures", i) + ".path",
+                       "texture file \"" + s.textures[i].path + "\" not found (looked for " + resolved.back() + ")");
+  }
+  for (std::size_t i = 0; i < s.textures.size(); ++i) {
+    try {
+      load_texture(s.textures[i], resolved[i]);
+    } catch (const InputError& e) {
+      throw InputError(file, element_key("textures", i) + ".path", "cannot read texture: " + std::string(e.what()));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene to JSON: every key written, in SPEC's order.
+
+ordered_json vec3_json(const Vec3& v) { return ordered_json::array({v[0], v[1], v[2]}); }
+
+ordered_json texture_json(const Texture& t) {
+  ordered_json j;
+  j["path"] = t.path;
+  j["filter"] = name_of(kFilters, t.filter);
+  j["wrap"] = name_of(kWraps, t.wrap);
+  j["flip_y"] = t.flip_y;
+  // Unset means "from the file's format", which the file can only say by leaving the key out.
+  if (t.color_space) j["color_space"] = name_of(kColorSpaces, *t.color_space);
+  return j;
+}
+
+ordered_json material_json(const Material& m) {
+  ordered_json j;
+  j["ka"] = vec3_json(m.ka);
+  j["kd"] = vec3_json(m.kd);
+  j["ks"] = vec3_json(m.ks);
+  j["shininess"] = m.shininess;
+  j["specular"] = name_of(kSpecularModels, m.specular);
+  // "No texture" is said by leaving the key out (SPEC s.4 has no value for it).
+  if (m.texture0 >= 0) j["texture0"] = m.texture0;
+  if (m.texture1 >= 0) j["texture1"] = m.texture1;
+  j["mix"] = m.mix;
+  j["lit"] = m.lit;
+  j["roughness"] = m.roughness;
+  j["f0"] = vec3_json(m.f0);
+  return j;
+}
+
+ordered_json light_json(const Light& l) {
+  ordered_json j;
+  j["type"] = name_of(kLightTypes, l.type);
+  if (l.type != LightType::Directional) j["position"] = vec3_json(l.position);
+  if (l.type != LightType::Point) j["direction"] = vec3_json(l.direction);
+  j["intensity"] = vec3_json(l.intensity);
+  if (l.type != LightType::Directional) j["attenuation"] = vec3_json(l.attenuation);
+  if (l.type == LightType::Spot) {
+    j["cutoff_deg"] = l.cutoff_deg;
+    j["exponent"] = l.exponent;
+  }
+  return j;
+}
+
+ordered_json object_json(const Object& o) {
+  ordered_json j;
+  j["type"] = name_of(kObjectTypes, o.type);
+  switch (o.type) {
+    case ObjectType::Sphere:
+      j["center"] = vec3_json(o.center);
+      j["radius"] = o.radius;
+      break;
+    case ObjectType::Plane:
+      j["point"] = vec3_json(o.point);
+      j["normal"] = vec3_json(o.normal);
+      j["u_axis"] = vec3_json(o.u_axis);
+      break;
+    case ObjectType::Box:
+      j["min"] = vec3_json(o.min);
+      j["max"] = vec3_json(o.max);
+      break;
+  }
+  j["material"] = o.material;
+  return j;
+}
+
+ordered_json geometry_json(const Geometry& g) {
+  ordered_json j;
+  j["width"] = g.width;
+  j["height"] = g.height;
+  j["camera"] = {{"fov_deg", g.camera.fov_deg}, {"target", vec3_json(g.camera.target)}, {"up", vec3_json(g.camera.up)}};
+  j["objects"] = ordered_json::array();
+  for (const Object& o : g.objects) j["objects"].push_back(object_json(o));
+  return j;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The public functions.
+
+Scene parse_scene(const std::string& json_text, const std::string& name, const std::string& base_dir,
+                  bool load_textures) {
+  Scene scene = read_scene(parse_json(json_text, name), name, base_dir);
+  check_fields(scene, name);  // everything is checked before any texture is read
+  if (load_textures) load_textures_of(scene, name, base_dir);
+  return scene;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot open scene file: " + std::generic_category().message(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path, "", "cannot read scene file");
+  return parse_scene(text.str(), path, fs::path(path).parent_path().string(), true);
+}
+
+void validate_scene(const Scene& scene) {
+  check_fields(scene, scene.source);
+  check_texels(scene, scene.source);
+}
+
+std::string scene_to_json(const Scene& scene) {
+  ordered_json j;
+  j["version"] = 1;
+  j["eye"] = vec3_json(scene.eye);
+  j["ambient"] = vec3_json(scene.ambient);
+  j["background"] = vec3_json(scene.background);
+  j["textures"] = ordered_json::array();
+  for (const Texture& t : scene.textures) j["textures"].push_back(texture_json(t));
+  j["materials"] = ordered_json::array();
+  for (const Material& m : scene.materials) j["materials"].push_back(material_json(m));
+  j["lights"] = ordered_json::array();
+  for (const Light& l : scene.lights) j["lights"].push_back(light_json(l));
+  if (scene.geometry) j["geometry"] = geometry_json(*scene.geometry);
+  if (!scene.gbuffer.empty()) j["gbuffer"] = scene.gbuffer;
+  return j.dump(2) + "\n";
+}
+
+void save_scene(const Scene& scene, const std::string& path) {
+  // A scene that would not load back (a NaN is written as null) is not written at all.
+  check_fields(scene, path);
+  const std::string text = scene_to_json(scene);
+
+  // Whole or nothing (SPEC s.6): write a temporary file beside the target, then rename it over.
+  const fs::path target(path);
+  fs::path temporary = target;
+  temporary += ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (out) out << text;
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+      throw Error("cannot write scene file \"" + path + "\": " + std::generic_category().message(errno));
+    }
+  }
+  std::error_code ec;
+  fs::rename(temporary, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw Error("cannot write scene file \"" + path + "\": " + ec.message());
+  }
+}
+
+}  // namespace clshade
