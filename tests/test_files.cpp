@@ -1,2 +1,712 @@
+// File formats: G-buffer EXR (SPEC s.5), output images (SPEC s.6), and the error figures of
+// SPEC s.2 that compare images.
 #include <gtest/gtest.h>
-TEST(Placeholder, BeingWritten) { SUCCEED(); }
+
+#include <OpenImageIO/imageio.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clshade/compare.hpp"
+#include "clshade/error.hpp"
+#include "clshade/gbuffer.hpp"
+#include "clshade/image.hpp"
+#include "clshade/scene.hpp"
+
+namespace fs = std::filesystem;
+using namespace clshade;
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// A fresh folder per test, removed afterwards.
+class FilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    dir_ = fs::temp_directory_path() / ("clshade-test-files-" + std::to_string(rd()) + std::to_string(rd()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::vector<std::string> listing() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+// Writes an EXR with the given channels, one plane (w * h floats) each, bypassing clshade.
+void write_exr(const std::string& path, int w, int h, const std::vector<std::string>& names,
+               const std::vector<std::vector<float>>& planes, OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT,
+               bool tiled = false) {
+  int nch = int(names.size());
+  OIIO::ImageSpec spec(w, h, nch, type);
+  spec.channelnames = names;
+  spec.alpha_channel = -1;
+  if (tiled) spec.tile_width = spec.tile_height = 16;
+  std::vector<float> data(std::size_t(w) * std::size_t(h) * std::size_t(nch));
+  for (std::size_t i = 0; i < std::size_t(w) * std::size_t(h); ++i)
+    for (int c = 0; c < nch; ++c) data[i * std::size_t(nch) + std::size_t(c)] = planes[std::size_t(c)][i];
+  auto out = OIIO::ImageOutput::create("openexr");
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(path, spec)) << out->geterror();
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, data.data())) << out->geterror();
+  ASSERT_TRUE(out->close());
+}
+
+// A small surface G-buffer's channels: pixel i has P = (i, i + 0.25, -i), N = (0, 0, 1),
+// uv0 = (i / 8, 1 - i / 8), uv1 = (2 + i, 3 + i), mat = i % 3. Values exact in half too.
+struct Channels {
+  std::vector<std::string> names;
+  std::vector<std::vector<float>> planes;
+  void add(const std::string& name, std::vector<float> plane) {
+    names.push_back(name);
+    planes.push_back(std::move(plane));
+  }
+};
+
+std::vector<float> plane_of(int n, float (*f)(int)) {
+  std::vector<float> p(std::size_t(n), 0.0f);
+  for (int i = 0; i < n; ++i) p[std::size_t(i)] = f(i);
+  return p;
+}
+
+constexpr int kW = 4, kH = 3, kN = kW * kH;
+
+Channels standard_channels(const std::string& prefix = "") {
+  Channels c;
+  c.add(prefix + "P.X", plane_of(kN, [](int i) { return float(i); }));
+  c.add(prefix + "P.Y", plane_of(kN, [](int i) { return float(i) + 0.25f; }));
+  c.add(prefix + "P.Z", plane_of(kN, [](int i) { return -float(i); }));
+  c.add(prefix + "N.X", plane_of(kN, [](int) { return 0.0f; }));
+  c.add(prefix + "N.Y", plane_of(kN, [](int) { return 0.0f; }));
+  c.add(prefix + "N.Z", plane_of(kN, [](int) { return 1.0f; }));
+  c.add(prefix + "uv0.U", plane_of(kN, [](int i) { return float(i) / 8; }));
+  c.add(prefix + "uv0.V", plane_of(kN, [](int i) { return 1 - float(i) / 8; }));
+  c.add(prefix + "uv1.U", plane_of(kN, [](int i) { return 2.0f + float(i); }));
+  c.add(prefix + "uv1.V", plane_of(kN, [](int i) { return 3.0f + float(i); }));
+  c.add(prefix + "mat", plane_of(kN, [](int i) { return float(i % 3); }));
+  return c;
+}
+
+Channels without(Channels c, const std::vector<std::string>& drop) {
+  Channels r;
+  for (std::size_t k = 0; k < c.names.size(); ++k)
+    if (std::find(drop.begin(), drop.end(), c.names[k]) == drop.end()) r.add(c.names[k], c.planes[k]);
+  return r;
+}
+
+void expect_standard(const GBuffer& g, bool has_uv0 = true, bool has_uv1 = true, bool has_mat = true) {
+  ASSERT_EQ(g.width, kW);
+  ASSERT_EQ(g.height, kH);
+  for (int i = 0; i < kN; ++i) {
+    std::size_t k = std::size_t(i);
+    EXPECT_EQ(g.px[k], float(i));
+    EXPECT_EQ(g.py[k], float(i) + 0.25f);
+    EXPECT_EQ(g.pz[k], -float(i));
+    EXPECT_EQ(g.nx[k], 0.0f);
+    EXPECT_EQ(g.ny[k], 0.0f);
+    EXPECT_EQ(g.nz[k], 1.0f);
+    float u0 = has_uv0 ? float(i) / 8 : 0.0f, v0 = has_uv0 ? 1 - float(i) / 8 : 0.0f;
+    EXPECT_EQ(g.u0[k], u0);
+    EXPECT_EQ(g.v0[k], v0);
+    EXPECT_EQ(g.u1[k], has_uv1 ? 2.0f + float(i) : u0);
+    EXPECT_EQ(g.v1[k], has_uv1 ? 3.0f + float(i) : v0);
+    EXPECT_EQ(g.material[k], has_mat ? i % 3 : 0);
+  }
+}
+
+Scene scene_with_materials(std::size_t n) {
+  Scene s;
+  s.materials.resize(n);
+  return s;
+}
+
+// Expects `f` to throw InputError whose message holds every one of `parts`.
+template <class F>
+void expect_input_error(F f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
+    for (const std::string& p : parts) EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// G-buffer
+
+TEST_F(FilesTest, GBufferRoundTripIsBitExact) {
+  unsigned seed = std::random_device{}();
+  std::cout << "GBufferRoundTripIsBitExact seed " << seed << "\n";
+  RecordProperty("seed", std::to_string(seed));
+  std::mt19937 rng(seed);
+  // Any finite float bit pattern (denormals and -0 included), so the test sees every exponent.
+  auto any_finite = [&]() {
+    for (;;) {
+      float f = std::bit_cast<float>(uint32_t(rng()));
+      if (std::isfinite(f)) return f;
+    }
+  };
+  int w = 1 + int(rng() % 70), h = 1 + int(rng() % 50);
+  GBuffer g(w, h);
+  std::uniform_int_distribution<int32_t> mat(-(1 << 24), 1 << 24);  // exact as float
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    for (std::vector<float>* p : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1})
+      (*p)[i] = any_finite();
+    g.material[i] = mat(rng);
+    if (rng() % 5 == 0) {  // background: the reader stores material 0 there
+      g.nx[i] = g.ny[i] = g.nz[i] = 0.0f;
+      g.material[i] = 0;
+    }
+  }
+  std::string file = path("g.exr");
+  write_gbuffer(g, file);
+  EXPECT_EQ(listing(), std::vector<std::string>{"g.exr"});  // no temporary left behind
+  GBuffer r = read_gbuffer(file);
+  ASSERT_EQ(r.width, w);
+  ASSERT_EQ(r.height, h);
+  auto same_bits = [](const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  };
+  EXPECT_TRUE(same_bits(g.px, r.px));
+  EXPECT_TRUE(same_bits(g.py, r.py));
+  EXPECT_TRUE(same_bits(g.pz, r.pz));
+  EXPECT_TRUE(same_bits(g.nx, r.nx));
+  EXPECT_TRUE(same_bits(g.ny, r.ny));
+  EXPECT_TRUE(same_bits(g.nz, r.nz));
+  EXPECT_TRUE(same_bits(g.u0, r.u0));
+  EXPECT_TRUE(same_bits(g.v0, r.v0));
+  EXPECT_TRUE(same_bits(g.u1, r.u1));
+  EXPECT_TRUE(same_bits(g.v1, r.v1));
+  EXPECT_EQ(g.material, r.material);
+
+  // The file holds exactly SPEC s.5's channel names.
+  auto in = OIIO::ImageInput::open(file);
+  ASSERT_TRUE(in);
+  std::vector<std::string> names = in->spec().channelnames;
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "mat", "uv0.U", "uv0.V",
+                                             "uv1.U", "uv1.V"}));
+  EXPECT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
+}
+
+TEST_F(FilesTest, WriteGBufferOverwritesAndFailsCleanly) {
+  GBuffer g(2, 2);
+  g.nz.assign(4, 1.0f);
+  std::string file = path("g.exr");
+  write_gbuffer(g, file);
+  g.px[3] = 7.0f;
+  write_gbuffer(g, file);  // replaces the old file
+  EXPECT_EQ(read_gbuffer(file).px[3], 7.0f);
+  EXPECT_EQ(listing(), std::vector<std::string>{"g.exr"});
+
+  EXPECT_THROW(write_gbuffer(g, path("missing/g.exr")), Error);
+  EXPECT_FALSE(fs::exists(path("missing")));
+  GBuffer bad = g;
+  bad.ny.pop_back();
+  EXPECT_THROW(write_gbuffer(bad, path("bad.exr")), InputError);
+  EXPECT_EQ(listing(), std::vector<std::string>{"g.exr"});
+}
+
+struct GoldenCase {
+  const char* name;
+  int width, height;
+  std::size_t background;  // counted here once with OIIO's Python bindings
+  int max_material;
+};
+
+TEST(GoldenGBuffer, ReadsBothCases) {
+  for (GoldenCase c : {GoldenCase{"lecture", 48, 32, 1119, 1}, GoldenCase{"many7", 64, 36, 448, 3}}) {
+    SCOPED_TRACE(c.name);
+    std::string dir = std::string(CLSHADE_GOLDEN_DIR) + "/" + c.name;
+    GBuffer g = read_gbuffer(dir + "/gbuffer.exr");
+    ASSERT_EQ(g.width, c.width);
+    ASSERT_EQ(g.height, c.height);
+    std::size_t background = 0;
+    int max_material = -1;
+    for (std::size_t i = 0; i < g.pixels(); ++i) {
+      if (is_background(g, i)) {
+        ++background;
+        EXPECT_EQ(g.material[i], 0);
+      } else {
+        EXPECT_GE(g.material[i], 0);
+        max_material = std::max(max_material, int(g.material[i]));
+      }
+    }
+    EXPECT_EQ(background, c.background);
+    EXPECT_EQ(max_material, c.max_material);
+    std::ifstream scene_file(dir + "/scene.json");
+    nlohmann::json scene = nlohmann::json::parse(scene_file);
+    EXPECT_NO_THROW(validate_gbuffer(g, scene_with_materials(scene["materials"].size()), c.name));
+    EXPECT_THROW(validate_gbuffer(g, scene_with_materials(std::size_t(c.max_material)), c.name), InputError);
+  }
+  // Two pixels read with Python as a second opinion (centre of each image; row 0 at the top).
+  GBuffer l = read_gbuffer(std::string(CLSHADE_GOLDEN_DIR) + "/lecture/gbuffer.exr");
+  std::size_t i = 16 * 48 + 24;
+  EXPECT_EQ(l.nx[i], 1.0f);
+  EXPECT_EQ(l.px[i], 1.0f);
+  EXPECT_FLOAT_EQ(l.py[i], 0.24628727f);
+  EXPECT_FLOAT_EQ(l.pz[i], 0.5630155f);
+  EXPECT_FLOAT_EQ(l.u0[i], 0.7815078f);
+  EXPECT_FLOAT_EQ(l.v1[i], 1.2462872f);
+  EXPECT_TRUE(is_background(l, 0));
+  GBuffer m = read_gbuffer(std::string(CLSHADE_GOLDEN_DIR) + "/many7/gbuffer.exr");
+  i = 18 * 64 + 32;
+  EXPECT_EQ(m.ny[i], 1.0f);
+  EXPECT_FLOAT_EQ(m.px[i], 0.16784799f);
+  EXPECT_FLOAT_EQ(m.pz[i], -1.3648165f);
+  EXPECT_FLOAT_EQ(m.v0[i], -0.6824083f);
+  EXPECT_TRUE(is_background(m, 0));
+  EXPECT_FALSE(is_background(m, m.pixels() - 1));
+}
+
+TEST_F(FilesTest, ChannelsInAnyOrder) {
+  Channels c = standard_channels();
+  Channels shuffled;
+  for (int k : {10, 3, 8, 0, 5, 1, 9, 7, 2, 6, 4}) shuffled.add(c.names[std::size_t(k)], c.planes[std::size_t(k)]);
+  shuffled.add("Z", plane_of(kN, [](int) { return 9.0f; }));  // other channels are ignored
+  shuffled.add("extra.R", plane_of(kN, [](int) { return 9.0f; }));
+  write_exr(path("g.exr"), kW, kH, shuffled.names, shuffled.planes);
+  expect_standard(read_gbuffer(path("g.exr")));
+}
+
+TEST_F(FilesTest, HalfAndTiledChannels) {
+  Channels c = standard_channels();
+  write_exr(path("half.exr"), kW, kH, c.names, c.planes, OIIO::TypeDesc::HALF);
+  expect_standard(read_gbuffer(path("half.exr")));
+  write_exr(path("tiled.exr"), kW, kH, c.names, c.planes, OIIO::TypeDesc::FLOAT, true);
+  expect_standard(read_gbuffer(path("tiled.exr")));
+}
+
+TEST_F(FilesTest, AbsentChannelsTakeTheirDefaults) {
+  Channels c = standard_channels();
+  Channels no_uv1 = without(c, {"uv1.U", "uv1.V"});
+  write_exr(path("a.exr"), kW, kH, no_uv1.names, no_uv1.planes);
+  expect_standard(read_gbuffer(path("a.exr")), true, false, true);
+
+  Channels no_uv0_mat = without(c, {"uv0.U", "uv0.V", "uv1.U", "uv1.V", "mat"});
+  write_exr(path("b.exr"), kW, kH, no_uv0_mat.names, no_uv0_mat.planes);
+  expect_standard(read_gbuffer(path("b.exr")), false, false, false);
+
+  // uv0 absent but uv1 present: uv0 = 0, uv1 as stored.
+  Channels only_uv1 = without(c, {"uv0.U", "uv0.V"});
+  write_exr(path("c.exr"), kW, kH, only_uv1.names, only_uv1.planes);
+  GBuffer g = read_gbuffer(path("c.exr"));
+  EXPECT_EQ(g.u0[5], 0.0f);
+  EXPECT_EQ(g.u1[5], 7.0f);
+}
+
+TEST_F(FilesTest, MissingRequiredChannelIsNamed) {
+  Channels c = standard_channels();
+  for (const char* name : {"P.X", "N.Z"}) {
+    Channels d = without(c, {name});
+    write_exr(path("g.exr"), kW, kH, d.names, d.planes);
+    try {
+      read_gbuffer(path("g.exr"));
+      ADD_FAILURE() << "no error for a missing " << name;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), name);
+      EXPECT_EQ(e.file(), path("g.exr"));
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+  Channels no_p = without(c, {"P.X", "P.Y", "P.Z"});
+  write_exr(path("g.exr"), kW, kH, no_p.names, no_p.planes);
+  expect_input_error([&] { read_gbuffer(path("g.exr")); }, {"P.X"});
+  expect_input_error([&] { read_gbuffer(path("nothing.exr")); }, {path("nothing.exr")});
+}
+
+Channels blender_layer(const std::string& layer, float offset) {
+  Channels c;
+  auto add = [&](const std::string& pass, float base) {
+    c.add(layer + "." + pass, plane_of(kN, [](int i) { return float(i); }));
+    for (float& v : c.planes.back()) v = v + base + offset;
+  };
+  add("Combined.R", 0);  // ignored
+  add("Position.X", 0);
+  add("Position.Y", 100);
+  add("Position.Z", 200);
+  add("Normal.X", 1);
+  add("Normal.Y", 1);
+  add("Normal.Z", 1);
+  add("UV.U", 300);
+  add("UV.V", 400);
+  c.add(layer + ".UV.A", plane_of(kN, [](int) { return 1.0f; }));
+  c.add(layer + ".IndexMA.X", plane_of(kN, [](int i) { return float(i % 2); }));
+  return c;
+}
+
+void expect_blender(const GBuffer& g, float offset) {
+  ASSERT_EQ(g.pixels(), std::size_t(kN));
+  for (int i = 0; i < kN; ++i) {
+    std::size_t k = std::size_t(i);
+    EXPECT_EQ(g.px[k], float(i) + offset);
+    EXPECT_EQ(g.py[k], float(i) + 100 + offset);
+    EXPECT_EQ(g.pz[k], float(i) + 200 + offset);
+    EXPECT_EQ(g.nx[k], float(i) + 1 + offset);
+    EXPECT_EQ(g.u0[k], float(i) + 300 + offset);
+    EXPECT_EQ(g.v0[k], float(i) + 400 + offset);
+    EXPECT_EQ(g.u1[k], g.u0[k]);  // Blender writes one UV set
+    EXPECT_EQ(g.v1[k], g.v0[k]);
+    EXPECT_EQ(g.material[k], i % 2);
+  }
+}
+
+TEST_F(FilesTest, BlenderPassNames) {
+  for (const char* layer : {"ViewLayer", "ViewLayer.001"}) {
+    SCOPED_TRACE(layer);
+    Channels c = blender_layer(layer, 0);
+    write_exr(path("b.exr"), kW, kH, c.names, c.planes);
+    expect_blender(read_gbuffer(path("b.exr")), 0);
+    expect_blender(read_gbuffer(path("b.exr"), layer), 0);
+    expect_input_error([&] { read_gbuffer(path("b.exr"), "Other"); }, {"Other", layer});
+  }
+  // A missing pass is named the Blender way.
+  Channels c = without(blender_layer("ViewLayer.001", 0), {"ViewLayer.001.Normal.Y"});
+  write_exr(path("m.exr"), kW, kH, c.names, c.planes);
+  expect_input_error([&] { read_gbuffer(path("m.exr")); }, {"ViewLayer.001.Normal.Y"});
+}
+
+TEST_F(FilesTest, SeveralLayersNeedAChoice) {
+  Channels c = blender_layer("ViewLayer", 0);
+  Channels b = blender_layer("ViewLayer.001", 1000);
+  for (std::size_t k = 0; k < b.names.size(); ++k) c.add(b.names[k], b.planes[k]);
+  write_exr(path("two.exr"), kW, kH, c.names, c.planes);
+  expect_input_error([&] { read_gbuffer(path("two.exr")); }, {"\"ViewLayer\"", "\"ViewLayer.001\"", "layer"});
+  expect_blender(read_gbuffer(path("two.exr"), "ViewLayer"), 0);
+  expect_blender(read_gbuffer(path("two.exr"), "ViewLayer.001"), 1000);
+  expect_input_error([&] { read_gbuffer(path("two.exr"), "ViewLayer.002"); }, {"ViewLayer.002"});
+}
+
+TEST_F(FilesTest, MaterialRoundsHalvesAwayFromZero) {
+  Channels c = standard_channels();
+  std::vector<float>& mat = c.planes.back();
+  const float values[] = {1.5f, 2.49f, -0.5f, 2.5f, 0.49f, 3.0f, -1.5f, 0.5f};
+  const int expected[] = {2, 2, -1, 3, 0, 3, -2, 1};
+  for (int k = 0; k < 8; ++k) mat[std::size_t(k)] = values[k];
+  write_exr(path("g.exr"), kW, kH, c.names, c.planes);
+  GBuffer g = read_gbuffer(path("g.exr"));
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(g.material[std::size_t(k)], expected[k]) << values[k];
+  // -0.5 became -1 at pixel (2, 0); the first pixel in order that fails is reported.
+  expect_input_error([&] { validate_gbuffer(g, scene_with_materials(4), "g.exr"); },
+                     {"g.exr", "mat", "pixel (2, 0) has material index -1; the scene has 4 materials"});
+}
+
+TEST_F(FilesTest, NonFiniteMaterialOnlyMattersOnSurfaces) {
+  Channels c = standard_channels();
+  std::vector<float>& mat = c.planes.back();
+  mat[1] = kNaN;                                    // pixel (1, 0): made background below
+  c.planes[5][1] = 0.0f;                            // N.Z: no surface there
+  mat[6] = 3e9f;                                    // pixel (2, 1): out of int32 range
+  write_exr(path("g.exr"), kW, kH, c.names, c.planes);
+  expect_input_error([&] { read_gbuffer(path("g.exr")); }, {"mat", "pixel (2, 1)"});
+  mat[6] = kInf;
+  write_exr(path("g.exr"), kW, kH, c.names, c.planes);
+  expect_input_error([&] { read_gbuffer(path("g.exr")); }, {"mat", "pixel (2, 1)"});
+  mat[6] = 0.0f;
+  write_exr(path("g.exr"), kW, kH, c.names, c.planes);
+  GBuffer g = read_gbuffer(path("g.exr"));
+  EXPECT_EQ(g.material[1], 0);
+  EXPECT_TRUE(is_background(g, 1));
+}
+
+TEST(GBuffer, BackgroundPixels) {
+  GBuffer g(6, 1);
+  EXPECT_EQ(g.px.size(), 6u);
+  EXPECT_EQ(g.material.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_TRUE(is_background(g, i));  // zero-filled: zero normal
+    g.nz[i] = 1.0f;
+  }
+  g.ny[0] = 1e-30f;
+  g.nz[0] = 0.0f;  // tiny but not zero: a surface
+  g.px[1] = kNaN;
+  g.nx[2] = kInf;
+  g.pz[3] = -kInf;
+  g.ny[4] = kNaN;
+  EXPECT_FALSE(is_background(g, 0));
+  EXPECT_TRUE(is_background(g, 1));
+  EXPECT_TRUE(is_background(g, 2));
+  EXPECT_TRUE(is_background(g, 3));
+  EXPECT_TRUE(is_background(g, 4));
+  EXPECT_FALSE(is_background(g, 5));
+}
+
+TEST(GBuffer, ValidateRejectsOutOfRangeMaterialsAndBadPlanes) {
+  GBuffer g(3, 2);
+  g.nz.assign(6, 1.0f);
+  g.material = {0, 1, 2, 0, 1, 2};
+  EXPECT_NO_THROW(validate_gbuffer(g, scene_with_materials(3), "x.exr"));
+  g.material[4] = 3;
+  expect_input_error([&] { validate_gbuffer(g, scene_with_materials(3), "x.exr"); },
+                     {"x.exr", "mat", "pixel (1, 1) has material index 3; the scene has 3 materials"});
+  g.nz[4] = 0.0f;  // background: its index does not matter
+  EXPECT_NO_THROW(validate_gbuffer(g, scene_with_materials(3), "x.exr"));
+  g.u1.pop_back();
+  expect_input_error([&] { validate_gbuffer(g, scene_with_materials(3), "x.exr"); }, {"x.exr", "uv1.U"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output images
+
+Image test_image(int w, int h) {
+  Image img(w, h);
+  for (std::size_t i = 0; i < img.pixels(); ++i) {
+    float t = float(i) / float(img.pixels());
+    img.rgba[i * 4 + 0] = t;
+    img.rgba[i * 4 + 1] = 1.0f - t;
+    img.rgba[i * 4 + 2] = 0.5f * t + 0.2f;
+    img.rgba[i * 4 + 3] = i % 3 == 0 ? 0.0f : 1.0f;
+  }
+  // The edges of the 8-bit encoding: negative, above one, NaN, infinity.
+  img.rgba[0] = -0.5f;
+  img.rgba[1] = 7.0f;
+  img.rgba[2] = kNaN;
+  img.rgba[4] = kInf;
+  img.rgba[5] = 0.0031308f;
+  img.rgba[6] = 1e-6f;
+  return img;
+}
+
+TEST_F(FilesTest, ExrRoundTripIsExact) {
+  Image img = test_image(9, 5);
+  img.rgba[2] = 1e30f;  // HDR, stored as it is
+  img.rgba[8] = -3.0f;
+  write_image(img, path("o.exr"));
+  write_image(img, path("O.EXR"));  // extensions are case-insensitive
+  for (const char* name : {"o.exr", "O.EXR"}) {
+    ImageD back = read_image(path(name));
+    ASSERT_EQ(back.width, 9);
+    ASSERT_EQ(back.height, 5);
+    for (std::size_t k = 0; k < img.rgba.size(); ++k) EXPECT_EQ(back.rgba[k], double(img.rgba[k])) << k;
+  }
+  EXPECT_EQ(listing(), (std::vector<std::string>{"O.EXR", "o.exr"}));
+  auto in = OIIO::ImageInput::open(path("o.exr"));
+  ASSERT_TRUE(in);
+  EXPECT_EQ(in->spec().nchannels, 4);
+  EXPECT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
+}
+
+// The bytes an 8-bit output must hold for a linear value (alpha never sRGB-encoded).
+int expected_byte(float v, bool srgb) {
+  if (srgb) return encode_srgb8(v);
+  if (!(v > 0)) return 0;
+  return v >= 1 ? 255 : int(std::lround(double(v) * 255));
+}
+
+// read_image gives byte b as exactly b / 255.0.
+long byte_of(double v) {
+  EXPECT_EQ(v, std::round(v * 255.0) / 255.0);  // read_image divides in double
+  return std::lround(v * 255.0);
+}
+
+void expect_8bit(const Image& img, const ImageD& back, bool srgb, bool alpha) {
+  ASSERT_EQ(back.width, img.width);
+  ASSERT_EQ(back.height, img.height);
+  for (std::size_t i = 0; i < img.pixels(); ++i) {
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(byte_of(back.rgba[i * 4 + std::size_t(c)]), expected_byte(img.rgba[i * 4 + std::size_t(c)], srgb))
+          << "pixel " << i << " channel " << c;
+    EXPECT_EQ(byte_of(back.rgba[i * 4 + 3]), alpha ? expected_byte(img.rgba[i * 4 + 3], false) : 255) << i;
+  }
+}
+
+TEST_F(FilesTest, PngAndTiffHoldTheEncodedBytes) {
+  Image img = test_image(16, 8);
+  write_image(img, path("o.png"));
+  expect_8bit(img, read_image(path("o.png")), true, true);
+  write_image(img, path("raw.png"), Encoding::Raw);
+  expect_8bit(img, read_image(path("raw.png")), false, true);
+  write_image(img, path("o.tif"));
+  expect_8bit(img, read_image(path("o.tif")), true, true);
+  write_image(img, path("o.TIFF"), Encoding::Raw);
+  expect_8bit(img, read_image(path("o.TIFF")), false, true);
+  // Spot checks of encode_srgb8 itself.
+  EXPECT_EQ(encode_srgb8(0.0), 0);
+  EXPECT_EQ(encode_srgb8(1.0), 255);
+  EXPECT_EQ(encode_srgb8(0.5), 188);  // 1.055 * 0.5^(1/2.4) - 0.055 = 0.7354 -> 187.5..
+  EXPECT_EQ(encode_srgb8(0.0031308), 10);  // 12.92 * 0.0031308 * 255 = 10.31
+  EXPECT_EQ(encode_srgb8(std::nan("")), 0);
+  EXPECT_EQ(encode_srgb8(-1.0), 0);
+  EXPECT_EQ(encode_srgb8(1e30), 255);
+  EXPECT_EQ(listing(), (std::vector<std::string>{"o.TIFF", "o.png", "o.tif", "raw.png"}));
+}
+
+TEST_F(FilesTest, JpegLoads) {
+  Image img(32, 16);
+  for (std::size_t i = 0; i < img.pixels(); ++i)
+    for (int c = 0; c < 4; ++c) img.rgba[i * 4 + std::size_t(c)] = 0.25f;  // flat: JPEG keeps it closely
+  for (const char* name : {"o.jpg", "o.JPEG"}) {
+    write_image(img, path(name));
+    ImageD back = read_image(path(name));
+    ASSERT_EQ(back.width, 32);
+    ASSERT_EQ(back.height, 16);
+    auto in = OIIO::ImageInput::open(path(name));
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().nchannels, 3);  // JPEG has no alpha
+    for (std::size_t i = 0; i < back.pixels(); ++i) {
+      EXPECT_NEAR(back.rgba[i * 4] * 255, encode_srgb8(0.25), 2.0);
+      EXPECT_EQ(back.rgba[i * 4 + 3], 1.0);  // RGB gets A = 1
+    }
+  }
+}
+
+TEST_F(FilesTest, ReadImageReplicatesGrey) {
+  OIIO::ImageSpec spec(2, 1, 1, OIIO::TypeDesc::UINT8);
+  const uint8_t bytes[2] = {0, 51};
+  auto out = OIIO::ImageOutput::create(path("grey.png"));
+  ASSERT_TRUE(out);
+  ASSERT_TRUE(out->open(path("grey.png"), spec));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, bytes));
+  ASSERT_TRUE(out->close());
+  ImageD g = read_image(path("grey.png"));
+  const double expected[8] = {0, 0, 0, 1, 0.2, 0.2, 0.2, 1};
+  ASSERT_EQ(g.rgba.size(), 8u);
+  for (int k = 0; k < 8; ++k) EXPECT_DOUBLE_EQ(g.rgba[std::size_t(k)], expected[k]) << k;
+  EXPECT_THROW(read_image(path("none.png")), InputError);
+}
+
+TEST_F(FilesTest, FailedWritesLeaveNothing) {
+  Image img = test_image(4, 4);
+  try {
+    write_image(img, path("o.bmp"));
+    ADD_FAILURE() << "no error for .bmp";
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find(path("o.bmp")), std::string::npos) << m;
+    EXPECT_NE(m.find(".png"), std::string::npos) << m;
+    EXPECT_NE(m.find(".exr"), std::string::npos) << m;
+  }
+  EXPECT_THROW(write_image(img, path("noextension")), Error);
+  for (const char* name : {"missing/o.exr", "missing/o.png", "missing/o.jpg"})
+    EXPECT_THROW(write_image(img, path(name)), Error) << name;
+  EXPECT_TRUE(listing().empty());
+}
+
+TEST(ImageConversion, DoubleAndFloat) {
+  Image f(2, 1);
+  f.rgba = {0.1f, 2, 3, 1, -4, 5, 6, 0};
+  ImageD d = to_double(f);
+  EXPECT_EQ(d.width, 2);
+  EXPECT_EQ(d.rgba[0], double(0.1f));
+  Image back = to_float(d);
+  EXPECT_EQ(back.width, 2);
+  EXPECT_EQ(back.height, 1);
+  EXPECT_EQ(back.rgba, f.rgba);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Error figures
+
+TEST(CompareImages, IdenticalImages) {
+  ImageD a = to_double(test_image(5, 4));
+  a.rgba[2] = 0.3;  // the reference is finite
+  a.rgba[4] = 0.6;
+  ErrorStats s = compare_images(a, a);
+  EXPECT_EQ(s.pixels, 20u);
+  EXPECT_EQ(s.max_abs, 0);
+  EXPECT_EQ(s.max_rel, 0);
+  EXPECT_EQ(s.rmse, 0);
+  EXPECT_TRUE(std::isinf(s.psnr) && s.psnr > 0);
+  EXPECT_EQ(s.srgb8_differ, 0u);
+  EXPECT_EQ(s.srgb8_max_steps, 0);
+  EXPECT_EQ(s.alpha_differ, 0u);
+  EXPECT_EQ(s.nonfinite, 0u);
+  nlohmann::json j = nlohmann::json::parse(s.to_json());
+  EXPECT_TRUE(j["psnr"].is_null());
+  EXPECT_EQ(j["psnr_infinite"], true);
+  EXPECT_EQ(j["rmse"], 0.0);
+  EXPECT_NE(s.to_text().find("inf"), std::string::npos);
+}
+
+TEST(CompareImages, KnownDifferences) {
+  // 2x2 reference of mid-grey, surfaces everywhere.
+  ImageD ref(2, 2), test(2, 2);
+  for (std::size_t i = 0; i < 4; ++i)
+    for (int c = 0; c < 4; ++c) ref.rgba[i * 4 + std::size_t(c)] = c == 3 ? 1.0 : 0.5;
+  test = ref;
+  test.rgba[1 * 4 + 0] = 0.5 + 0.02;   // pixel (1, 0), R: +0.02
+  test.rgba[3 * 4 + 2] = 0.5 - 0.1;    // pixel (1, 1), B: -0.1
+  test.rgba[2 * 4 + 3] = 0.0;          // pixel (0, 1): alpha flips
+  test.rgba[0 * 4 + 3] = 1.2;          // pixel (0, 0): alpha differs by 0.2 only
+  ErrorStats s = compare_images(ref, test, 0.25);
+  EXPECT_EQ(s.width, 2);
+  EXPECT_NEAR(s.max_abs, 0.1, 1e-15);
+  EXPECT_EQ(s.worst_pixel, 3u);
+  EXPECT_NEAR(s.max_rel, 0.1 / 0.5, 1e-15);
+  double rmse = std::sqrt((0.02 * 0.02 + 0.1 * 0.1) / 12.0);
+  EXPECT_NEAR(s.rmse, rmse, 1e-15);
+  EXPECT_NEAR(s.psnr, 20 * std::log10(1 / rmse), 1e-12);
+  // 8-bit: 0.5 -> 188; 0.52 -> 1.055 * 0.52^(1/2.4) - 0.055 = 0.7484 -> 190.8 -> 191 (3 steps);
+  // 0.4 -> 0.6653 -> 169.7 -> 170 (18 steps).
+  EXPECT_EQ(encode_srgb8(0.5), 188);
+  EXPECT_EQ(encode_srgb8(0.52), 191);
+  EXPECT_EQ(encode_srgb8(0.4), 170);
+  EXPECT_EQ(s.srgb8_differ, 2u);
+  EXPECT_EQ(s.srgb8_max_steps, 18);
+  EXPECT_EQ(s.srgb8_steps_hist[0], 0u);
+  EXPECT_EQ(s.srgb8_steps_hist[1], 0u);
+  EXPECT_EQ(s.srgb8_steps_hist[2], 1u);
+  EXPECT_EQ(s.srgb8_steps_hist[3], 1u);
+  EXPECT_EQ(s.alpha_differ, 1u);
+  EXPECT_EQ(s.nonfinite, 0u);
+  EXPECT_NE(s.to_text().find("at pixel (1, 1)"), std::string::npos) << s.to_text();
+
+  // The relative error ignores channels at or below the floor.
+  ImageD dark = ref, dark_test = ref;
+  dark.rgba[0] = 1e-4;
+  dark_test.rgba[0] = 2e-4;
+  ErrorStats d = compare_images(dark, dark_test, 1e-3);
+  EXPECT_EQ(d.max_rel, 0);
+  EXPECT_NEAR(d.max_abs, 1e-4, 1e-18);
+  EXPECT_EQ(d.srgb8_differ, 1u);  // 1e-4 -> 0.33 -> 0; 2e-4 -> 0.66 -> 1
+  EXPECT_EQ(d.srgb8_steps_hist[0], 1u);
+
+  nlohmann::json j = nlohmann::json::parse(s.to_json());
+  EXPECT_EQ(j["srgb8_differ"], 2);
+  EXPECT_EQ(j["alpha_differ"], 1);
+  EXPECT_EQ(j["worst_pixel"], 3);
+  EXPECT_EQ(j["srgb8_steps_hist"], (nlohmann::json{0, 0, 1, 1}));
+  EXPECT_NEAR(j["psnr"].get<double>(), s.psnr, 1e-9);
+}
+
+TEST(CompareImages, NonFiniteTestValues) {
+  ImageD ref(3, 1), test(3, 1);
+  test.rgba[0] = std::nan("");
+  test.rgba[5] = std::numeric_limits<double>::infinity();
+  ErrorStats s = compare_images(ref, test);
+  EXPECT_EQ(s.nonfinite, 2u);
+  EXPECT_TRUE(std::isinf(s.max_abs));
+  EXPECT_EQ(s.worst_pixel, 0u);
+  EXPECT_TRUE(std::isinf(s.rmse));
+  EXPECT_FALSE(std::isinf(s.psnr) && s.psnr > 0);
+  EXPECT_EQ(s.srgb8_differ, 1u);  // NaN encodes as 0 like the reference; inf as 255
+  nlohmann::json j = nlohmann::json::parse(s.to_json());
+  EXPECT_EQ(j["psnr_infinite"], false);
+  EXPECT_EQ(j["nonfinite"], 2);
+}
+
+TEST(CompareImages, SizesMustMatch) {
+  EXPECT_THROW(compare_images(ImageD(2, 2), ImageD(2, 3)), Error);
+}

@@ -1,1 +1,314 @@
-// placeholder: being written
+// G-buffer EXR reading and writing (SPEC section 5) and its checks against a scene.
+#include <OpenImageIO/imageio.h>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "clshade/error.hpp"
+#include "clshade/gbuffer.hpp"
+#include "clshade/scene.hpp"
+
+namespace clshade {
+
+void GBuffer::resize(int w, int h) {
+  width = w;
+  height = h;
+  std::size_t n = pixels();
+  for (std::vector<float>* plane : {&px, &py, &pz, &nx, &ny, &nz, &u0, &v0, &u1, &v1}) plane->assign(n, 0.0f);
+  material.assign(n, 0);
+}
+
+bool is_background(const GBuffer& g, std::size_t i) {
+  float p[3] = {g.px[i], g.py[i], g.pz[i]};
+  float n[3] = {g.nx[i], g.ny[i], g.nz[i]};
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(p[k]) || !std::isfinite(n[k])) return true;
+  return n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f;
+}
+
+namespace {
+
+// The ten float planes in file channel order, with the names write_gbuffer gives them.
+constexpr int kSlots = 11;  // P.X P.Y P.Z N.X N.Y N.Z uv0.U uv0.V uv1.U uv1.V mat
+const char* const kSlotNames[kSlots] = {"P.X",   "P.Y",   "P.Z",   "N.X",   "N.Y", "N.Z",
+                                         "uv0.U", "uv0.V", "uv1.U", "uv1.V", "mat"};
+enum Slot { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, MAT };
+
+std::vector<float>* slot_plane(GBuffer& g, int slot) {
+  std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  return planes[slot];
+}
+const std::vector<float>* slot_plane(const GBuffer& g, int slot) {
+  return slot_plane(const_cast<GBuffer&>(g), slot);
+}
+
+// A channel name split as SPEC s.5 says: the last two dot-separated parts name the pass and
+// its component, everything before is the (Blender view) layer, which may itself hold dots.
+struct ChannelName {
+  std::string layer, pass, component;
+};
+
+ChannelName split_channel(const std::string& name) {
+  ChannelName c;
+  std::size_t last = name.rfind('.');
+  if (last == std::string::npos) {
+    c.pass = name;  // "mat": one part
+    return c;
+  }
+  c.component = name.substr(last + 1);
+  std::size_t before = last == 0 ? std::string::npos : name.rfind('.', last - 1);
+  if (before == std::string::npos) {
+    c.pass = name.substr(0, last);
+  } else {
+    c.layer = name.substr(0, before);
+    c.pass = name.substr(before + 1, last - before - 1);
+  }
+  // "<layer>.mat": the material channel has a single part of its own.
+  if (c.component == "mat") {
+    c.layer = name.substr(0, last);
+    c.pass = "mat";
+    c.component.clear();
+  }
+  return c;
+}
+
+// Where a channel goes, as (slot, priority): our own names win over Blender's in one layer
+// (priority 0 before 1). Returns slot -1 for channels we ignore (Blender's UV.A among them).
+std::pair<int, int> classify(const ChannelName& c) {
+  static const std::map<std::pair<std::string, std::string>, std::pair<int, int>> table = {
+      {{"P", "X"}, {PX, 0}},         {{"P", "Y"}, {PY, 0}},        {{"P", "Z"}, {PZ, 0}},
+      {{"N", "X"}, {NX, 0}},         {{"N", "Y"}, {NY, 0}},        {{"N", "Z"}, {NZ, 0}},
+      {{"uv0", "U"}, {U0, 0}},       {{"uv0", "V"}, {V0, 0}},      {{"uv1", "U"}, {U1, 0}},
+      {{"uv1", "V"}, {V1, 0}},       {{"mat", ""}, {MAT, 0}},      {{"Position", "X"}, {PX, 1}},
+      {{"Position", "Y"}, {PY, 1}},  {{"Position", "Z"}, {PZ, 1}}, {{"Normal", "X"}, {NX, 1}},
+      {{"Normal", "Y"}, {NY, 1}},    {{"Normal", "Z"}, {NZ, 1}},   {{"UV", "U"}, {U0, 1}},
+      {{"UV", "V"}, {V0, 1}},        {{"IndexMA", "X"}, {MAT, 1}},
+  };
+  auto it = table.find({c.pass, c.component});
+  return it == table.end() ? std::pair<int, int>{-1, 0} : it->second;
+}
+
+// The channels one layer provides: file channel index per slot (-1: absent), with the names
+// they had, for messages.
+struct LayerChannels {
+  int channel[kSlots] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+  int priority[kSlots] = {};
+  std::string name[kSlots];
+  bool blender = false;  // has Blender pass names: name missing channels the Blender way
+};
+
+std::string join(const std::set<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "\"" : ", \"") + n + "\"";
+  return s;
+}
+
+// The name a missing channel is reported under: the layer's own naming style.
+std::string expected_name(const std::string& layer, const LayerChannels& lc, int slot) {
+  static const char* const blender[kSlots] = {"Position.X", "Position.Y", "Position.Z", "Normal.X",
+                                               "Normal.Y",   "Normal.Z",   "UV.U",       "UV.V",
+                                               "uv1.U",      "uv1.V",      "IndexMA.X"};
+  std::string base = lc.blender ? blender[slot] : kSlotNames[slot];
+  return layer.empty() ? base : layer + "." + base;
+}
+
+// Picks the layer SPEC s.5 reads: the one named, or the only one that provides a position.
+const std::string& choose_layer(const std::map<std::string, LayerChannels>& layers, const std::string& path,
+                                const std::string& wanted) {
+  std::set<std::string> all, with_position;
+  for (const auto& [name, lc] : layers) {
+    all.insert(name);
+    if (lc.channel[PX] >= 0 || lc.channel[PY] >= 0 || lc.channel[PZ] >= 0) with_position.insert(name);
+  }
+  if (!wanted.empty()) {
+    auto it = layers.find(wanted);
+    if (it == layers.end())
+      throw InputError(path, "layer",
+                       "no view layer \"" + wanted + "\" in the file" +
+                           (all.empty() ? std::string(" (it has no G-buffer channels)")
+                                        : "; its layers: " + join(all)));
+    return it->first;
+  }
+  if (with_position.size() > 1)
+    throw InputError(path, "layer",
+                     "the file has several view layers with a position pass (" + join(with_position) +
+                         "); choose one (--layer NAME)");
+  if (with_position.empty()) throw InputError(path, "P.X", "missing channel (the position is required)");
+  return layers.find(*with_position.begin())->first;
+}
+
+// Converts the file's float material value to an index; background pixels get 0 whatever
+// the file holds there (Blender leaves garbage, and NaN, where nothing was hit).
+void fill_material(GBuffer& g, const std::vector<float>& values, const std::string& path,
+                   const std::string& channel) {
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    if (is_background(g, i)) {
+      g.material[i] = 0;
+      continue;
+    }
+    double v = values[i];
+    double r = std::isfinite(v) ? std::round(v) : v;  // std::round: halves away from zero
+    if (!std::isfinite(r) || r < double(std::numeric_limits<int32_t>::min()) ||
+        r > double(std::numeric_limits<int32_t>::max())) {
+      int x = int(i % std::size_t(g.width)), y = int(i / std::size_t(g.width));
+      throw InputError(path, channel,
+                       "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has material value " +
+                           std::to_string(v) + ", which is not a finite 32-bit integer");
+    }
+    g.material[i] = int32_t(r);
+  }
+}
+
+void check_planes(const GBuffer& g, const std::string& name) {
+  if (g.width < 0 || g.height < 0)
+    throw InputError(name, "size", "negative size " + std::to_string(g.width) + "x" + std::to_string(g.height));
+  std::size_t n = g.pixels();
+  for (int s = 0; s < MAT; ++s)
+    if (slot_plane(g, s)->size() != n)
+      throw InputError(name, kSlotNames[s],
+                       "plane has " + std::to_string(slot_plane(g, s)->size()) + " values; expected " +
+                           std::to_string(n) + " (" + std::to_string(g.width) + "x" + std::to_string(g.height) +
+                           ")");
+  if (g.material.size() != n)
+    throw InputError(name, "mat",
+                     "plane has " + std::to_string(g.material.size()) + " values; expected " + std::to_string(n));
+}
+
+// A fresh name next to `path` (same folder, so the final rename stays on one file system).
+// Not mkstemp: its file would keep mode 0600 after the rename; the writer creates the file
+// with the usual umask instead.
+std::string make_temp_name(const std::string& path) {
+  static const char digits[] = "0123456789abcdef";
+  std::random_device rd;
+  for (;;) {
+    std::string tmp = path + ".tmp-";
+    for (int k = 0; k < 8; ++k) tmp += digits[rd() % 16];
+    std::error_code ec;
+    if (!std::filesystem::exists(tmp, ec)) return tmp;
+  }
+}
+
+}  // namespace
+
+GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
+  using namespace OIIO;
+  auto in = ImageInput::open(path);
+  if (!in) throw InputError(path, "", "cannot read the G-buffer: " + OIIO::geterror());
+  const ImageSpec& spec = in->spec();
+  if (spec.deep) throw InputError(path, "", "deep images are not G-buffers");
+  if (spec.depth > 1) throw InputError(path, "", "volume images are not G-buffers");
+
+  // Sort the channels into layers and slots.
+  std::map<std::string, LayerChannels> layers;
+  for (int c = 0; c < spec.nchannels; ++c) {
+    const std::string& name = spec.channelnames[c];
+    ChannelName cn = split_channel(name);
+    auto [slot, priority] = classify(cn);
+    if (slot < 0) continue;
+    LayerChannels& lc = layers[cn.layer];
+    if (priority == 1) lc.blender = true;
+    if (lc.channel[slot] >= 0 && lc.priority[slot] <= priority) continue;  // e.g. mat beats IndexMA.X
+    lc.channel[slot] = c;
+    lc.priority[slot] = priority;
+    lc.name[slot] = name;
+  }
+  const std::string& chosen = choose_layer(layers, path, layer);
+  const LayerChannels& lc = layers.at(chosen);
+  for (int s = PX; s <= NZ; ++s)
+    if (lc.channel[s] < 0) throw InputError(path, expected_name(chosen, lc, s), "missing channel (required)");
+  // A coordinate pair is one thing: half of it is more likely a broken file than "absent".
+  for (int s : {U0, U1}) {
+    if ((lc.channel[s] < 0) != (lc.channel[s + 1] < 0)) {
+      int missing = lc.channel[s] < 0 ? s : s + 1;
+      throw InputError(path, expected_name(chosen, lc, missing),
+                       "missing channel (its pair " + lc.name[missing == s ? s + 1 : s] + " is present)");
+    }
+  }
+
+  // Read only the span of channels we use, as float whatever the file stores (half or float).
+  int chbegin = spec.nchannels, chend = 0;
+  for (int s = 0; s < kSlots; ++s)
+    if (lc.channel[s] >= 0) chbegin = std::min(chbegin, lc.channel[s]), chend = std::max(chend, lc.channel[s] + 1);
+  int span = chend - chbegin;
+  GBuffer g(spec.width, spec.height);
+  std::vector<float> data(g.pixels() * std::size_t(span));
+  if (!in->read_image(0, 0, chbegin, chend, TypeDesc::FLOAT, data.data()))
+    throw InputError(path, "", "cannot read the pixels: " + in->geterror());
+  in->close();
+
+  auto extract = [&](int channel, std::vector<float>& plane) {
+    for (std::size_t i = 0; i < g.pixels(); ++i) plane[i] = data[i * std::size_t(span) + std::size_t(channel - chbegin)];
+  };
+  for (int s = PX; s <= V1; ++s)
+    if (lc.channel[s] >= 0) extract(lc.channel[s], *slot_plane(g, s));
+  if (lc.channel[U1] < 0) {  // SPEC s.5: uv1 absent is uv0 (itself 0 when absent)
+    g.u1 = g.u0;
+    g.v1 = g.v0;
+  }
+  if (lc.channel[MAT] >= 0) {
+    std::vector<float> mat(g.pixels());
+    extract(lc.channel[MAT], mat);
+    fill_material(g, mat, path, lc.name[MAT]);
+  }
+  return g;
+}
+
+void write_gbuffer(const GBuffer& g, const std::string& path) {
+  using namespace OIIO;
+  check_planes(g, path);
+  if (g.width <= 0 || g.height <= 0) throw Error("cannot write " + path + ": the G-buffer is empty");
+
+  ImageSpec spec(g.width, g.height, kSlots, TypeDesc::FLOAT);
+  spec.channelnames.assign(kSlotNames, kSlotNames + kSlots);
+  spec.alpha_channel = -1;
+  spec.attribute("compression", "zip");
+  std::vector<float> data(g.pixels() * kSlots);
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    float* d = &data[i * kSlots];
+    for (int s = 0; s < MAT; ++s) d[s] = (*slot_plane(g, s))[i];
+    d[MAT] = float(g.material[i]);  // exact for |index| < 2^24
+  }
+
+  // Whole or not at all: write beside the file, then rename over it.
+  std::string tmp = make_temp_name(path);
+  std::string problem;
+  auto out = ImageOutput::create("openexr");  // the temporary name's extension says nothing
+  if (!out)
+    problem = "no EXR writer: " + OIIO::geterror();
+  else if (!out->open(tmp, spec) || !out->write_image(TypeDesc::FLOAT, data.data()) || !out->close())
+    problem = out->geterror();
+  out.reset();
+  std::error_code ec;
+  if (problem.empty()) {
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) problem = "cannot rename " + tmp + ": " + ec.message();
+  }
+  if (!problem.empty()) {
+    std::filesystem::remove(tmp, ec);
+    throw Error("cannot write " + path + ": " + problem);
+  }
+}
+
+void validate_gbuffer(const GBuffer& g, const Scene& scene, const std::string& name) {
+  check_planes(g, name);
+  std::size_t materials = scene.materials.size();
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    if (is_background(g, i)) continue;
+    int32_t m = g.material[i];
+    if (m < 0 || std::size_t(m) >= materials) {
+      int x = int(i % std::size_t(g.width)), y = int(i / std::size_t(g.width));
+      throw InputError(name, "mat",
+                       "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has material index " +
+                           std::to_string(m) + "; the scene has " + std::to_string(materials) + " materials");
+    }
+  }
+}
+
+}  // namespace clshade

@@ -9,6 +9,7 @@ namespace clshade {
 
 struct ErrorStats {
   std::size_t pixels = 0;
+  int width = 0, height = 0;  // of the images compared: worst_pixel as (x, y) in to_text()
   double max_abs = 0;         // over R, G, B
   double max_rel = 0;         // |t - r| / |r| over channels where |r| > rel_floor
   double rel_floor = 1e-3;
