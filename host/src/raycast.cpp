@@ -1,1 +1,273 @@
-// placeholder: being written
+// The analytic ray-caster of SPEC section 4: one primary ray per pixel centre against spheres,
+// planes and axis-aligned boxes, written into a G-buffer. Computed in double, stored as float.
+//
+// Rules decided here (SPEC s.4 and where it is silent):
+//  - The nearest hit at a distance t > 0 wins; on equal t the earlier object keeps the pixel
+//    (objects are visited in order and a later one replaces the hit only if strictly nearer).
+//  - Normals are the geometric outward ones and are never flipped toward the eye: a camera inside
+//    a sphere or box sees back faces whose normals point away from it.
+//  - Box: the hit distance comes from the slab test (entry distance, or the exit distance when
+//    the ray starts inside). The face, and so the normal and the UV axes, is then chosen from
+//    the hit point: the face plane it lies closest to (|p_k - min_k| or |max_k - p_k|). At an
+//    edge or corner, where two or three faces are equally close, the lowest axis (x, then y, then
+//    z) wins, and on one axis the min face before the max face.
+//  - A plane whose u_axis is parallel to its normal takes as T the world axis least aligned
+//    with the normal (x, y, z in that order on a tie), made perpendicular and unit.
+//  - A box with zero extent on an axis gives that axis's UV coordinate 0 (not 0 / 0).
+//  - A camera whose target equals its eye, or whose up is parallel to the view direction, and a
+//    non-positive width, height or field of view are input errors.
+#include "clshade/raycast.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "clshade/error.hpp"
+
+namespace clshade {
+namespace {
+
+struct V3 {
+  double x = 0, y = 0, z = 0;
+  double operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
+};
+
+V3 v3(const Vec3& a) { return {a[0], a[1], a[2]}; }
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double length(V3 a) { return std::sqrt(dot(a, a)); }
+V3 normalize(V3 a) { return (1 / length(a)) * a; }
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kNoHit = std::numeric_limits<double>::infinity();
+
+struct Ray {
+  V3 o, d;  // d unit
+  V3 at(double t) const { return o + t * d; }
+};
+
+// What a hit writes into the G-buffer.
+struct Surface {
+  V3 p, n;
+  double u = 0, v = 0;
+};
+
+// Pinhole camera at the eye looking at the target; vertical field of view.
+struct PinholeCamera {
+  V3 eye, forward, right, up;
+  double half_h = 0, half_w = 0;
+  int width = 0, height = 0;
+
+  // Through the centre (x + 0.5, y + 0.5) of pixel (x, y), y = 0 the top row.
+  Ray ray(int x, int y) const {
+    const double sx = (2 * (x + 0.5) / width - 1) * half_w;
+    const double sy = (1 - 2 * (y + 0.5) / height) * half_h;
+    return {eye, normalize(forward + sx * right + sy * up)};
+  }
+};
+
+PinholeCamera make_camera(const Scene& scene, const Geometry& geo) {
+  const std::string& file = scene.source;
+  if (geo.width <= 0 || geo.height <= 0)
+    throw InputError(file, "geometry.width", "width and height must be positive");
+  if (!(geo.camera.fov_deg > 0 && geo.camera.fov_deg < 180))
+    throw InputError(file, "geometry.camera.fov_deg", "expected a field of view in (0, 180) degrees");
+  PinholeCamera c;
+  c.eye = v3(scene.eye);
+  const V3 view = v3(geo.camera.target) - c.eye;
+  if (length(view) == 0) throw InputError(file, "geometry.camera.target", "the target must differ from the eye");
+  c.forward = normalize(view);
+  const V3 side = cross(c.forward, v3(geo.camera.up));
+  if (!(length(side) > 1e-12 * length(v3(geo.camera.up))))
+    throw InputError(file, "geometry.camera.up", "up must not be parallel to the view direction");
+  c.right = normalize(side);
+  c.up = cross(c.right, c.forward);
+  c.width = geo.width;
+  c.height = geo.height;
+  c.half_h = std::tan(geo.camera.fov_deg * kPi / 360);
+  c.half_w = c.half_h * geo.width / geo.height;
+  return c;
+}
+
+// The smallest root above zero of t^2 + 2 b t + cc = 0, or kNoHit. Uses the stable pair
+// q = -b -/+ sqrt(b^2 - cc) and cc / q rather than subtracting nearly equal values.
+double nearest_positive_root(double b, double cc) {
+  const double disc = b * b - cc;
+  if (disc < 0) return kNoHit;
+  const double sq = std::sqrt(disc);
+  const double q = b > 0 ? -b - sq : -b + sq;
+  if (q == 0) return kNoHit;  // both roots 0: the ray starts on the sphere, tangentially
+  double t0 = q, t1 = cc / q;
+  if (t0 > t1) std::swap(t0, t1);
+  if (t0 > 0) return t0;
+  if (t1 > 0) return t1;
+  return kNoHit;
+}
+
+double hit_sphere(const Object& s, const Ray& r) {
+  const V3 oc = r.o - v3(s.center);
+  return nearest_positive_root(dot(oc, r.d), dot(oc, oc) - s.radius * s.radius);
+}
+
+// Sphere UVs of SPEC s.4, with q = (P - center) / radius.
+Surface sphere_surface(const Object& s, V3 p) {
+  const V3 q = (1 / s.radius) * (p - v3(s.center));
+  Surface out;
+  out.p = p;
+  out.n = normalize(p - v3(s.center));  // outward, whatever side the eye is on
+  out.u = 0.5 + std::atan2(q.x, q.z) / (2 * kPi);
+  out.v = 0.5 + std::asin(std::clamp(q.y, -1.0, 1.0)) / kPi;
+  return out;
+}
+
+double hit_plane(const Object& pl, const Ray& r) {
+  const V3 n = normalize(v3(pl.normal));
+  const double denom = dot(r.d, n);
+  if (denom == 0) return kNoHit;  // parallel: never hits (or lies in the plane)
+  const double t = dot(v3(pl.point) - r.o, n) / denom;
+  return t > 0 ? t : kNoHit;
+}
+
+// The plane's tangent T: u_axis made perpendicular to n and unit (Gram-Schmidt).
+V3 plane_tangent(V3 n, V3 u_axis) {
+  V3 t = u_axis - dot(u_axis, n) * n;
+  if (length(t) > 1e-12 * length(u_axis)) return normalize(t);
+  // u_axis parallel to n: fall back on the world axis least aligned with n.
+  const V3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  int best = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::fabs(n[k]) < std::fabs(n[best])) best = k;
+  t = axes[best] - dot(axes[best], n) * n;
+  return normalize(t);
+}
+
+Surface plane_surface(const Object& pl, V3 p) {
+  const V3 n = normalize(v3(pl.normal));
+  const V3 T = plane_tangent(n, v3(pl.u_axis));
+  const V3 B = cross(n, T);
+  const V3 rel = p - v3(pl.point);
+  return {p, n, dot(rel, T), dot(rel, B)};
+}
+
+// Slab test: the entry distance if above zero, else the exit distance (the eye inside the box).
+double hit_box(const Object& b, const Ray& r) {
+  double t_near = -kNoHit, t_far = kNoHit;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = b.min[k], hi = b.max[k], o = r.o[k], d = r.d[k];
+    if (d == 0) {
+      if (o < lo || o > hi) return kNoHit;  // parallel to this slab and outside it
+      continue;
+    }
+    double t0 = (lo - o) / d, t1 = (hi - o) / d;
+    if (t0 > t1) std::swap(t0, t1);
+    t_near = std::max(t_near, t0);
+    t_far = std::min(t_far, t1);
+  }
+  if (t_near > t_far) return kNoHit;
+  if (t_near > 0) return t_near;
+  if (t_far > 0) return t_far;
+  return kNoHit;
+}
+
+// The face the hit point lies closest to decides the normal (see the file's comment for ties).
+Surface box_surface(const Object& b, V3 p) {
+  int axis = 0;
+  bool max_face = false;
+  double best = kNoHit;
+  for (int k = 0; k < 3; ++k) {
+    const double to_min = std::fabs(p[k] - b.min[k]);
+    const double to_max = std::fabs(b.max[k] - p[k]);
+    if (to_min < best) best = to_min, axis = k, max_face = false;
+    if (to_max < best) best = to_max, axis = k, max_face = true;
+  }
+  Surface out;
+  out.p = p;
+  double n[3] = {0, 0, 0};
+  n[axis] = max_face ? 1 : -1;
+  out.n = {n[0], n[1], n[2]};
+  // The other two axes, in SPEC's order: x: (z, y); y: (x, z); z: (x, y).
+  static constexpr int kUV[3][2] = {{2, 1}, {0, 2}, {0, 1}};
+  auto coord = [&](int i) {
+    const double extent = b.max[i] - b.min[i];
+    return extent != 0 ? (p[i] - b.min[i]) / extent : 0.0;
+  };
+  out.u = coord(kUV[axis][0]);
+  out.v = coord(kUV[axis][1]);
+  return out;
+}
+
+double hit(const Object& obj, const Ray& r) {
+  switch (obj.type) {
+    case ObjectType::Sphere:
+      return hit_sphere(obj, r);
+    case ObjectType::Plane:
+      return hit_plane(obj, r);
+    case ObjectType::Box:
+      return hit_box(obj, r);
+  }
+  return kNoHit;
+}
+
+Surface surface(const Object& obj, V3 p) {
+  switch (obj.type) {
+    case ObjectType::Sphere:
+      return sphere_surface(obj, p);
+    case ObjectType::Plane:
+      return plane_surface(obj, p);
+    case ObjectType::Box:
+      return box_surface(obj, p);
+  }
+  return {};
+}
+
+}  // namespace
+
+GBuffer raycast(const Scene& scene) {
+  if (!scene.geometry) throw InputError(scene.source, "geometry", "the scene has no geometry to ray-cast");
+  const Geometry& geo = *scene.geometry;
+  const PinholeCamera camera = make_camera(scene, geo);
+  for (std::size_t k = 0; k < geo.objects.size(); ++k) {
+    const int m = geo.objects[k].material;
+    if (m < 0 || std::size_t(m) >= scene.materials.size())
+      throw InputError(scene.source, "geometry.objects[" + std::to_string(k) + "].material",
+                       "expected a material index below " + std::to_string(scene.materials.size()));
+  }
+
+  GBuffer g;
+  g.resize(geo.width, geo.height);  // zero planes: a missed pixel is background, material 0
+  for (int y = 0; y < geo.height; ++y) {
+    for (int x = 0; x < geo.width; ++x) {
+      const Ray ray = camera.ray(x, y);
+      double best = kNoHit;
+      const Object* nearest = nullptr;
+      for (const Object& obj : geo.objects) {
+        const double t = hit(obj, ray);
+        if (t < best) best = t, nearest = &obj;  // strictly nearer: the earlier object wins ties
+      }
+      if (!nearest) continue;
+      const Surface s = surface(*nearest, ray.at(best));
+      const std::size_t i = std::size_t(y) * std::size_t(geo.width) + std::size_t(x);
+      g.px[i] = float(s.p.x), g.py[i] = float(s.p.y), g.pz[i] = float(s.p.z);
+      g.nx[i] = float(s.n.x), g.ny[i] = float(s.n.y), g.nz[i] = float(s.n.z);
+      g.u0[i] = g.u1[i] = float(s.u);
+      g.v0[i] = g.v1[i] = float(s.v);
+      g.material[i] = nearest->material;
+    }
+  }
+  return g;
+}
+
+GBuffer scene_gbuffer(const Scene& scene, const std::string& layer) {
+  if (scene.geometry) return raycast(scene);
+  if (scene.gbuffer.empty())
+    throw InputError(scene.source, "gbuffer", "the scene has neither `geometry` nor `gbuffer`");
+  GBuffer g = read_gbuffer(scene.gbuffer, layer);
+  validate_gbuffer(g, scene, scene.gbuffer);
+  return g;
+}
+
+}  // namespace clshade

@@ -1,1 +1,459 @@
-// placeholder: being written
+// The scalar reference of SPEC section 1, in double precision.
+//
+// Written to be read next to SPEC, not to be fast: one small function per term of the lighting
+// model, named as in the SPEC (and pbrt / the lecture). It shares no code with the kernels, so
+// that a mistake in one does not hide in the other.
+//
+// Robustness (SPEC s.2: finite results for all finite inputs, however extreme):
+//  - lengths are computed after scaling by the largest absolute component, so that vectors of
+//    length 1e-30 or 1e30 (and squared lengths up to 1e60 and beyond) neither underflow nor
+//    overflow;
+//  - the attenuation denominator adds only the terms whose coefficient is non-zero (0 * inf
+//    would be NaN for a light whose d^2 overflows), and an infinite denominator gives 0;
+//  - every direction used by the model is unit, so dot products stay in [-1, 1].
+#include "clshade/reference.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <numbers>
+
+#include "clshade/error.hpp"
+
+namespace clshade {
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// A tiny double vector, local to the reference.
+
+struct V3 {
+  double x = 0, y = 0, z = 0;
+};
+
+V3 v3(const Vec3& a) { return {a[0], a[1], a[2]}; }
+V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+V3 operator-(V3 a) { return {-a.x, -a.y, -a.z}; }
+V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
+V3 operator*(V3 a, V3 b) { return {a.x * b.x, a.y * b.y, a.z * b.z}; }  // component-wise (colours)
+double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+double max_abs(V3 a) { return std::max({std::fabs(a.x), std::fabs(a.y), std::fabs(a.z)}); }
+bool is_finite(V3 a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
+
+// |a| without overflow or underflow of the squares: scale by the largest component first.
+double length(V3 a) {
+  const double m = max_abs(a);
+  if (m == 0 || !std::isfinite(m)) return m;
+  const V3 s = (1 / m) * a;
+  return m * std::sqrt(dot(s, s));
+}
+
+// a / |a|, or `fallback` where a is zero (the degenerate directions of SPEC s.1).
+V3 normalize_or(V3 a, V3 fallback) {
+  const double m = max_abs(a);
+  if (m == 0 || !std::isfinite(m)) return fallback;
+  const V3 s = (1 / m) * a;  // exact-ish scaling into [-1, 1] before squaring
+  return (1 / std::sqrt(dot(s, s))) * s;
+}
+
+// Clamps a cosine computed from unit vectors that rounding may have pushed just outside [-1, 1].
+double clamp_cos(double c) { return std::min(std::max(c, -1.0), 1.0); }
+
+// x^s with SPEC s.1's special cases: 0^0 = 1 and 0^s = 0 for s > 0 (std::pow agrees; kept
+// explicit because the rule is the SPEC's, not the library's).
+double power(double x, double s) {
+  if (s == 0) return 1;
+  if (x == 0) return 0;
+  return std::pow(x, s);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Section 3: textures.
+
+// The float32 wrap of SPEC s.3, each operation its own float expression (the project builds with
+// -ffp-contract=off, so nothing is fused): the nearest filter must pick exactly the texel the
+// kernels pick, including at texel edges.
+float wrap_coordinate_f(float u, Wrap wrap) {
+  if (!std::isfinite(u)) u = 0.0f;
+  switch (wrap) {
+    case Wrap::Repeat: {
+      const float fl = std::floor(u);
+      const float x = u - fl;
+      return x;
+    }
+    case Wrap::Clamp:
+      return std::min(std::max(u, 0.0f), 1.0f);
+    case Wrap::Mirror: {
+      const float half = u / 2.0f;
+      const float fl = std::floor(half);
+      const float twice = 2.0f * fl;
+      const float w = u - twice;
+      return w < 1.0f ? w : 2.0f - w;
+    }
+  }
+  return 0.0f;
+}
+
+// i = min(floor(x * W), W - 1), in float32 as written in SPEC s.3.
+int nearest_index_f(float x, int size) {
+  const float scaled = x * static_cast<float>(size);
+  const float fl = std::floor(scaled);
+  const float last = static_cast<float>(size - 1);
+  const float i = std::min(fl, last);
+  return std::max(0, static_cast<int>(i));  // x >= 0 always; the max only guards the cast
+}
+
+// The same wrap in double, for the bilinear filter (continuous at texel edges: no float needed).
+double wrap_coordinate_d(double u, Wrap wrap) {
+  if (!std::isfinite(u)) u = 0.0;
+  switch (wrap) {
+    case Wrap::Repeat:
+      return u - std::floor(u);
+    case Wrap::Clamp:
+      return std::min(std::max(u, 0.0), 1.0);
+    case Wrap::Mirror: {
+      const double w = u - 2.0 * std::floor(u / 2.0);
+      return w < 1.0 ? w : 2.0 - w;
+    }
+  }
+  return 0.0;
+}
+
+// A texel index of the bilinear footprint wrapped again by the same mode (SPEC s.3).
+long long wrap_index(long long i, long long size, Wrap wrap) {
+  switch (wrap) {
+    case Wrap::Repeat: {
+      const long long k = i % size;
+      return k < 0 ? k + size : k;
+    }
+    case Wrap::Clamp:
+      return std::min(std::max(i, 0LL), size - 1);
+    case Wrap::Mirror: {
+      const long long period = 2 * size;
+      long long k = i % period;
+      if (k < 0) k += period;
+      return k < size ? k : period - 1 - k;
+    }
+  }
+  return 0;
+}
+
+using RGBA = std::array<double, 4>;
+
+// Texel at column i and "j counted from v = 0": under flip_y, v = 0 is the image's bottom row.
+RGBA texel(const Texture& t, long long i, long long j) {
+  const long long row = t.flip_y ? (t.height - 1 - j) : j;
+  const std::size_t k = (std::size_t(row) * std::size_t(t.width) + std::size_t(i)) * 4;
+  return {t.texels[k], t.texels[k + 1], t.texels[k + 2], t.texels[k + 3]};
+}
+
+RGBA sample_nearest(const Texture& t, float u, float v) {
+  const int i = nearest_index_f(wrap_coordinate_f(u, t.wrap), t.width);
+  const int j = nearest_index_f(wrap_coordinate_f(v, t.wrap), t.height);
+  return texel(t, i, j);
+}
+
+RGBA sample_bilinear(const Texture& t, float u, float v) {
+  // OpenGL's texel centres at half-integers: t = x * W - 0.5.
+  const double tx = wrap_coordinate_d(u, t.wrap) * t.width - 0.5;
+  const double ty = wrap_coordinate_d(v, t.wrap) * t.height - 0.5;
+  const double fx = std::floor(tx), fy = std::floor(ty);
+  const double wx = tx - fx, wy = ty - fy;
+  const long long i0 = wrap_index((long long)fx, t.width, t.wrap);
+  const long long i1 = wrap_index((long long)fx + 1, t.width, t.wrap);
+  const long long j0 = wrap_index((long long)fy, t.height, t.wrap);
+  const long long j1 = wrap_index((long long)fy + 1, t.height, t.wrap);
+  const RGBA a = texel(t, i0, j0), b = texel(t, i1, j0), c = texel(t, i0, j1), d = texel(t, i1, j1);
+  RGBA out{};
+  for (int k = 0; k < 4; ++k) {
+    const double bottom = (1 - wx) * a[k] + wx * b[k];
+    const double top = (1 - wx) * c[k] + wx * d[k];
+    out[k] = (1 - wy) * bottom + wy * top;
+  }
+  return out;
+}
+
+const Texture& texture_at(const Scene& scene, int index) {
+  if (index < 0 || std::size_t(index) >= scene.textures.size())
+    throw InputError(scene.source, "texture", "material names texture " + std::to_string(index) +
+                                                  ", the scene has " + std::to_string(scene.textures.size()));
+  return scene.textures[std::size_t(index)];
+}
+
+// T of SPEC s.3: mix of two textures, one texture alone (texture1 alone is sampled at uv1), or 1.
+RGBA texture_colour(const Scene& scene, const Material& m, float u0, float v0, float u1, float v1) {
+  const bool has0 = m.texture0 >= 0, has1 = m.texture1 >= 0;
+  if (has0 && has1) {
+    const RGBA a = reference_sample(texture_at(scene, m.texture0), u0, v0);
+    const RGBA b = reference_sample(texture_at(scene, m.texture1), u1, v1);
+    RGBA out{};
+    for (int k = 0; k < 4; ++k) out[k] = (1 - m.mix) * a[k] + m.mix * b[k];
+    return out;
+  }
+  if (has0) return reference_sample(texture_at(scene, m.texture0), u0, v0);
+  if (has1) return reference_sample(texture_at(scene, m.texture1), u1, v1);
+  return {1, 1, 1, 1};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Section 1: the lighting model.
+
+constexpr double kPi = std::numbers::pi;
+
+// SPEC s.1: background where N is zero or P or N holds a NaN or infinity. The reference checks
+// the rule itself (rather than calling is_background) so that it stays an independent oracle.
+bool background_pixel(V3 p, V3 n) { return !is_finite(p) || !is_finite(n) || (n.x == 0 && n.y == 0 && n.z == 0); }
+
+// f_att = min(1 / (c1 + c2 d + c3 d^2), 1); a zero denominator gives 1. Terms with a zero
+// coefficient are left out so that 0 * inf (d^2 overflowing) cannot make a NaN; an infinite
+// denominator gives 0.
+double attenuation(const Vec3& c, double d) {
+  double denom = c[0];
+  if (c[1] != 0) denom += c[1] * d;
+  if (c[2] != 0) denom += (c[2] * d) * d;
+  if (denom == 0) return 1;
+  return std::min(1 / denom, 1.0);
+}
+
+// cos(cutoff): exact at 90 degrees (the half-space cos_a >= 0), where std::cos(pi / 2) would be
+// 6e-17 and exclude cos_a = 0.
+double cos_cutoff(double cutoff_deg) {
+  if (cutoff_deg == 90) return 0;
+  if (cutoff_deg == 0) return 1;
+  return std::cos(cutoff_deg * kPi / 180);
+}
+
+// The spot factor: max(cos_a, 0)^e inside the cone cos_a >= cos(cutoff), else 0; with cutoff 180
+// (no cone) it is 1 whatever e (OpenGL's fixed-function spot).
+double spot_factor(const Light& light, V3 L) {
+  if (light.cutoff_deg == 180) return 1;
+  const V3 D = normalize_or(v3(light.direction), V3{});
+  if (D.x == 0 && D.y == 0 && D.z == 0) return 0;  // a cone without an axis lights nothing
+  const double cos_a = clamp_cos(dot(-L, D));
+  if (cos_a < cos_cutoff(light.cutoff_deg)) return 0;
+  return power(std::max(cos_a, 0.0), light.exponent);
+}
+
+// Lambert's cosine law: max(n.L, 0).
+double lambert(V3 n, V3 L) { return std::max(dot(n, L), 0.0); }
+
+// Phong 1975: R = 2 (n.L) n - L, S = max(R.V, 0)^s.
+double phong(V3 n, V3 L, V3 V, double s) {
+  const V3 R = (2 * dot(n, L)) * n - L;
+  return power(std::max(clamp_cos(dot(R, V)), 0.0), s);
+}
+
+// The half vector H = (L + V) / |L + V|; false where L + V = 0.
+bool half_vector(V3 L, V3 V, V3& H) {
+  const V3 sum = L + V;
+  if (max_abs(sum) == 0) return false;
+  H = normalize_or(sum, V3{});
+  return true;
+}
+
+// Blinn-Phong: S = max(n.H, 0)^s; 0 where L + V = 0.
+double blinn_phong(V3 n, V3 L, V3 V, double s) {
+  V3 H;
+  if (!half_vector(L, V, H)) return 0;
+  return power(std::max(clamp_cos(dot(n, H)), 0.0), s);
+}
+
+// Beckmann distribution D = exp(-(1 - c^2) / (c^2 m^2)) / (pi m^2 c^4), c = n.H in (0, 1].
+// Where the exponential underflows D is 0 (returned before the c^4 that could underflow too, which
+// would make 0 / 0). m^2 is kept at least DBL_MIN so that an absurdly small roughness stays finite.
+double beckmann(double c, double m) {
+  const double c2 = c * c;
+  const double m2 = std::max(m * m, DBL_MIN);
+  const double tan2 = std::max(1 - c2, 0.0) / c2;
+  const double e = std::exp(-tan2 / m2);
+  if (e == 0) return 0;
+  return e / (kPi * m2 * c2 * c2);
+}
+
+// Schlick's Fresnel approximation F = f0 + (1 - f0) (1 - V.H)^5, per channel.
+V3 schlick(V3 f0, double VdotH) {
+  const double k = power(std::max(1 - VdotH, 0.0), 5);
+  return {f0.x + (1 - f0.x) * k, f0.y + (1 - f0.y) * k, f0.z + (1 - f0.z) * k};
+}
+
+// Cook-Torrance geometric attenuation G = min(1, 2 c (n.V) / (V.H), 2 c (n.L) / (V.H)).
+double cook_torrance_G(double c, double NdotV, double NdotL, double VdotH) {
+  return std::min({1.0, 2 * c * NdotV / VdotH, 2 * c * NdotL / VdotH});
+}
+
+// Cook-Torrance S = D F G / (4 n.V) (RGB because F is); 0 where n.V <= 0 or c = n.H <= 0.
+V3 cook_torrance(V3 n, V3 L, V3 V, const Material& m) {
+  const double NdotV = clamp_cos(dot(n, V));
+  if (NdotV <= 0) return {};
+  V3 H;
+  if (!half_vector(L, V, H)) return {};
+  const double c = clamp_cos(dot(n, H));
+  if (c <= 0) return {};
+  const double VdotH = clamp_cos(dot(V, H));  // = |L + V| / 2 > 0 here
+  if (VdotH <= 0) return {};
+  const double NdotL = clamp_cos(dot(n, L));
+  const double D = beckmann(c, m.roughness);
+  const V3 F = schlick(v3(m.f0), VdotH);
+  const double G = cook_torrance_G(c, NdotV, NdotL, VdotH);
+  return (D * (G / (4 * NdotV))) * F;
+}
+
+// S_i of SPEC s.1 for the material's model, without the n.L <= 0 cut (the caller applies it).
+V3 specular(const Material& m, V3 n, V3 L, V3 V) {
+  switch (m.specular) {
+    case SpecularModel::None:
+      return {};
+    case SpecularModel::Phong: {
+      const double s = phong(n, L, V, m.shininess);
+      return {s, s, s};
+    }
+    case SpecularModel::BlinnPhong: {
+      const double s = blinn_phong(n, L, V, m.shininess);
+      return {s, s, s};
+    }
+    case SpecularModel::CookTorrance:
+      return cook_torrance(n, L, V, m);
+  }
+  return {};
+}
+
+// The direction to a light and its attenuation (and spot factor) at P.
+struct Incidence {
+  V3 L;
+  double factor = 0;   // f_att times the spot factor
+  double distance = 0; // d for point and spot lights, inf for directional
+};
+
+Incidence incidence(const Light& light, V3 P, V3 n) {
+  Incidence in;
+  if (light.type == LightType::Directional) {
+    const V3 D = v3(light.direction);
+    if (max_abs(D) == 0) return in;  // no direction: the light contributes nothing
+    in.L = normalize_or(-D, n);
+    in.factor = 1;
+    in.distance = INFINITY;
+    return in;
+  }
+  const V3 toward = v3(light.position) - P;
+  in.distance = length(toward);
+  in.L = normalize_or(toward, n);  // d = 0: L = n
+  in.factor = attenuation(light.attenuation, in.distance);
+  if (light.type == LightType::Spot) in.factor *= spot_factor(light, in.L);
+  return in;
+}
+
+bool nonzero(V3 a) { return a.x != 0 || a.y != 0 || a.z != 0; }
+
+// How much this light's term could jump if float32 inputs put the pixel on the other side of a
+// discontinuity of the model within `margin` (see ReferenceOptions): 0 where it is not near one.
+// The caller flags the pixel only where the jump is not negligible against the pixel's value,
+// so a thousand lights with a faint highlight at their terminators flag nothing.
+double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 V, V3 T, const Incidence& in,
+                          double eye_distance, double margin) {
+  const V3 Ip = v3(light.intensity);
+  const double ip = max_abs(Ip);
+  const V3 S = m.specular == SpecularModel::None ? V3{} : specular(m, n, in.L, V);
+  const double spec = max_abs(v3(m.ks) * S);
+  const double whole = ip * (max_abs(v3(m.kd) * T) + spec);  // the light's term, unattenuated
+  // L = n for a light at the point, V = n for an eye there. float32 positions with clshade's
+  // hi + lo split of light and eye positions keep Q - P to ~2^-48 of |P|, hence 1e-10.
+  const double near_point = 1e-10 * std::max(1.0, max_abs(P));
+  if (light.type != LightType::Directional && in.distance < near_point) return whole;
+  if (eye_distance < near_point) return whole;
+  if (light.type == LightType::Spot && light.cutoff_deg != 180) {
+    const V3 D = normalize_or(v3(light.direction), V3{});
+    const double cos_a = dot(-in.L, D);
+    if (std::fabs(cos_a - cos_cutoff(light.cutoff_deg)) < margin) {
+      const double cone = light.exponent == 0 ? 1.0 : std::pow(std::max(cos_a, 0.0), light.exponent);
+      return attenuation(light.attenuation, in.distance) * cone * whole;
+    }
+  }
+  if (in.factor == 0) return 0;  // unlit by this light (outside its cone: checked above)
+  double jump = 0;
+  if (std::fabs(dot(n, in.L)) < margin) jump = std::max(jump, in.factor * ip * spec);  // S = 0 at n.L <= 0
+  // H undefined at L + V = 0, and ill-conditioned near it: float32's rounding of L and V (6e-8)
+  // turns H by 6e-8 / |L + V|, which s (or 2 / m^2) amplifies. Front-facing pixels lit from the
+  // front have |L + V| >= n.L + n.V; only back faces and double grazing come near.
+  // The highlight's relative error is then about s_eff theta 6e-8 / |L + V|, with theta the angle
+  // between n and H and s_eff the exponent's sharpness (s, or 2 / m^2 for Beckmann). That
+  // error, times the highlight, counts with the jumps against the pixel's value.
+  if (m.specular == SpecularModel::BlinnPhong || m.specular == SpecularModel::CookTorrance) {
+    const double lv = length(in.L + V);
+    if (lv < margin) {
+      jump = std::max(jump, in.factor * ip * spec);
+    } else {
+      const V3 H = (1.0 / lv) * (in.L + V);
+      const double theta = std::acos(std::clamp(dot(n, H), -1.0, 1.0));
+      const double sharpness = m.specular == SpecularModel::BlinnPhong
+                                   ? m.shininess
+                                   : 2.0 / std::max(m.roughness * m.roughness, 1e-300);
+      jump += sharpness * theta * 6e-8 / lv * in.factor * ip * spec;  // the likely error, not a jump
+    }
+  }
+  if (m.specular == SpecularModel::CookTorrance && std::fabs(dot(n, V)) < margin)
+    jump = std::max(jump, in.factor * ip * spec);  // D F G / (4 n.V) does not go to 0 as n.V -> 0
+  return jump;
+}
+
+}  // namespace
+
+std::array<double, 4> reference_sample(const Texture& texture, float u, float v) {
+  if (texture.width <= 0 || texture.height <= 0 ||
+      texture.texels.size() != std::size_t(texture.width) * std::size_t(texture.height) * 4)
+    throw InputError(texture.path, "texels", "expected width * height * 4 texel values");
+  return texture.filter == Filter::Nearest ? sample_nearest(texture, u, v) : sample_bilinear(texture, u, v);
+}
+
+ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOptions& options) {
+  const std::size_t count = g.pixels();
+  ImageD out(g.width, g.height);
+  if (options.near_discontinuity) options.near_discontinuity->assign(count, 0);
+  const V3 E = v3(scene.eye);
+  const V3 Ia = v3(scene.ambient);
+
+  for (std::size_t i = 0; i < count; ++i) {
+    double* px = &out.rgba[i * 4];
+    const V3 P{g.px[i], g.py[i], g.pz[i]};
+    const V3 N{g.nx[i], g.ny[i], g.nz[i]};
+    if (background_pixel(P, N)) {
+      px[0] = scene.background[0], px[1] = scene.background[1], px[2] = scene.background[2], px[3] = 0;
+      continue;
+    }
+    const int mi = g.material[i];
+    if (mi < 0 || std::size_t(mi) >= scene.materials.size())
+      throw InputError(scene.source, "mat", "pixel " + std::to_string(i) + " names material " + std::to_string(mi) +
+                                                ", the scene has " + std::to_string(scene.materials.size()));
+    const Material& m = scene.materials[std::size_t(mi)];
+    const RGBA t = texture_colour(scene, m, g.u0[i], g.v0[i], g.u1[i], g.v1[i]);
+    const V3 T{t[0], t[1], t[2]};
+    px[3] = 1;
+    if (!m.lit) {  // the lecture's multi-texture demo: T alone
+      px[0] = T.x, px[1] = T.y, px[2] = T.z;
+      continue;
+    }
+
+    const V3 n = normalize_or(N, N);  // N is non-zero and finite here
+    const double eye_distance = length(E - P);
+    const V3 V = normalize_or(E - P, n);  // eye at the point: V = n
+    const V3 kd = v3(m.kd), ks = v3(m.ks);
+    V3 I = Ia * v3(m.ka) * T;
+    double jump = 0;
+    for (const Light& light : scene.lights) {
+      const Incidence in = incidence(light, P, n);
+      if (options.near_discontinuity)
+        jump += discontinuity_jump(light, m, P, n, V, T, in, eye_distance, options.margin);
+      if (in.factor == 0) continue;
+      const double NdotL = dot(n, in.L);
+      const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
+      const V3 Ip = v3(light.intensity);
+      I = I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
+    }
+    px[0] = I.x, px[1] = I.y, px[2] = I.z;
+    // A jump below 1e-6 of the pixel's value is within any stated bound: not worth skipping.
+    if (options.near_discontinuity && jump > 1e-6 * std::max(max_abs(I), 1e-300))
+      (*options.near_discontinuity)[i] = 1;
+  }
+  return out;
+}
+
+}  // namespace clshade
