@@ -51,6 +51,23 @@ inline intN wrap_index(intN i, intN size, intN wrap) {
   return select(repeat, edge, wrap != TEX_REPEAT);
 }
 
+// Bilinear's t = x W - 0.5: returns floor(t) and sets *f = t - floor(t), the weight. Rounding
+// x W costs up to W * 6e-8 of the weight (2e-4 on a 4096-texel texture); the product's exact
+// error e = fma(x, W, -fl(x W)) is added back, and p - 0.5 is exact for p in [0.5, 2^23], so the
+// weight is as accurate as float allows. e can carry t across an integer: the fix-ups.
+inline intN bilinear_base(floatN x, floatN size, floatN* f) {
+  const floatN p = x * size;
+  const floatN e = fma(x, size, -p);
+  const floatN th = p - 0.5f;
+  floatN b = floor(th);
+  floatN w = (th - b) + e;
+  const intN under = w < 0.0f, over = w >= 1.0f;
+  b = select(select(b, b - 1.0f, under), b + 1.0f, over);
+  w = select(select(w, w + 1.0f, under), w - 1.0f, over);
+  *f = w;
+  return TO_INTN(b);
+}
+
 // One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
 inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
                             __global const float4* restrict texels) {
@@ -75,21 +92,23 @@ inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* r
   const floatN y = wrap_coordinate(v, wrap);
 
   // Nearest: i = min(floor(x W), W - 1). Bilinear: texel centres at half-integers.
-  intN i0 = TO_INTN(fmin(floor(x * Wf), Wf - 1.0f));
-  intN j0 = TO_INTN(fmin(floor(y * Hf), Hf - 1.0f));
+  // The max(., 0) is not in SPEC's formula, which assumes x >= 0: mirror's u - 2 floor(u / 2)
+  // is u itself for negative u of magnitude below 2^-148 (u / 2 rounds to -0), and the texel
+  // there is texel 0. The reference does the same.
+  intN i0 = TO_INTN(fmax(fmin(floor(x * Wf), Wf - 1.0f), 0.0f));
+  intN j0 = TO_INTN(fmax(fmin(floor(y * Hf), Hf - 1.0f), 0.0f));
   intN i1 = i0, j1 = j0;
   floatN fx = 0.0f, fy = 0.0f;
 #if HAS_LINEAR
   const intN linear = (flags & TEX_LINEAR) != 0;
-  const floatN tx = x * Wf - 0.5f, ty = y * Hf - 0.5f;
-  const floatN bx = floor(tx), by = floor(ty);
-  const intN li = TO_INTN(bx), lj = TO_INTN(by);
+  floatN fx_lin, fy_lin;
+  const intN li = bilinear_base(x, Wf, &fx_lin), lj = bilinear_base(y, Hf, &fy_lin);
   i0 = select(i0, wrap_index(li, W, wrap), linear);
   i1 = select(i1, wrap_index(li + 1, W, wrap), linear);
   j0 = select(j0, wrap_index(lj, H, wrap), linear);
   j1 = select(j1, wrap_index(lj + 1, H, wrap), linear);
-  fx = select(fx, tx - bx, linear);
-  fy = select(fy, ty - by, linear);
+  fx = select(fx, fx_lin, linear);
+  fy = select(fy, fy_lin, linear);
 #endif
   // flip_y: v = 0 is the image's bottom row.
   const intN r0 = select(j0, H - 1 - j0, flip), r1 = select(j1, H - 1 - j1, flip);

@@ -1,2 +1,350 @@
-#include <gtest/gtest.h>
-TEST(Placeholder, BeingWritten) { SUCCEED(); }
+// The kernels against the double reference: every SPEC s.1 feature alone, random combinations
+// (fresh seed each run, printed), odd image sizes, light counts 0 to 1000, extreme inputs, the
+// device-buffer path, every packet width, and the golden images. The bound is stated in
+// common.hpp (kRelative, kAbsolute).
+#include <CL/opencl.hpp>
+
+#include "common.hpp"
+
+namespace clshade::test {
+namespace {
+
+Scene one_material_scene(const Material& m) {
+  Scene s;
+  s.eye = {0.5, 1, 6};
+  s.ambient = {0.1, 0.12, 0.08};
+  s.background = {0.2, 0.3, 0.4};
+  s.materials.push_back(m);
+  return s;
+}
+
+Light point(Vec3 p, Vec3 att = {1, 0.1, 0.02}) {
+  Light l;
+  l.position = p;
+  l.attenuation = att;
+  l.intensity = {0.9, 0.8, 0.7};
+  return l;
+}
+
+Material shiny(SpecularModel model, double s = 32) {
+  Material m;
+  m.kd = {0.6, 0.5, 0.4};
+  m.ks = {0.5, 0.6, 0.7};
+  m.ka = {0.3, 0.3, 0.3};
+  m.shininess = s;
+  m.specular = model;
+  m.roughness = 0.3;
+  m.f0 = {0.04, 0.5, 0.9};
+  return m;
+}
+
+struct FeatureCase {
+  std::string name;
+  Scene scene;
+};
+
+std::vector<FeatureCase> feature_cases() {
+  std::vector<FeatureCase> cases;
+  auto add = [&](std::string name, Scene s) { cases.push_back({std::move(name), std::move(s)}); };
+  {
+    Scene s = one_material_scene(shiny(SpecularModel::Phong));
+    add("ambient_only_no_lights", s);
+  }
+  for (auto [name, model] : {std::pair{"phong", SpecularModel::Phong},
+                             {"blinn_phong", SpecularModel::BlinnPhong},
+                             {"cook_torrance", SpecularModel::CookTorrance},
+                             {"no_specular", SpecularModel::None}}) {
+    Scene s = one_material_scene(shiny(model));
+    s.lights.push_back(point({1, 2, 3}));
+    add(std::string("point_") + name, s);
+  }
+  {
+    Scene s = one_material_scene(shiny(SpecularModel::Phong));
+    Light l;
+    l.type = LightType::Directional;
+    l.direction = {0.3, -1, -0.5};
+    s.lights.push_back(l);
+    add("directional", s);
+  }
+  {
+    Scene s = one_material_scene(shiny(SpecularModel::BlinnPhong));
+    Light l = point({0, 0, 4});
+    l.type = LightType::Spot;
+    l.direction = {0, 0, -1};
+    l.cutoff_deg = 25;
+    l.exponent = 8;
+    s.lights.push_back(l);
+    add("spot", s);
+    s.lights[0].cutoff_deg = 180;  // no cone: factor 1 whatever the exponent
+    s.lights[0].direction = {0, 0, 1};
+    add("spot_cutoff_180", s);
+  }
+  {
+    Scene s = one_material_scene(shiny(SpecularModel::Phong));
+    s.lights.push_back(point({1, 2, 3}, {0, 0, 0}));  // zero denominator: f_att = 1
+    s.lights.push_back(point({-1, 1, 2}, {0.5, 0, 0}));  // constant attenuation, above 1 clamped
+    add("attenuation_edge_cases", s);
+  }
+  {
+    Material m = shiny(SpecularModel::Phong);
+    m.lit = false;
+    Scene s = one_material_scene(m);
+    s.lights.push_back(point({1, 2, 3}));
+    add("unlit_no_texture", s);
+  }
+  return cases;
+}
+
+TEST(KernelFeature, EachAloneAgreesWithReference) {
+  Random r("KernelFeature");
+  for (const auto& c : feature_cases()) {
+    const GBuffer g = random_gbuffer(r, 67, 31, 1);
+    expect_agreement(c.scene, g, c.name);
+  }
+}
+
+TEST(KernelFeature, TexturesAloneAgreeWithReference) {
+  Random r("KernelTextures");
+  for (Filter f : {Filter::Nearest, Filter::Linear})
+    for (Wrap w : {Wrap::Repeat, Wrap::Clamp, Wrap::Mirror})
+      for (bool flip : {true, false})
+        for (int slots : {1, 2, 3}) {  // texture0 alone, both, texture1 alone
+          Material m = shiny(SpecularModel::Phong);
+          Scene s = one_material_scene(m);
+          for (int k = 0; k < 2; ++k) {
+            Texture t = random_texture(r, r.integer(1, 9), r.integer(1, 9));
+            t.filter = f;
+            t.wrap = w;
+            t.flip_y = flip;
+            s.textures.push_back(t);
+          }
+          s.materials[0].texture0 = slots & 1 ? 0 : -1;
+          s.materials[0].texture1 = slots & 2 ? 1 : -1;
+          s.materials[0].mix = 0.3;
+          s.lights.push_back(point({1, 2, 3}));
+          const GBuffer g = random_gbuffer(r, 40, 20, 1);
+          expect_agreement(s, g, "texture filter " + std::to_string(int(f)) + " wrap " + std::to_string(int(w)) +
+                                     " flip " + std::to_string(flip) + " slots " + std::to_string(slots));
+        }
+}
+
+// Random scenes: every light type, specular model, texture mode and unlit materials mixed, with
+// 0, 1, 7, 64 and 1000 lights, on odd sizes (packets that do not fill the last LANES).
+TEST(KernelRandom, CombinationsAgreeWithReference) {
+  Random r("KernelRandom");
+  struct Size {
+    int w, h;
+  };
+  const std::vector<std::pair<int, Size>> runs = {
+      {0, {1, 1}},   {1, {1, 1}},    {7, {17, 3}},  {64, {17, 3}},  {1, {33, 7}},   {7, {64, 48}},
+      {64, {61, 29}}, {1000, {23, 11}}, {7, {641, 479}}, {0, {100, 3}}, {1, {641, 479}}, {64, {5, 97}}};
+  for (const auto& [lights, size] : runs) {
+    const int materials = r.integer(1, 6);
+    const Scene s = random_scene(r, lights, materials, r.integer(0, 3));
+    const GBuffer g = random_gbuffer(r, size.w, size.h, materials);
+    expect_agreement(s, g, std::to_string(lights) + " lights, " + std::to_string(size.w) + "x" + std::to_string(size.h));
+  }
+}
+
+// Every packet width gives the reference's answer; LANES = 1 is the GPU shape.
+TEST(KernelRandom, EveryPacketWidthAgrees) {
+  Random r("KernelLanes");
+  const Scene s = random_scene(r, 7, 4, 2);
+  const GBuffer g = random_gbuffer(r, 37, 13, 4);
+  for (int lanes : {1, 2, 4, 8, 16}) {
+    KernelConfig c = kernel_config(s, context());
+    c.lanes = lanes;
+    expect_agreement(s, g, "lanes " + std::to_string(lanes), &c);
+  }
+}
+
+// Feature switches only remove code: a kernel with every feature on gives the same image.
+TEST(KernelRandom, SpecialisedKernelEqualsGeneralOne) {
+  Random r("KernelSpecialised");
+  Scene s = random_scene(r, 5, 2, 1);
+  for (auto& m : s.materials) m.specular = SpecularModel::Phong;
+  const GBuffer g = random_gbuffer(r, 50, 9, 2);
+  Renderer special(context(), s);
+  KernelConfig all = kernel_config(s, context());
+  all.phong = all.blinn_phong = all.cook_torrance = all.textures = all.two_textures = true;
+  all.linear = all.clamp = all.mirror = all.unlit = true;
+  Renderer general(context(), s, all);
+  ASSERT_NE(special.config().build_options(), general.config().build_options());
+  const Image a = special.shade(g), b = general.shade(g);
+  for (size_t i = 0; i < a.rgba.size(); ++i) ASSERT_EQ(a.rgba[i], b.rgba[i]) << "value " << i;
+}
+
+// SPEC s.2's extreme inputs: all results finite, and still within the bound.
+TEST(KernelExtreme, StiffInputsStayFiniteAndAgree) {
+  Random r("KernelExtreme");
+  Material m = shiny(SpecularModel::Phong);
+  std::vector<std::pair<std::string, Scene>> cases;
+  auto base = [&](Material mat) { return one_material_scene(mat); };
+  {
+    Scene s = base(m);
+    s.lights.push_back(point({0, 0, 0}, {0, 0, 0}));  // a light at some surface points
+    s.lights.push_back(point({1e30, 1e30, 1e30}));
+    s.lights.push_back(point({-1e30, 2, 3}, {0, 0, 0}));  // far away, no attenuation
+    cases.push_back({"lights_at_point_and_1e30_away", s});
+  }
+  for (double sh : {0.0, 1e6}) {
+    for (SpecularModel model : {SpecularModel::Phong, SpecularModel::BlinnPhong}) {
+      Scene s = base(shiny(model, sh));
+      s.lights.push_back(point({0.3, 0.2, 4}));
+      cases.push_back({"shininess_" + std::to_string(sh), s});
+    }
+  }
+  {
+    Scene s = base(m);
+    Light l = point({1, 2, 3});
+    l.intensity = {1e30, 1e30, 1e30};
+    s.lights.push_back(l);
+    s.ambient = {1e30, 0, 1e30};
+    cases.push_back({"hdr_1e30", s});
+  }
+  {
+    Scene s = base(shiny(SpecularModel::CookTorrance));
+    for (int i = 0; i < 10000; ++i) s.lights.push_back(point(r.vec(-3, 3), {1, 0.5, 0.5}));
+    cases.push_back({"ten_thousand_lights", s});
+  }
+  for (const auto& [name, s] : cases) {
+    GBuffer g = random_gbuffer(r, name == "ten_thousand_lights" ? 4 : 41, 7, 1);
+    // Unnormalised normals of length 1e-30 and 1e30, grazing light from the point (0,0,0).
+    for (size_t i = 0; i < g.pixels(); i += 3) {
+      const float k = (i % 2) ? 1e-30f : 1e30f;
+      g.nx[i] *= k;
+      g.ny[i] *= k;
+      g.nz[i] *= k;
+    }
+    g.px[1] = g.py[1] = g.pz[1] = 0;  // exactly at the first light of the first case
+    g.nz[1] = 1;
+    g.material[1] = 0;
+    expect_agreement(s, g, name);
+  }
+}
+
+// Positions 1e7 from the origin: the eye and lights near the surface, far from the origin.
+TEST(KernelExtreme, FarFromOrigin) {
+  Random r("KernelFar");
+  Scene s = one_material_scene(shiny(SpecularModel::BlinnPhong));
+  const double o = 1e7;
+  s.eye = {o + 0.5, o + 1, o + 6};
+  s.lights.push_back(point({o + 1, o + 2, o + 3}));
+  GBuffer g = random_gbuffer(r, 33, 9, 1);
+  for (size_t i = 0; i < g.pixels(); ++i) {
+    g.px[i] = float(o + double(g.px[i]));
+    g.py[i] = float(o + double(g.py[i]));
+    g.pz[i] = float(o + double(g.pz[i]));
+  }
+  expect_agreement(s, g, "1e7 from the origin");
+}
+
+TEST(KernelErrors, MaterialIndexOutOfRangeIsAnError) {
+  Scene s = one_material_scene(shiny(SpecularModel::Phong));
+  GBuffer g(5, 5);
+  for (size_t i = 0; i < g.pixels(); ++i) g.nz[i] = 1;
+  g.material[7] = 1;  // the scene has one material
+  Renderer renderer(context(), s);
+  try {
+    renderer.shade(g);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("material index"), std::string::npos) << e.what();
+  }
+}
+
+TEST(KernelErrors, BuildFailureCarriesLog) {
+  try {
+    context().program("-DLANES=5");  // there is no float5: the build must fail
+    FAIL() << "no error";
+  } catch (const BuildError& e) {
+    EXPECT_NE(std::string(e.what()).find("clBuildProgram"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos) << e.what();
+    EXPECT_FALSE(e.log().empty());
+  }
+}
+
+TEST(KernelErrors, UnknownDeviceNamesTheDevices) {
+  try {
+    Context c("no-such-platform:no-such-device");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no OpenCL device matches"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(context().info().name), std::string::npos) << e.what();
+  }
+}
+
+// The device-buffer path: caller-owned cl::Buffers in and out, no copy; same image as the host
+// path, bit for bit. The output buffer is poisoned with NaN first.
+TEST(KernelDeviceBuffers, SameAsHostPath) {
+  Random r("KernelDevice");
+  const Scene s = random_scene(r, 7, 3, 2);
+  const GBuffer g = random_gbuffer(r, 45, 17, 3);
+  Renderer renderer(context(), s);
+  const Image host = renderer.shade(g);
+
+  const cl::Context& ctx = context().context();
+  cl_int err = CL_SUCCESS;
+  auto buffer = [&](const auto& v) {
+    cl::Buffer b(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]), const_cast<void*>(static_cast<const void*>(v.data())), &err);
+    EXPECT_EQ(err, CL_SUCCESS);
+    return b;
+  };
+  DeviceGBuffer d;
+  d.width = g.width;
+  d.height = g.height;
+  d.px = buffer(g.px), d.py = buffer(g.py), d.pz = buffer(g.pz);
+  d.nx = buffer(g.nx), d.ny = buffer(g.ny), d.nz = buffer(g.nz);
+  d.u0 = buffer(g.u0), d.v0 = buffer(g.v0), d.u1 = buffer(g.u1), d.v1 = buffer(g.v1);
+  d.material = buffer(g.material);
+  cl::Buffer out(ctx, CL_MEM_READ_WRITE, g.pixels() * 16, nullptr, &err);
+  ASSERT_EQ(err, CL_SUCCESS);
+  const cl_float nan = NAN;
+  ASSERT_EQ(context().queue().enqueueFillBuffer(out, nan, 0, g.pixels() * 16), CL_SUCCESS);
+  renderer.shade(d, out);
+  std::vector<float> got(g.pixels() * 4);
+  ASSERT_EQ(context().queue().enqueueReadBuffer(out, CL_TRUE, 0, got.size() * 4, got.data()), CL_SUCCESS);
+  for (size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], host.rgba[i]) << "value " << i;
+
+  // uv1 left null means uv1 = uv0.
+  GBuffer same = g;
+  same.u1 = g.u0;
+  same.v1 = g.v0;
+  const Image expect = renderer.shade(same);
+  d.u1 = cl::Buffer();
+  d.v1 = cl::Buffer();
+  renderer.shade(d, out);
+  ASSERT_EQ(context().queue().enqueueReadBuffer(out, CL_TRUE, 0, got.size() * 4, got.data()), CL_SUCCESS);
+  for (size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expect.rgba[i]) << "value " << i;
+}
+
+// The golden cases of ../shared/golden through the kernels.
+class Golden : public ::testing::TestWithParam<std::string> {};
+
+// Two checks: against clshade's reference on the golden G-buffer (the stated bound), and against
+// the outside implementation's expected.exr on every pixel once the textures are decoded the way
+// its generator decoded them (premultiplied alpha, OIIO's float scale: see test_reference.cpp;
+// clshade reads straight alpha, as SPEC s.3 says alpha does not affect lighting).
+TEST_P(Golden, KernelMatchesReferenceAndExpected) {
+  const std::string dir = std::string(CLSHADE_GOLDEN_DIR) + "/" + GetParam();
+  Scene s = load_scene(dir + "/scene.json");
+  const GBuffer g = scene_gbuffer(s);
+  const Agreement own = expect_agreement(s, g, GetParam() + " against the reference");
+
+  decode_like_golden(s);
+  const ImageD expected = read_image(dir + "/expected.exr");
+  Renderer renderer(context(), s);
+  Image k(g.width, g.height);
+  std::fill(k.rgba.begin(), k.rgba.end(), NAN);
+  renderer.shade(g, k);
+  const Agreement a = agreement(expected, k, {});
+  EXPECT_LE(a.worst_ratio, 1.0) << describe(a, expected, k);
+  EXPECT_EQ(a.nonfinite + a.unwritten, 0u);
+  std::cout << "[ golden   ] " << GetParam() << ": against the reference max abs " << own.max_abs << ", max rel "
+            << own.max_rel << "; against expected.exr max abs " << a.max_abs << ", max rel " << a.max_rel << "\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Golden, ::testing::Values("lecture", "many7"));
+
+}  // namespace
+}  // namespace clshade::test

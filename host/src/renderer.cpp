@@ -76,6 +76,10 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   cl_int err = CL_SUCCESS;
   kernel_ = cl::Kernel(program, "shade", &err);
   check(err, "clCreateKernel(shade)");
+  size_t max_group = 0;
+  check(kernel_.getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &max_group),
+        "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
+  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context.is_cpu() ? 8 : 64, max_group));
 
   // Lights, sorted by type so the kernel's loops have no branch on it.
   std::vector<float> points, directionals, spots;
@@ -246,9 +250,16 @@ void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl:
   arg(cl_float4{{background_[0], background_[1], background_[2], 0}});
   arg(counters_);
 
+  // The work-group size is set, not left to the runtime: PoCL's CPU device otherwise picks up to
+  // thousands of work-items per group and keeps their private arrays (the packet's lane
+  // buffers, about 2 KiB) on one thread's stack, which overflowed at 641 x 479 pixels. On a CPU
+  // a group is the unit one thread takes, and each work-item is already a packet of LANES
+  // pixels, so small groups lose nothing. The global size is padded; extra work-items return.
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
+  const size_t local = std::min(work_group_size_, packets);
+  const size_t global = (packets + local - 1) / local * local;
   cl::Event done;
-  check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(packets), cl::NullRange, nullptr, &done),
+  check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local), nullptr, &done),
         "clEnqueueNDRangeKernel(shade)");
   cl_int counts[2] = {0, 0};
   check(q.enqueueReadBuffer(counters_, CL_TRUE, 0, sizeof(counts), counts), "clEnqueueReadBuffer(counters)");

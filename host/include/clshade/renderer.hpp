@@ -62,6 +62,7 @@ class Renderer {
   KernelConfig config_;
   cl::Kernel kernel_;
   cl::Buffer point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_, counters_;
+  size_t work_group_size_ = 1;
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};

@@ -1,0 +1,282 @@
+#pragma once
+// Shared by the kernel tests: fresh random inputs (seed printed, CLSHADE_TEST_SEED repeats a
+// run), random scenes and G-buffers that use every SPEC feature, and the kernel-against-
+// reference check with its stated bound.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clshade/clshade.hpp"
+
+namespace clshade::test {
+
+// One seed per test binary run, fresh unless CLSHADE_TEST_SEED is set; printed so a failure can
+// be repeated.
+inline uint64_t seed() {
+  static const uint64_t s = [] {
+    uint64_t v;
+    if (const char* env = std::getenv("CLSHADE_TEST_SEED")) {
+      v = std::strtoull(env, nullptr, 10);
+    } else {
+      std::random_device rd;
+      v = (uint64_t(rd()) << 32) ^ rd();
+    }
+    std::cout << "[ seed     ] CLSHADE_TEST_SEED=" << v << "\n";
+    return v;
+  }();
+  return s;
+}
+
+// A generator for one test: the run's seed mixed with the test's own name.
+inline std::mt19937_64 rng_for(const std::string& name) {
+  std::seed_seq seq{seed(), uint64_t(std::hash<std::string>{}(name))};
+  return std::mt19937_64(seq);
+}
+
+inline Context& context() {
+  static Context c;
+  return c;
+}
+
+struct Random {
+  std::mt19937_64 g;
+  explicit Random(const std::string& name) : g(rng_for(name)) {}
+  double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); }
+  int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(g); }
+  bool chance(double p) { return uniform(0, 1) < p; }
+  Vec3 vec(double a, double b) { return {uniform(a, b), uniform(a, b), uniform(a, b)}; }
+  Vec3 unit() {
+    for (;;) {
+      Vec3 v = vec(-1, 1);
+      const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      if (l > 0.1 && l <= 1) return {v[0] / l, v[1] / l, v[2] / l};
+    }
+  }
+};
+
+// A texture made in code: random linear texels, W x H.
+inline Texture random_texture(Random& r, int w, int h) {
+  Texture t;
+  t.path = "random";
+  t.width = w;
+  t.height = h;
+  t.filter = r.chance(0.5) ? Filter::Nearest : Filter::Linear;
+  const int wrap = r.integer(0, 2);
+  t.wrap = wrap == 0 ? Wrap::Repeat : wrap == 1 ? Wrap::Clamp : Wrap::Mirror;
+  t.flip_y = r.chance(0.5);
+  t.texels.resize(size_t(w) * size_t(h) * 4);
+  for (auto& v : t.texels) v = r.uniform(0, 1);
+  return t;
+}
+
+inline Light random_light(Random& r) {
+  Light l;
+  const int type = r.integer(0, 2);
+  l.type = type == 0 ? LightType::Point : type == 1 ? LightType::Directional : LightType::Spot;
+  l.intensity = r.vec(0, 1);
+  if (l.type != LightType::Directional) {
+    l.position = r.vec(-4, 4);
+    l.attenuation = {r.uniform(0, 1.5), r.chance(0.7) ? r.uniform(0, 0.3) : 0.0,
+                     r.chance(0.7) ? r.uniform(0, 0.1) : 0.0};
+  }
+  if (l.type != LightType::Point) l.direction = r.unit();
+  if (l.type == LightType::Spot) {
+    l.cutoff_deg = r.chance(0.2) ? 180 : r.uniform(5, 90);
+    l.exponent = r.chance(0.2) ? 0 : r.uniform(0, 40);
+    // Aim the spot at the scene's middle so that its cone covers some pixels.
+    if (r.chance(0.7)) {
+      Vec3 d{-l.position[0], -l.position[1], -l.position[2]};
+      const double n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (n > 0) l.direction = {d[0] / n, d[1] / n, d[2] / n};
+    }
+  }
+  return l;
+}
+
+inline Material random_material(Random& r, int n_textures) {
+  Material m;
+  m.ka = r.vec(0, 1);
+  m.kd = r.vec(0, 1);
+  m.ks = r.vec(0, 1);
+  m.shininess = r.chance(0.1) ? 0 : r.uniform(1, 200);
+  const int model = r.integer(0, 3);
+  m.specular = model == 0   ? SpecularModel::Phong
+               : model == 1 ? SpecularModel::BlinnPhong
+               : model == 2 ? SpecularModel::CookTorrance
+                            : SpecularModel::None;
+  m.roughness = r.uniform(0.05, 1);
+  m.f0 = r.vec(0.02, 0.9);
+  m.lit = !r.chance(0.1);
+  if (n_textures > 0) {
+    m.texture0 = r.chance(0.7) ? r.integer(0, n_textures - 1) : -1;
+    m.texture1 = r.chance(0.5) ? r.integer(0, n_textures - 1) : -1;
+  }
+  m.mix = r.uniform(0, 1);
+  return m;
+}
+
+inline Scene random_scene(Random& r, int n_lights, int n_materials = 4, int n_textures = 3) {
+  Scene s;
+  s.eye = r.vec(-3, 3);
+  s.eye[2] += 6;
+  s.ambient = r.vec(0, 0.3);
+  s.background = r.vec(0, 1);
+  for (int i = 0; i < n_textures; ++i) s.textures.push_back(random_texture(r, r.integer(1, 40), r.integer(1, 40)));
+  for (int i = 0; i < n_materials; ++i) s.materials.push_back(random_material(r, n_textures));
+  for (int i = 0; i < n_lights; ++i) s.lights.push_back(random_light(r));
+  return s;
+}
+
+// Random surface points near the origin with random (unnormalised) normals facing the eye half
+// the time, uvs in [-3, 3], random materials, and ~5% background pixels of every kind.
+inline GBuffer random_gbuffer(Random& r, int w, int h, int n_materials) {
+  GBuffer g(w, h);
+  const float inf = INFINITY, nan = NAN;
+  for (size_t i = 0; i < g.pixels(); ++i) {
+    g.px[i] = float(r.uniform(-2, 2));
+    g.py[i] = float(r.uniform(-2, 2));
+    g.pz[i] = float(r.uniform(-1, 1));
+    const Vec3 n = r.unit();
+    const double len = r.chance(0.2) ? r.uniform(0.01, 100) : 1.0;
+    g.nx[i] = float(n[0] * len);
+    g.ny[i] = float(n[1] * len);
+    g.nz[i] = float(std::abs(n[2]) * len * (r.chance(0.8) ? 1 : -1));
+    g.u0[i] = float(r.uniform(-3, 3));
+    g.v0[i] = float(r.uniform(-3, 3));
+    g.u1[i] = float(r.uniform(-3, 3));
+    g.v1[i] = float(r.uniform(-3, 3));
+    g.material[i] = r.integer(0, n_materials - 1);
+    if (r.chance(0.05)) {
+      switch (r.integer(0, 3)) {
+        case 0: g.nx[i] = g.ny[i] = g.nz[i] = 0; break;
+        case 1: g.px[i] = nan; break;
+        case 2: g.ny[i] = inf; break;
+        default: g.pz[i] = -inf; g.material[i] = 12345; break;  // a background pixel's index is not read
+      }
+    }
+  }
+  return g;
+}
+
+// The stated bound of the float32 kernels against the double reference, per channel:
+//   |kernel - reference| <= kRelative * |reference| + kAbsolute * scale
+// where scale is the largest reference value in the image (at least 1). Why these figures:
+// every term of SPEC's sum is non-negative, so float32's relative rounding (6e-8 per operation)
+// stays relative through the sum; the terms' own error is dominated by x^s, whose error grows
+// like |log2 x^s| * 6e-8 with the compensated (1 - t)^s of kernels/numerics.cl (about 1e-6 for a
+// highlight 1e-6 of its peak), and by the direction of L and V (float32 positions). 2e-5 leaves
+// a factor of 10 over what the random tests measured. The absolute floor covers values that are
+// sums of large terms times a cosine near zero, where the relative error of the cosine is big.
+constexpr double kRelative = 2e-5;
+constexpr double kAbsolute = 1e-6;
+
+struct Agreement {
+  double max_abs = 0, max_rel = 0, worst_ratio = 0;  // worst |err| / bound
+  size_t worst_pixel = 0, skipped = 0, nonfinite = 0, unwritten = 0, checked = 0;
+};
+
+// Compares a kernel image with the reference, skipping pixels the reference marks as near a
+// discontinuity. Checks alpha exactly (1 surface, 0 background).
+inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<uint8_t>& near) {
+  Agreement a;
+  double scale = 1;
+  for (size_t i = 0; i < ref.pixels(); ++i)
+    for (int c = 0; c < 3; ++c) scale = std::max(scale, std::abs(ref.rgba[4 * i + size_t(c)]));
+  for (size_t i = 0; i < ref.pixels(); ++i) {
+    bool bad = false;
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(k.rgba[4 * i + size_t(c)])) bad = true;
+    if (bad) {
+      ++a.nonfinite;
+      a.worst_ratio = INFINITY;
+      a.worst_pixel = i;
+      continue;
+    }
+    if (k.rgba[4 * i + 3] != ref.rgba[4 * i + 3]) {
+      ++a.unwritten;
+      a.worst_ratio = INFINITY;
+      a.worst_pixel = i;
+      continue;
+    }
+    if (!near.empty() && near[i]) {
+      ++a.skipped;
+      continue;
+    }
+    ++a.checked;
+    for (int c = 0; c < 3; ++c) {
+      const double r = ref.rgba[4 * i + size_t(c)], v = k.rgba[4 * i + size_t(c)];
+      const double err = std::abs(v - r);
+      const double bound = kRelative * std::abs(r) + kAbsolute * scale;
+      a.max_abs = std::max(a.max_abs, err);
+      if (std::abs(r) > 1e-3 * scale) a.max_rel = std::max(a.max_rel, err / std::abs(r));
+      if (err / bound > a.worst_ratio) {
+        a.worst_ratio = err / bound;
+        a.worst_pixel = i;
+      }
+    }
+  }
+  return a;
+}
+
+inline std::string describe(const Agreement& a, const ImageD& ref, const Image& k) {
+  const size_t i = a.worst_pixel;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "checked %zu pixels, skipped %zu near discontinuities; max abs %.3g, max rel %.3g, worst "
+                "err/bound %.3g at pixel %zu (x %zu, y %zu): reference (%.9g %.9g %.9g %g) kernel (%.9g %.9g %.9g "
+                "%g); nonfinite %zu, alpha wrong %zu",
+                a.checked, a.skipped, a.max_abs, a.max_rel, a.worst_ratio, i, i % size_t(std::max(ref.width, 1)),
+                i / size_t(std::max(ref.width, 1)), ref.rgba[4 * i], ref.rgba[4 * i + 1], ref.rgba[4 * i + 2],
+                ref.rgba[4 * i + 3], double(k.rgba[4 * i]), double(k.rgba[4 * i + 1]), double(k.rgba[4 * i + 2]),
+                double(k.rgba[4 * i + 3]), a.nonfinite, a.unwritten);
+  return buf;
+}
+
+// Shades with the kernel (into a NaN-poisoned image) and the reference, and checks the bound.
+inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const std::string& what,
+                                  const KernelConfig* config = nullptr) {
+  Renderer renderer = config ? Renderer(context(), scene, *config) : Renderer(context(), scene);
+  Image k(g.width, g.height);
+  std::fill(k.rgba.begin(), k.rgba.end(), NAN);  // poison: every pixel must be written
+  renderer.shade(g, k);
+  std::vector<uint8_t> near;
+  ReferenceOptions opt;
+  opt.near_discontinuity = &near;
+  const ImageD ref = reference_shade(scene, g, opt);
+  const Agreement a = agreement(ref, k, near);
+  EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
+  EXPECT_EQ(a.nonfinite, 0u) << what;
+  EXPECT_EQ(a.unwritten, 0u) << what;
+  // The skipped share must stay small for the check to mean something; each light puts a pixel
+  // near one of its discontinuities with a probability of order 1e-4 in these random scenes.
+  const double allowed = (0.02 + 1e-4 * double(scene.lights.size())) * double(g.pixels()) + 2;
+  EXPECT_LE(double(a.skipped), allowed) << what << ": too many pixels near discontinuities";
+  size_t bg = 0;
+  for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
+  EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
+  return a;
+}
+
+// Re-decodes 8-bit sRGB texels the way the golden generator did: alpha premultiplied in 8 bits,
+// q' = (q * a) / 255 truncated, then float(q') * (1.0f / 255), then the sRGB curve in double.
+inline void decode_like_golden(Scene& scene) {
+  for (Texture& t : scene.textures)
+    for (std::size_t px = 0; px < t.texels.size(); px += 4) {
+      const long a = std::lround(t.texels[px + 3] * 255);
+      ASSERT_NEAR(a / 255.0, t.texels[px + 3], 1e-15) << t.path << ": not an 8-bit alpha";
+      for (std::size_t k = px; k < px + 3; ++k) {
+        const long q = std::lround(linear_to_srgb(t.texels[k]) * 255);
+        ASSERT_NEAR(srgb_to_linear(q / 255.0), t.texels[k], 1e-15) << t.path << ": not an 8-bit sRGB texel";
+        const long premultiplied = (q * a) / 255;
+        t.texels[k] = srgb_to_linear(double(float(premultiplied) * (1.0f / 255.0f)));
+      }
+    }
+}
+
+}  // namespace clshade::test
