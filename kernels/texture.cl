@@ -69,18 +69,37 @@ inline intN bilinear_base(floatN x, floatN size, floatN* f) {
 }
 
 // One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
+// Packets whose lanes all sample one texture (most of an image) read its description once and
+// branch on its filter; mixed packets gather the descriptions lane by lane.
 inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
                             __global const float4* restrict texels) {
-  int id[LANES], w[LANES], h[LANES], off[LANES], fl[LANES];
+  int id[LANES], off[LANES], fl[LANES];
   VSTOREI(tex, 0, id);
-  for (int k = 0; k < LANES; ++k) {
-    const int4 t = tex_info[max(id[k], 0)];
-    w[k] = t.x;
-    h[k] = t.y;
-    off[k] = t.z;
-    fl[k] = t.w;
+  const bool uniform = ALL(tex == id[0]);
+  intN W, H, flags;
+  if (uniform) {
+    if (id[0] < 0) return v3s(1.0f, 1.0f, 1.0f);
+    const int4 t = tex_info[id[0]];
+    W = (intN)(t.x);
+    H = (intN)(t.y);
+    flags = (intN)(t.w);
+    for (int k = 0; k < LANES; ++k) {
+      off[k] = t.z;
+      fl[k] = t.w;
+    }
+  } else {
+    int w[LANES], h[LANES];
+    for (int k = 0; k < LANES; ++k) {
+      const int4 t = tex_info[max(id[k], 0)];
+      w[k] = t.x;
+      h[k] = t.y;
+      off[k] = t.z;
+      fl[k] = t.w;
+    }
+    W = VLOADI(0, w);
+    H = VLOADI(0, h);
+    flags = VLOADI(0, fl);
   }
-  const intN W = VLOADI(0, w), H = VLOADI(0, h), flags = VLOADI(0, fl);
   const intN wrap = (flags >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
   const intN flip = (flags & TEX_FLIP_Y) != 0;
   const floatN Wf = TO_FLOATN(W), Hf = TO_FLOATN(H);
@@ -99,47 +118,57 @@ inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* r
   intN j0 = TO_INTN(fmax(fmin(floor(y * Hf), Hf - 1.0f), 0.0f));
   intN i1 = i0, j1 = j0;
   floatN fx = 0.0f, fy = 0.0f;
+  bool any_linear = false;
 #if HAS_LINEAR
   const intN linear = (flags & TEX_LINEAR) != 0;
-  floatN fx_lin, fy_lin;
-  const intN li = bilinear_base(x, Wf, &fx_lin), lj = bilinear_base(y, Hf, &fy_lin);
-  i0 = select(i0, wrap_index(li, W, wrap), linear);
-  i1 = select(i1, wrap_index(li + 1, W, wrap), linear);
-  j0 = select(j0, wrap_index(lj, H, wrap), linear);
-  j1 = select(j1, wrap_index(lj + 1, H, wrap), linear);
-  fx = select(fx, fx_lin, linear);
-  fy = select(fy, fy_lin, linear);
+  any_linear = ANY(linear);
+  if (any_linear) {
+    floatN fx_lin, fy_lin;
+    const intN li = bilinear_base(x, Wf, &fx_lin), lj = bilinear_base(y, Hf, &fy_lin);
+    i0 = select(i0, wrap_index(li, W, wrap), linear);
+    i1 = select(i1, wrap_index(li + 1, W, wrap), linear);
+    j0 = select(j0, wrap_index(lj, H, wrap), linear);
+    j1 = select(j1, wrap_index(lj + 1, H, wrap), linear);
+    fx = select(fx, fx_lin, linear);
+    fy = select(fy, fy_lin, linear);
+  }
 #endif
   // flip_y: v = 0 is the image's bottom row.
-  const intN r0 = select(j0, H - 1 - j0, flip), r1 = select(j1, H - 1 - j1, flip);
-
-  const intN a00 = r0 * W + i0, a01 = r0 * W + i1, a10 = r1 * W + i0, a11 = r1 * W + i1;
-  int e00[LANES], e01[LANES], e10[LANES], e11[LANES];
-  float wx[LANES], wy[LANES], cr[LANES], cg[LANES], cb[LANES];
-  VSTOREI(a00, 0, e00);
-  VSTOREI(a01, 0, e01);
-  VSTOREI(a10, 0, e10);
-  VSTOREI(a11, 0, e11);
-  VSTOREF(fx, 0, wx);
-  VSTOREF(fy, 0, wy);
-  for (int k = 0; k < LANES; ++k) {
-    float4 c;
-    if (id[k] < 0) {
-      c = (float4)(1.0f);
-    } else {
-      __global const float4* t = texels + off[k];
-      c = t[e00[k]];
-#if HAS_LINEAR
-      if (fl[k] & TEX_LINEAR) {
-        const float4 top = mix(c, t[e01[k]], wx[k]);
-        const float4 bottom = mix(t[e10[k]], t[e11[k]], wx[k]);
-        c = mix(top, bottom, wy[k]);
-      }
-#endif
+  const intN r0 = select(j0, H - 1 - j0, flip);
+  int e00[LANES];
+  float cr[LANES], cg[LANES], cb[LANES];
+  VSTOREI(r0 * W + i0, 0, e00);
+  if (!any_linear) {
+    for (int k = 0; k < LANES; ++k) {
+      const float4 c = id[k] < 0 ? (float4)(1.0f) : texels[off[k] + e00[k]];
+      cr[k] = c.x;
+      cg[k] = c.y;
+      cb[k] = c.z;
     }
-    cr[k] = c.x;
-    cg[k] = c.y;
-    cb[k] = c.z;
+  } else {
+    const intN r1 = select(j1, H - 1 - j1, flip);
+    int e01[LANES], e10[LANES], e11[LANES];
+    float wx[LANES], wy[LANES];
+    VSTOREI(r0 * W + i1, 0, e01);
+    VSTOREI(r1 * W + i0, 0, e10);
+    VSTOREI(r1 * W + i1, 0, e11);
+    VSTOREF(fx, 0, wx);
+    VSTOREF(fy, 0, wy);
+    for (int k = 0; k < LANES; ++k) {
+      float4 c = (float4)(1.0f);
+      if (id[k] >= 0) {
+        __global const float4* t = texels + off[k];
+        c = t[e00[k]];
+        if (fl[k] & TEX_LINEAR) {
+          const float4 top = mix(c, t[e01[k]], wx[k]);
+          const float4 bottom = mix(t[e10[k]], t[e11[k]], wx[k]);
+          c = mix(top, bottom, wy[k]);
+        }
+      }
+      cr[k] = c.x;
+      cg[k] = c.y;
+      cb[k] = c.z;
+    }
   }
   return v3(VLOADF(0, cr), VLOADF(0, cg), VLOADF(0, cb));
 }
