@@ -175,12 +175,11 @@ __kernel void shade(const int n_pixels,
   if (ANY(shaded)) {
     Surface sf;
     sf.P = P;
-    floatN nlen;
-    sf.n = normalize_scaled(N, v3s(0.0f, 0.0f, 1.0f), &nlen);
+    floatN length;  // not needed here
+    sf.n = direction_to(N, v3s(0.0f, 0.0f, 1.0f), &length);
     // V = (E - P) / |E - P|; an eye at the point has V = n.
     const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
-    floatN elen;
-    sf.V = normalize_scaled(toE, sf.n, &elen);
+    sf.V = direction_to(toE, sf.n, &length);
     sf.nV = v3_dot(sf.n, sf.V);
     sf.rcp_nV = 1.0f / sf.nV;
     sf.s = material_param(materials, idx, uniform, M_S);

@@ -387,7 +387,9 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
       const double sharpness = m.specular == SpecularModel::BlinnPhong
                                    ? m.shininess
                                    : 2.0 / std::max(m.roughness * m.roughness, 1e-300);
-      jump += sharpness * theta * 6e-8 / lv * in.factor * ip * spec;  // the likely error, not a jump
+      // The likely error, not a jump: weighted 1/5 so that it flags the pixel where it passes
+      // 5e-6 of the pixel's value, a quarter of the tests' relative bound.
+      jump += 0.2 * sharpness * theta * 6e-8 / lv * in.factor * ip * spec;
     }
   }
   if (m.specular == SpecularModel::CookTorrance && std::fabs(dot(n, V)) < margin)
