@@ -43,6 +43,7 @@ add_library(clshade
   host/src/texture_io.cpp
   host/src/gbuffer_io.cpp
   host/src/image_io.cpp
+  host/src/write_whole.cpp
   host/src/raycast.cpp
   host/src/reference.cpp
   host/src/compare.cpp

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <limits>
 #include <map>
-#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,6 +13,7 @@
 #include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/scene.hpp"
+#include "write_whole.hpp"
 
 namespace clshade {
 
@@ -181,20 +181,6 @@ void check_planes(const GBuffer& g, const std::string& name) {
                      "plane has " + std::to_string(g.material.size()) + " values; expected " + std::to_string(n));
 }
 
-// A fresh name next to `path` (same folder, so the final rename stays on one file system).
-// Not mkstemp: its file would keep mode 0600 after the rename; the writer creates the file
-// with the usual umask instead.
-std::string make_temp_name(const std::string& path) {
-  static const char digits[] = "0123456789abcdef";
-  std::random_device rd;
-  for (;;) {
-    std::string tmp = path + ".tmp-";
-    for (int k = 0; k < 8; ++k) tmp += digits[rd() % 16];
-    std::error_code ec;
-    if (!std::filesystem::exists(tmp, ec)) return tmp;
-  }
-}
-
 }  // namespace
 
 GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
@@ -276,24 +262,7 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
     d[MAT] = float(g.material[i]);  // exact for |index| < 2^24
   }
 
-  // Whole or not at all: write beside the file, then rename over it.
-  std::string tmp = make_temp_name(path);
-  std::string problem;
-  auto out = ImageOutput::create("openexr");  // the temporary name's extension says nothing
-  if (!out)
-    problem = "no EXR writer: " + OIIO::geterror();
-  else if (!out->open(tmp, spec) || !out->write_image(TypeDesc::FLOAT, data.data()) || !out->close())
-    problem = out->geterror();
-  out.reset();
-  std::error_code ec;
-  if (problem.empty()) {
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) problem = "cannot rename " + tmp + ": " + ec.message();
-  }
-  if (!problem.empty()) {
-    std::filesystem::remove(tmp, ec);
-    throw Error("cannot write " + path + ": " + problem);
-  }
+  detail::write_image_whole(path, "openexr", spec, data.data());
 }
 
 void validate_gbuffer(const GBuffer& g, const Scene& scene, const std::string& name) {

@@ -8,12 +8,12 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "clshade/compare.hpp"
 #include "clshade/error.hpp"
+#include "write_whole.hpp"
 
 namespace clshade {
 
@@ -43,40 +43,6 @@ int encode_raw8(double v) {
   if (!(v > 0.0)) return 0;
   if (v >= 1.0) return 255;
   return int(std::lround(v * 255.0));
-}
-
-// A fresh name next to `path` (same folder, so the rename stays on one file system). Not
-// mkstemp: its 0600 mode would survive the rename; the writer creates it with the umask.
-std::string make_temp_name(const std::string& path) {
-  static const char digits[] = "0123456789abcdef";
-  std::random_device rd;
-  for (;;) {
-    std::string tmp = path + ".tmp-";
-    for (int k = 0; k < 8; ++k) tmp += digits[rd() % 16];
-    std::error_code ec;
-    if (!std::filesystem::exists(tmp, ec)) return tmp;
-  }
-}
-
-// Writes `data` (laid out as `spec` says) to `path` with the named writer, whole or not at all.
-void write_atomically(const std::string& path, const char* oiio_name, const OIIO::ImageSpec& spec, const void* data) {
-  std::string tmp = make_temp_name(path);
-  std::string problem;
-  auto out = OIIO::ImageOutput::create(oiio_name);
-  if (!out)
-    problem = std::string("no ") + oiio_name + " writer: " + OIIO::geterror();
-  else if (!out->open(tmp, spec) || !out->write_image(spec.format, data) || !out->close())
-    problem = out->geterror();
-  out.reset();  // closes the file before the rename or the removal
-  std::error_code ec;
-  if (problem.empty()) {
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) problem = "cannot rename " + tmp + ": " + ec.message();
-  }
-  if (!problem.empty()) {
-    std::filesystem::remove(tmp, ec);
-    throw Error("cannot write " + path + ": " + problem);
-  }
 }
 
 // All channels of subimage 0 as double, values as stored: integer formats as value / type
@@ -116,7 +82,7 @@ void write_image(const Image& image, const std::string& path, Encoding encoding)
     OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
     spec.attribute("compression", "zip");
     spec.attribute("oiio:ColorSpace", "Linear");
-    write_atomically(path, f.oiio_name, spec, image.rgba.data());
+    detail::write_image_whole(path, f.oiio_name, spec, image.rgba.data());
     return;
   }
   std::vector<uint8_t> bytes(n * std::size_t(f.channels));
@@ -132,7 +98,7 @@ void write_image(const Image& image, const std::string& path, Encoding encoding)
   spec.attribute("oiio:UnassociatedAlpha", 1);
   // Tells readers (and OIIO's PNG writer, which then writes an sRGB chunk) what the bytes are.
   if (encoding == Encoding::SRGB) spec.attribute("oiio:ColorSpace", "sRGB");
-  write_atomically(path, f.oiio_name, spec, bytes.data());
+  detail::write_image_whole(path, f.oiio_name, spec, bytes.data());
 }
 
 ImageD read_image(const std::string& path) {

@@ -21,12 +21,12 @@
 #include <utility>
 #include <vector>
 
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 #include "clshade/error.hpp"
 #include "clshade/scene.hpp"
+#include "write_whole.hpp"
 
 namespace clshade {
 
@@ -735,27 +735,12 @@ void save_scene(const Scene& scene, const std::string& path) {
   check_fields(scene, path);
   const std::string text = scene_to_json(scene);
 
-  // Whole or nothing (SPEC s.6): write a temporary file beside the target, then rename it over.
-  const fs::path target(path);
-  fs::path temporary = target;
-  temporary += ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+  detail::write_whole(path, [&](const std::string& tmp) -> std::string {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (out) out << text;
     out.close();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(temporary, ignored);
-      throw Error("cannot write scene file \"" + path + "\": " + std::generic_category().message(errno));
-    }
-  }
-  std::error_code ec;
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw Error("cannot write scene file \"" + path + "\": " + ec.message());
-  }
+    return out ? "" : std::generic_category().message(errno);
+  });
 }
 
 }  // namespace clshade
