@@ -257,6 +257,8 @@ inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const st
   // near one of its discontinuities with a probability of order 1e-4 in these random scenes.
   const double allowed = (0.02 + 1e-4 * double(scene.lights.size())) * double(g.pixels()) + 2;
   EXPECT_LE(double(a.skipped), allowed) << what << ": too many pixels near discontinuities";
+  std::printf("[ agree    ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g, %zu of %zu pixels skipped\n",
+              what.c_str(), a.max_abs, a.max_rel, a.worst_ratio, a.skipped, g.pixels());
   size_t bg = 0;
   for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
   EXPECT_EQ(renderer.stats().background_pixels, bg) << what;

@@ -1,2 +1,480 @@
+// The clshade command line, run as a separate process: exit statuses, what it prints on stdout
+// and stderr, the files it writes (and, on bad input, does not write).
 #include <gtest/gtest.h>
-TEST(Placeholder, BeingWritten) { SUCCEED(); }
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "clshade/clshade.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+const std::string kCli = CLSHADE_CLI;
+const std::string kLecture = std::string(CLSHADE_SOURCE_DIR) + "/examples/lecture/scene.json";
+const std::string kGolden = std::string(CLSHADE_GOLDEN_DIR) + "/lecture/scene.json";
+
+struct Result {
+  int code = -1;  // the exit status; -1 if the process did not exit normally
+  std::string out, err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+// Every test gets a fresh folder under one per-run temp folder, removed at the end.
+class Cli : public ::testing::Test {
+ protected:
+  static fs::path root_;
+
+  static void SetUpTestSuite() {
+    std::random_device rd;
+    root_ = fs::temp_directory_path() /
+            ("clshade-test-cli-" + std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = root_ / info->name();
+    fs::create_directories(dir_);
+  }
+
+  // Runs clshade with `args` (each quoted), `env` put in front ("VAR=value "), from dir_.
+  Result run(const std::vector<std::string>& args, const std::string& env = "") {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string&&.
+    std::string cmd = "cd ";
+    cmd += quote(dir_.string());
+    cmd += " && ";
+    cmd += env;
+    cmd += quote(kCli);
+    for (const auto& a : args) {
+      cmd += ' ';
+      cmd += quote(a);
+    }
+    cmd += " >";
+    cmd += quote(out.string());
+    cmd += " 2>";
+    cmd += quote(err.string());
+    cmd += " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
+    r.out = slurp(out);
+    r.err = slurp(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // A copy of the lecture example with `edit` applied, texture paths made absolute so that it
+  // loads from dir_.
+  template <class Edit>
+  std::string lecture_variant(const std::string& name, Edit edit) {
+    json j = json::parse(slurp(kLecture));
+    for (auto& t : j["textures"]) t["path"] = std::string(CLSHADE_SOURCE_DIR) + "/examples/lecture/" + t["path"].get<std::string>();
+    edit(j);
+    const std::string p = path(name);
+    std::ofstream(p) << j.dump(1);
+    return p;
+  }
+
+  fs::path dir_;
+};
+
+fs::path Cli::root_;
+
+// A failure as the CLI reports it: exactly one line on stderr, starting with "clshade:".
+void expect_one_line_error(const Result& r, const std::string& what) {
+  EXPECT_NE(r.code, 0) << what;
+  EXPECT_EQ(lines(r.err), 1u) << what << ": stderr is\n" << r.err;
+  EXPECT_FALSE(r.err.empty() || r.err.back() != '\n') << what << ": stderr is\n" << r.err;
+  EXPECT_EQ(r.err.rfind("clshade:", 0), 0u) << what << ": stderr is\n" << r.err;
+}
+
+// ---------------------------------------------------------------------------------- help, usage
+
+TEST_F(Cli, TopLevelHelp) {
+  for (const std::string h : {"--help", "-h", "help"}) {
+    const Result r = run({h});
+    EXPECT_EQ(r.code, 0) << h;
+    EXPECT_NE(r.out.find("usage:"), std::string::npos) << h << ": " << r.out;
+    for (const char* cmd : {"render", "gbuffer", "reference", "compare", "devices"})
+      EXPECT_NE(r.out.find(cmd), std::string::npos) << h << " does not mention " << cmd;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+  }
+}
+
+TEST_F(Cli, CommandHelp) {
+  for (const std::string cmd : {"render", "gbuffer", "reference", "compare", "devices"}) {
+    for (const std::string h : {"--help", "-h"}) {
+      const Result r = run({cmd, h});
+      EXPECT_EQ(r.code, 0) << cmd << " " << h << ": " << r.err;
+      EXPECT_NE(r.out.find("usage: clshade " + cmd), std::string::npos) << cmd << ": " << r.out;
+      EXPECT_TRUE(r.err.empty()) << r.err;
+    }
+  }
+  // --help wins wherever it stands, even after arguments that would be an error.
+  const Result r = run({"render", "no-such.json", "-o", "x.bmp", "--help"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("usage: clshade render"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path("x.bmp")));
+}
+
+TEST_F(Cli, NoArgumentsIsAUsageError) {
+  const Result r = run({});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("usage:"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+TEST_F(Cli, UnknownCommandIsAUsageError) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"frobnicate"}, {"frobnicate", "--help"}}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2);
+    expect_one_line_error(r, "unknown command");
+    EXPECT_NE(r.err.find("frobnicate"), std::string::npos) << r.err;
+  }
+}
+
+TEST_F(Cli, MissingOutputAndWrongArgumentCountAreUsageErrors) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"render", kLecture}, {"render"}, {"render", kLecture, kLecture, "-o", "a.png"},
+        {"compare", "a.exr"}, {"devices", "extra"}, {"render", kLecture, "-o"}, {"gbuffer", kLecture, "-o", "g.png"}}) {
+    std::string what;
+    for (const auto& a : args) what += a + " ";
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << what << ": " << r.err;
+    expect_one_line_error(r, what);
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+// ------------------------------------------------------------------------------------- render
+
+TEST_F(Cli, RenderPngWithStats) {
+  const std::string out = path("lecture.png");
+  const Result r = run({"render", kLecture, "-o", out, "--stats"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  ASSERT_TRUE(fs::exists(out));
+  const clshade::ImageD img = clshade::read_image(out);
+  EXPECT_EQ(img.width, 640);
+  EXPECT_EQ(img.height, 480);
+  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "build time", "kernel time"})
+    EXPECT_NE(r.out.find(word), std::string::npos) << "no \"" << word << "\" in\n" << r.out;
+  EXPECT_NE(r.out.find("307200"), std::string::npos) << r.out;
+  // Nothing but the image in the folder: no temporary left behind.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(Cli, RenderWithoutStatsPrintsNothing) {
+  const Result r = run({"render", kLecture, "--output=" + path("quiet.jpg")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_EQ(clshade::read_image(path("quiet.jpg")).width, 640);
+}
+
+TEST_F(Cli, RenderJson) {
+  const Result r = run({"render", kLecture, "-o", path("a.png"), "--json", "--repeat", "3"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(lines(r.out), 1u) << r.out;
+  json j;
+  ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;  // throws on anything after the object too
+  ASSERT_TRUE(j.is_object()) << r.out;
+  for (const char* key : {"pixels", "background_pixels", "lights", "materials", "device", "build_ms", "kernel_ms"})
+    EXPECT_TRUE(j.contains(key)) << "no " << key << " in " << r.out;
+  EXPECT_EQ(j.value("repeat", 0), 3);
+  EXPECT_EQ(j.value("pixels", 0), 640 * 480);
+  EXPECT_EQ(j.value("lights", 0), 2);
+  EXPECT_EQ(j.value("materials", 0), 3);
+  EXPECT_EQ(j.value("width", 0), 640);
+  EXPECT_EQ(j.value("height", 0), 480);
+  EXPECT_LE(j.value("background_pixels", -1), 640 * 480);
+  EXPECT_GE(j.value("background_pixels", -1), 0);
+  EXPECT_TRUE(j["device"].is_string() && !j["device"].get<std::string>().empty());
+  EXPECT_GE(j.value("build_ms", -1.0), 0.0);
+  EXPECT_GE(j.value("kernel_ms", -1.0), 0.0);
+  EXPECT_LE(j.value("kernel_ms_min", 0.0), j.value("kernel_ms", 0.0));
+  EXPECT_LE(j.value("kernel_ms", 0.0), j.value("kernel_ms_max", 0.0));
+  EXPECT_TRUE(fs::exists(path("a.png")));
+
+  // --json wins over --stats: still one object; the default repeat is 1.
+  const Result once = run({"render", kLecture, "-o", path("b.png"), "--json", "--stats"});
+  ASSERT_EQ(once.code, 0) << once.err;
+  EXPECT_EQ(lines(once.out), 1u) << once.out;
+  EXPECT_EQ(json::parse(once.out).value("repeat", 0), 1);
+}
+
+TEST_F(Cli, EncodeRawDiffersFromSrgb) {
+  const std::string srgb = path("srgb.png"), raw = path("raw.png"), dflt = path("default.png");
+  ASSERT_EQ(run({"render", kLecture, "-o", srgb, "--encode", "srgb"}).code, 0);
+  ASSERT_EQ(run({"render", kLecture, "-o", raw, "--encode=raw"}).code, 0);
+  ASSERT_EQ(run({"render", kLecture, "-o", dflt}).code, 0);
+  EXPECT_NE(slurp(srgb), slurp(raw));
+  const clshade::ImageD s = clshade::read_image(srgb), r = clshade::read_image(raw), d = clshade::read_image(dflt);
+  ASSERT_EQ(s.rgba.size(), r.rgba.size());
+  EXPECT_EQ(s.rgba, d.rgba) << "srgb is not the default encoding";
+  // The sRGB curve lies above the identity on (0, 1): no sRGB value below its raw one.
+  double sum_s = 0, sum_r = 0;
+  size_t below = 0;
+  for (size_t i = 0; i < s.rgba.size(); ++i) {
+    if (i % 4 == 3) continue;
+    sum_s += s.rgba[i];
+    sum_r += r.rgba[i];
+    below += s.rgba[i] + 1.0 / 255 < r.rgba[i];
+  }
+  EXPECT_GT(sum_s, sum_r);
+  EXPECT_EQ(below, 0u);
+
+  const Result bad = run({"render", kLecture, "-o", path("x.png"), "--encode", "linear"});
+  EXPECT_EQ(bad.code, 2);
+  expect_one_line_error(bad, "--encode linear");
+  EXPECT_NE(bad.err.find("linear"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("x.png")));
+}
+
+// ------------------------------------------------------------- render, reference and compare
+
+TEST_F(Cli, KernelMatchesReferenceOnGolden) {
+  const std::string kern = path("kern.exr"), ref = path("ref.exr");
+  Result r = run({"render", kGolden, "-o", kern});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"reference", kGolden, "-o", ref});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  const clshade::ImageD k = clshade::read_image(kern), f = clshade::read_image(ref);
+  EXPECT_EQ(k.width, 48);
+  EXPECT_EQ(k.height, 32);
+  EXPECT_EQ(f.width, 48);
+  EXPECT_EQ(f.height, 32);
+
+  r = run({"compare", ref, kern, "--json", "--max-rel", "1e-4"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_EQ(lines(r.out), 1u) << r.out;
+  json j;
+  ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;
+  ASSERT_TRUE(j.is_object());
+  ASSERT_TRUE(j["max_rel"].is_number()) << r.out;
+  EXPECT_LT(j["max_rel"].get<double>(), 1e-4) << r.out;
+  EXPECT_GE(j["max_rel"].get<double>(), 0.0);
+  EXPECT_EQ(j.value("pixels", 0), 48 * 32);
+  EXPECT_EQ(j.value("nonfinite", -1), 0);
+
+  // The text form prints something and honours the same bound.
+  r = run({"compare", ref, kern, "--max-rel=1e-4"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(r.out.empty());
+
+  // An image against itself: no error at all, even with --max-abs 0.
+  r = run({"compare", ref, ref, "--json", "--max-abs", "0"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(json::parse(r.out).value("max_abs", -1.0), 0.0);
+}
+
+TEST_F(Cli, CompareFailsOverTheBound) {
+  clshade::Image a(4, 3), b(4, 3);
+  for (size_t i = 0; i < a.pixels(); ++i) a.rgba[4 * i + 3] = b.rgba[4 * i + 3] = 1;
+  b.rgba[4 * 5 + 1] = 0.5f;
+  const std::string pa = path("a.exr"), pb = path("b.exr");
+  clshade::write_image(a, pa);
+  clshade::write_image(b, pb);
+
+  Result r = run({"compare", pa, pb, "--max-abs", "0"});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  expect_one_line_error(r, "compare --max-abs 0");
+  EXPECT_FALSE(r.out.empty()) << "the figures are still printed";
+
+  r = run({"compare", pa, pb, "--json", "--max-abs", "0.25"});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_DOUBLE_EQ(json::parse(r.out).value("max_abs", -1.0), 0.5);
+
+  r = run({"compare", pa, pb, "--max-abs", "0.5"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+
+  r = run({"compare", pa, pb, "--max-abs", "minus-one"});
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+
+  r = run({"compare", pa, path("missing.exr")});
+  EXPECT_EQ(r.code, 1);
+  expect_one_line_error(r, "compare missing");
+  EXPECT_NE(r.err.find("missing.exr"), std::string::npos) << r.err;
+}
+
+// ------------------------------------------------------------------------------------ gbuffer
+
+TEST_F(Cli, GbufferRoundTripRendersTheSame) {
+  const std::string g = path("G.exr");
+  Result r = run({"gbuffer", kLecture, "-o", g});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty() && r.err.empty()) << r.out << r.err;
+  const clshade::GBuffer gb = clshade::read_gbuffer(g);
+  EXPECT_EQ(gb.width, 640);
+  EXPECT_EQ(gb.height, 480);
+
+  const std::string from_geometry = path("geometry.png"), from_file = path("file.png");
+  r = run({"render", kLecture, "-o", from_geometry});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"render", kLecture, "--gbuffer", g, "-o", from_file});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const clshade::ImageD a = clshade::read_image(from_geometry), b = clshade::read_image(from_file);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_TRUE(a.rgba == b.rgba) << "the G-buffer file shades differently from the ray-cast one";
+  EXPECT_EQ(slurp(from_geometry), slurp(from_file));
+
+  // A scene without geometry has nothing to ray-cast.
+  r = run({"gbuffer", kGolden, "-o", path("none.exr")});
+  EXPECT_EQ(r.code, 1);
+  expect_one_line_error(r, "gbuffer of a gbuffer scene");
+  EXPECT_NE(r.err.find("geometry"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("none.exr")));
+}
+
+// ---------------------------------------------------------------------------------- bad input
+
+struct BadCase {
+  std::string name;
+  std::vector<std::string> args;
+  std::vector<std::string> mentions;  // what stderr must name
+  int code;                           // 1 error, 2 usage error
+  std::string output;                 // the path that must not exist afterwards
+};
+
+TEST_F(Cli, BadInputWritesNothing) {
+  const std::string unknown_key = lecture_variant("unknown-key.json", [](json& j) { j["colour"] = 1; });
+  const std::string missing_texture = lecture_variant(
+      "missing-texture.json", [](json& j) { j["textures"][1]["path"] = "textures/no-such-texture.png"; });
+  const std::string malformed = path("malformed.json");
+  std::ofstream(malformed) << "{\"version\": 1, \"eye\": [0, 0, 5],\n";
+  const std::string nonexistent = path("no-such-scene.json");
+  const std::string unknown_material_key =
+      lecture_variant("material-key.json", [](json& j) { j["materials"][2]["shine"] = 3; });
+
+  std::vector<BadCase> cases;
+  auto add = [&](const std::string& name, std::vector<std::string> args, std::vector<std::string> mentions, int code) {
+    const fs::path out_dir = dir_ / ("out-" + name);
+    fs::create_directories(out_dir);
+    std::string output;
+    for (auto& a : args)
+      if (a.rfind("OUT", 0) == 0) a = output = (out_dir / a.substr(3)).string();
+    cases.push_back({name, args, mentions, code, output});
+  };
+  add("unknown-key", {"render", unknown_key, "-o", "OUTa.png"}, {"unknown-key.json", "colour"}, 1);
+  add("unknown-material-key", {"render", unknown_material_key, "-o", "OUTa.png"}, {"material-key.json", "shine"}, 1);
+  add("missing-texture", {"render", missing_texture, "-o", "OUTa.png"}, {"missing-texture.json", "no-such-texture.png"},
+      1);
+  add("malformed", {"render", malformed, "-o", "OUTa.png"}, {"malformed.json"}, 1);
+  add("nonexistent", {"render", nonexistent, "-o", "OUTa.png"}, {"no-such-scene.json"}, 1);
+  add("bmp", {"render", kLecture, "-o", "OUTa.bmp"}, {"a.bmp"}, 2);
+  add("repeat-0", {"render", kLecture, "-o", "OUTa.png", "--repeat", "0"}, {"--repeat"}, 2);
+  add("repeat-junk", {"render", kLecture, "-o", "OUTa.png", "--repeat=3x"}, {"--repeat"}, 2);
+  add("unknown-option", {"render", kLecture, "-o", "OUTa.png", "--frobnicate"}, {"--frobnicate"}, 2);
+  add("flag-with-value", {"render", kLecture, "-o", "OUTa.png", "--stats=yes"}, {"--stats"}, 2);
+  add("reference-unknown-key", {"reference", unknown_key, "-o", "OUTr.exr"}, {"unknown-key.json", "colour"}, 1);
+  add("gbuffer-malformed", {"gbuffer", malformed, "-o", "OUTg.exr"}, {"malformed.json"}, 1);
+  add("gbuffer-png", {"gbuffer", kLecture, "-o", "OUTg.png"}, {"g.png"}, 2);
+  add("missing-gbuffer-file", {"render", kLecture, "--gbuffer", path("no-such-g.exr"), "-o", "OUTa.exr"},
+      {"no-such-g.exr"}, 1);
+  add("missing-output-folder", {"render", kGolden, "-o", path("no-such-folder/a.exr")}, {"no-such-folder"}, 1);
+
+  for (const BadCase& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, c.code) << c.name << ": " << r.err;
+    expect_one_line_error(r, c.name);
+    if (c.code == 1) {
+      EXPECT_EQ(r.err.rfind("clshade: error: ", 0), 0u) << c.name << ": " << r.err;
+    }
+    for (const auto& m : c.mentions) EXPECT_NE(r.err.find(m), std::string::npos) << c.name << ": no " << m << " in " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.name << ": stdout is " << r.out;
+    if (!c.output.empty()) {
+      EXPECT_FALSE(fs::exists(c.output)) << c.name;
+      EXPECT_TRUE(fs::is_empty(fs::path(c.output).parent_path())) << c.name << ": something was left in the folder";
+    }
+  }
+  EXPECT_FALSE(fs::exists(path("no-such-folder")));
+}
+
+// ------------------------------------------------------------------------------------ devices
+
+TEST_F(Cli, Devices) {
+  Result r = run({"devices"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(r.out.empty());
+  EXPECT_NE(r.out.find('*'), std::string::npos) << "no default marked:\n" << r.out;
+
+  r = run({"devices", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  json j;
+  ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;
+  ASSERT_TRUE(j.is_array()) << r.out;
+  ASSERT_FALSE(j.empty());
+  int defaults = 0;
+  for (const auto& d : j) {
+    ASSERT_TRUE(d.is_object());
+    for (const char* key : {"platform", "name", "type", "version", "compute_units"})
+      EXPECT_TRUE(d.contains(key)) << key << " missing in " << d.dump();
+    defaults += d.value("default", false) ? 1 : 0;
+  }
+  EXPECT_GE(defaults, 1) << r.out;
+
+  r = run({"devices", "--frobnicate"});
+  EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(Cli, UnknownDeviceNamesTheDevicesAvailable) {
+  const Result list = run({"devices", "--json"});
+  ASSERT_EQ(list.code, 0);
+  const json devices = json::parse(list.out);
+  ASSERT_FALSE(devices.empty());
+  const std::string name = devices[0].value("name", "");
+
+  for (const auto& [env, extra] :
+       {std::pair<std::string, std::vector<std::string>>{"CLSHADE_DEVICE=no-such-device ", {}},
+        {"", {"--device", "no-such-device"}}}) {
+    const std::string out = path("a.png");
+    std::vector<std::string> args{"render", kLecture, "-o", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Result r = run(args, env);
+    EXPECT_EQ(r.code, 1) << r.err;
+    expect_one_line_error(r, "no-such-device");
+    EXPECT_EQ(r.err.rfind("clshade: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find("no-such-device"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << "does not name the device " << name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+}  // namespace

@@ -1,12 +1,15 @@
 // clshade: the command-line front end. Each command is a few calls into the library; the work
 // (loading, ray-casting, shading, comparing) lives there.
 #include <algorithm>
+#include <cmath>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -61,10 +64,10 @@ const std::map<std::string, std::string> kHelp = {
      "options:\n"
      "  -o, --output PATH   the EXR to write (required)\n"},
     {"reference",
-     "usage: clshade reference SCENE.json -o OUT.exr [options]\n"
+     "usage: clshade reference SCENE.json -o OUT.{exr,png,jpg,tif} [options]\n"
      "\n"
      "Shades the scene with the scalar double-precision reference (slow, exact) and writes the\n"
-     "image (EXR: float RGBA).\n"
+     "image: EXR as linear float RGBA (what `compare` wants), the others as 8-bit sRGB.\n"
      "\n"
      "options:\n"
      "  -o, --output PATH   the image to write (required)\n"
@@ -108,6 +111,8 @@ Args parse(const std::string& command, int argc, char** argv, const std::vector<
   for (int i = 0; i < argc; ++i) {
     std::string s = argv[i];
     if (s == "-o") s = "--output";
+    if (s.size() > 1 && s[0] == '-' && s[1] != '-')
+      throw UsageError(command + ": unknown option " + s + " (see clshade " + command + " --help)");
     if (s.rfind("--", 0) == 0) {
       std::string name = s.substr(2), val;
       const auto eq = name.find('=');
@@ -160,27 +165,30 @@ std::string output_path(const Args& a, const std::string& command, const std::ve
   return *out;
 }
 
-int positive_int(const Args& a, const std::string& name, int fallback) {
+int positive_int(const Args& a, const std::string& command, const std::string& name, int fallback) {
   auto v = a.value(name);
   if (!v) return fallback;
   char* end = nullptr;
   const long n = std::strtol(v->c_str(), &end, 10);
   if (end == v->c_str() || *end != '\0' || n < 1 || n > 1000000)
-    throw UsageError("--" + name + " " + *v + ": expected a positive integer");
+    throw UsageError(command + ": --" + name + " " + *v + ": expected a positive integer");
   return int(n);
 }
 
-double number(const Args& a, const std::string& name, double fallback) {
+double number(const Args& a, const std::string& command, const std::string& name, double fallback) {
   auto v = a.value(name);
   if (!v) return fallback;
   char* end = nullptr;
   const double x = std::strtod(v->c_str(), &end);
-  if (end == v->c_str() || *end != '\0' || !(x >= 0)) throw UsageError("--" + name + " " + *v + ": expected a number >= 0");
+  if (end == v->c_str() || *end != '\0' || !(x >= 0))
+    throw UsageError(command + ": --" + name + " " + *v + ": expected a number >= 0");
   return x;
 }
 
 GBuffer gbuffer_for(const Scene& scene, const Args& a) {
   const std::string layer = a.value("layer").value_or("");
+  if (!layer.empty() && !a.value("gbuffer") && scene.gbuffer.empty())
+    throw UsageError("--layer " + layer + ": the scene's G-buffer is ray-cast from its geometry, not read from a file");
   if (auto path = a.value("gbuffer")) {
     GBuffer g = read_gbuffer(*path, layer);
     validate_gbuffer(g, scene, *path);
@@ -195,9 +203,9 @@ int cmd_render(int argc, char** argv) {
   const Args a = parse("render", argc, argv, {"output", "device", "gbuffer", "layer", "repeat", "encode"},
                        {"stats", "json"}, 1);
   const std::string out = output_path(a, "render", kImageTypes);
-  const int repeat = positive_int(a, "repeat", 1);
+  const int repeat = positive_int(a, "render", "repeat", 1);
   const std::string encode = a.value("encode").value_or("srgb");
-  if (encode != "srgb" && encode != "raw") throw UsageError("--encode " + encode + ": expected srgb or raw");
+  if (encode != "srgb" && encode != "raw") throw UsageError("render: --encode " + encode + ": expected srgb or raw");
 
   const Scene scene = load_scene(a.positional[0]);
   const GBuffer g = gbuffer_for(scene, a);
@@ -210,7 +218,8 @@ int cmd_render(int argc, char** argv) {
     times.push_back(renderer.stats().kernel_ms);
   }
   std::sort(times.begin(), times.end());
-  const double median = times[times.size() / 2];
+  const size_t m = times.size() / 2;
+  const double median = times.size() % 2 ? times[m] : (times[m - 1] + times[m]) / 2;
   write_image(image, out, encode == "raw" ? Encoding::Raw : Encoding::SRGB);
 
   const FrameStats& s = renderer.stats();
@@ -264,13 +273,16 @@ int cmd_reference(int argc, char** argv) {
 
 int cmd_compare(int argc, char** argv) {
   const Args a = parse("compare", argc, argv, {"floor", "max-abs", "max-rel"}, {"json"}, 2);
+  const double floor = number(a, "compare", "floor", 1e-3);
+  const double max_abs = number(a, "compare", "max-abs", INFINITY), max_rel = number(a, "compare", "max-rel", INFINITY);
   const ImageD ref = read_image(a.positional[0]);
   const ImageD test = read_image(a.positional[1]);
-  const ErrorStats e = compare_images(ref, test, number(a, "floor", 1e-3));
-  std::cout << (a.flag("json") ? e.to_json() : e.to_text()) << "\n";
-  bool ok = true;
-  if (auto x = a.value("max-abs")) ok &= e.max_abs <= number(a, "max-abs", 0) && e.nonfinite == 0;
-  if (auto x = a.value("max-rel")) ok &= e.max_rel <= number(a, "max-rel", 0) && e.nonfinite == 0;
+  const ErrorStats e = compare_images(ref, test, floor);
+  std::string report = a.flag("json") ? e.to_json() : e.to_text();
+  if (report.empty() || report.back() != '\n') report += '\n';
+  std::cout << report;
+  const bool bounded = a.value("max-abs") || a.value("max-rel");
+  const bool ok = !bounded || (e.max_abs <= max_abs && e.max_rel <= max_rel && e.nonfinite == 0);
   if (!ok) std::cerr << "clshade: compare: the error exceeds the bound given\n";
   return ok ? 0 : 1;
 }
@@ -278,10 +290,9 @@ int cmd_compare(int argc, char** argv) {
 int cmd_devices(int argc, char** argv) {
   const Args a = parse("devices", argc, argv, {}, {"json"}, 0);
   const auto devices = list_devices();
-  std::string chosen;
+  int chosen = -1;
   try {
-    Context c;
-    chosen = c.info().platform + ":" + c.info().name;
+    chosen = Context().info().index;
   } catch (const Error&) {
   }
   if (a.flag("json")) {
@@ -293,11 +304,11 @@ int cmd_devices(int argc, char** argv) {
                       {"version", d.version},
                       {"compute_units", d.compute_units},
                       {"preferred_float_width", d.preferred_float_width},
-                      {"default", d.platform + ":" + d.name == chosen}});
+                      {"default", d.index == chosen}});
     std::cout << list.dump() << "\n";
   } else {
     for (const auto& d : devices)
-      std::printf("%s %s: %s (%s, %u compute units, %s)\n", d.platform + ":" + d.name == chosen ? "*" : " ",
+      std::printf("%s %s: %s (%s, %u compute units, %s)\n", d.index == chosen ? "*" : " ",
                   d.platform.c_str(), d.name.c_str(), d.type.c_str(), d.compute_units, d.version.c_str());
   }
   return 0;

@@ -82,7 +82,10 @@ bool matches(const DeviceInfo& di, const std::string& spec) {
 std::vector<DeviceInfo> list_devices() {
   std::vector<DeviceInfo> out;
   for (const auto& p : platforms())
-    for (const auto& d : devices_of(p)) out.push_back(describe(p, d));
+    for (const auto& d : devices_of(p)) {
+      out.push_back(describe(p, d));
+      out.back().index = int(out.size()) - 1;
+    }
   return out;
 }
 
@@ -98,7 +101,10 @@ Context::Context(const std::string& spec_arg) {
   };
   std::vector<Candidate> all;
   for (const auto& p : platforms())
-    for (const auto& d : devices_of(p)) all.push_back({p, d, describe(p, d)});
+    for (const auto& d : devices_of(p)) {
+      all.push_back({p, d, describe(p, d)});
+      all.back().info.index = int(all.size()) - 1;
+    }
   if (all.empty()) throw Error("no OpenCL device found: install pocl-opencl-icd for PoCL's CPU device");
 
   const Candidate* chosen = nullptr;

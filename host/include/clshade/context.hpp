@@ -16,6 +16,7 @@ struct DeviceInfo {
   std::string version;
   unsigned compute_units = 0;
   unsigned preferred_float_width = 1;
+  int index = -1;  // position in list_devices(); -1 for a device it does not list
 };
 
 // Every device of every platform. An empty list if there is no platform at all.
