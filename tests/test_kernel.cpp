@@ -316,6 +316,11 @@ TEST(KernelDeviceBuffers, SameAsHostPath) {
   renderer.shade(d, out);
   ASSERT_EQ(context().queue().enqueueReadBuffer(out, CL_TRUE, 0, got.size() * 4, got.data()), CL_SUCCESS);
   for (size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], expect.rgba[i]) << "value " << i;
+
+  // A buffer shorter than the image is refused before the launch.
+  DeviceGBuffer short_one = d;
+  short_one.height += 1;
+  EXPECT_THROW(renderer.shade(short_one, out), InputError);
 }
 
 // The golden cases of ../shared/golden through the kernels.

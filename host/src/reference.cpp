@@ -342,7 +342,6 @@ Incidence incidence(const Light& light, V3 P, V3 n) {
   return in;
 }
 
-bool nonzero(V3 a) { return a.x != 0 || a.y != 0 || a.z != 0; }
 
 // How much this light's term could jump if float32 inputs put the pixel on the other side of a
 // discontinuity of the model within `margin` (see ReferenceOptions): 0 where it is not near one.

@@ -216,8 +216,20 @@ void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba) {
   const bool own_uv1 = g.u1() != nullptr && g.v1() != nullptr;
   const cl::Buffer planes[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
                                  own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
-  for (const auto& b : planes)
+  // The kernel trusts these sizes: a short buffer would be read or written out of bounds.
+  const size_t n = size_t(g.width) * size_t(g.height);
+  auto bytes = [](const cl::Buffer& b, const char* what) {
+    size_t size = 0;
+    check(b.getInfo(CL_MEM_SIZE, &size), what);
+    return size;
+  };
+  for (const auto& b : planes) {
     if (b() == nullptr) throw InputError("", "gbuffer", "a device G-buffer plane is null (only uv1 may be)");
+    if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * 4)
+      throw InputError("", "gbuffer", "a device G-buffer plane holds fewer than width * height values");
+  }
+  if (rgba() == nullptr || bytes(rgba, "clGetMemObjectInfo(image)") < n * 16)
+    throw InputError("", "rgba", "the output buffer holds fewer than width * height float4 pixels");
   launch(g.width, g.height, planes, rgba);
   check(context_.queue().finish(), "clFinish");
 }

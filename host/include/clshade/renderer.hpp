@@ -32,6 +32,7 @@ struct FrameStats {
   double kernel_ms = 0;  // the last launch, from OpenCL profiling events
 };
 
+// Holds a reference to its Context, which must outlive it.
 class Renderer {
  public:
   // Builds (or takes from the context's cache) the kernel for the scene and uploads its
