@@ -477,4 +477,19 @@ TEST_F(Cli, UnknownDeviceNamesTheDevicesAvailable) {
   }
 }
 
+// No OpenCL platform at all (the ICD loader pointed at an empty folder of vendors): the message
+// says what to install.
+TEST_F(Cli, NoPlatformSaysToInstallPocl) {
+  const std::string vendors = path("no-vendors");
+  fs::create_directories(vendors);
+  const std::string out = path("a.png");
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"devices"},
+                                               std::vector<std::string>{"render", kLecture, "-o", out}}) {
+    const Result r = run(args, "OCL_ICD_VENDORS=" + vendors + " ");
+    EXPECT_EQ(r.code, 1) << r.err;
+    expect_one_line_error(r, "pocl-opencl-icd");
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
 }  // namespace
