@@ -26,20 +26,42 @@ inline vec3N direction_to(vec3N d, vec3N fallback, floatN* length) {
   return v3_scale(d, inv);
 }
 
+// log2(1 - t) for t in [0, 1], accurate to a few ulp of the result, vectorized. PoCL's log2
+// built-in cost 0.86 ns per pixel-light here, two thirds of a whole light (measured with 64 point
+// lights at 1920x1080); this costs one division and a dozen fused multiply-adds.
+// With u = 1 - t = m 2^e, m in [1/sqrt2, sqrt2): ln m = 2 atanh(z), z = (m - 1) / (m + 1),
+// |z| <= 0.1716, = 2 (z + z^3/3 + ... + z^9/9) with a truncation error below z^10 / 11 = 2e-9
+// relative. Where u >= 1/sqrt2 (e = 0, the highlights that matter) z is formed from t itself,
+// z = -t / (2 - t): no cancellation in 1 - t, so a highlight near its peak keeps full relative
+// accuracy in t, which s then multiplies (pow_one_minus). u = 0 gives -inf.
+inline floatN log2_one_minus(floatN t) {
+  const floatN u = 1.0f - t;
+  const intN near_one = t <= 0.29289322f;  // u >= 1 / sqrt(2)
+  // Elsewhere split u into m 2^e by its bits (u is 0 or at least 2^-24: no subnormals).
+  const intN bits = CLS_CAT(as_int, LANES_SUFFIX)(u);
+  intN e = ((bits >> 23) & 0xff) - 127;
+  floatN m = CLS_CAT(as_float, LANES_SUFFIX)((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
+  const intN big = m > 1.41421356f;
+  m = select(m, 0.5f * m, big);
+  e = select(e, e + 1, big);
+  const floatN num = select(m - 1.0f, -t, near_one);
+  const floatN den = select(m + 1.0f, 2.0f - t, near_one);
+  e = select(e, (intN)(0), near_one);
+  const floatN z = num / den, z2 = z * z;
+  const floatN p = z2 * fma(z2, fma(z2, fma(z2, 2.0f / 9.0f, 2.0f / 7.0f), 2.0f / 5.0f), 2.0f / 3.0f);
+  const floatN ln_m = fma(z, p, 2.0f * z);
+  const floatN l = fma(ln_m, M_LOG2E_F, TO_FLOATN(e));
+  return select(l, (floatN)(-INFINITY), u == 0.0f);
+}
+
 // (1 - t)^s for t in [0, 1], s >= 0, as exp2(s log2(1 - t)). Phong's and Blinn-Phong's
 // max(cos, 0)^s near the highlight has cos close to 1, where cos itself cannot be stored well:
 // float's spacing near 1 is 6e-8, and that absolute error becomes a relative error of s * 6e-8
 // in cos^s (6% at s = 1e6). So callers pass t = 1 - cos computed without cancellation
-// (t = |R - V|^2 / 2 for unit R, V), and here the rounding error of u = fl(1 - t) is put back:
-// err = (1 - u) - t is exact (Fast2Sum; 1 - u is exact by Sterbenz's lemma for u in [0.5, 1]),
-// log2(1 - t) = log2(u + err) ~ log2(u) + err / u, and err / u ~ err (2 - u) to a relative
-// (1 - u)^2, which only matters where (1 - t)^s is already negligible. The result's error then
-// grows like |log2 of it|, not like s. SPEC: 0^0 = 1, 0^s = 0 for s > 0.
+// (t = |R - V|^2 / 2 for unit R, V), and log2_one_minus never forms 1 - t where it matters. The
+// result's error then grows like |log2 of it|, not like s. SPEC: 0^0 = 1, 0^s = 0 for s > 0.
 inline floatN pow_one_minus(floatN t, floatN s) {
-  const floatN u = 1.0f - t;
-  const floatN err = (1.0f - u) - t;
-  const floatN l = log2(u) + (err * (2.0f - u)) * M_LOG2E_F;
-  return select(exp2(s * l), (floatN)(1.0f), s == 0.0f);
+  return select(exp2(s * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
 }
 
 // SPEC's attenuation min(1 / (c1 + c2 d + c3 d^2), 1), in Horner form so that c3 = 0 with a huge

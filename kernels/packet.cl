@@ -21,6 +21,7 @@
 #define CLS_CAT(a, b) CLS_CAT_(a, b)
 
 #if LANES == 1
+#define LANES_SUFFIX
 typedef float floatN;
 typedef int intN;
 #define VLOADF(i, p) ((p)[i])
@@ -32,6 +33,7 @@ typedef int intN;
 #define ANY(m) ((m) != 0)
 #define ALL(m) ((m) != 0)
 #else
+#define LANES_SUFFIX LANES
 typedef CLS_CAT(float, LANES) floatN;
 typedef CLS_CAT(int, LANES) intN;
 #define VLOADF(i, p) CLS_CAT(vload, LANES)(i, p)
