@@ -249,6 +249,8 @@ int cmd_render(int argc, char** argv) {
     std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
     std::printf("build time         %.1f ms%s\n", s.build_ms, s.build_ms == 0 ? " (cached)" : "");
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
+  } else if (repeat > 1) {
+    std::printf("kernel time        %.3f ms (median of %d)\n", median, repeat);
   }
   return 0;
 }
