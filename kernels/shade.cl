@@ -62,6 +62,16 @@ inline vec3N material_rgb(__global const float* restrict materials, const int* i
             material_param(materials, idx, uniform, p + 2));
 }
 
+// A point or spot light's L (into *L) and f_att (returned), from the first 14 floats of its
+// record: Q - P as (hi - P) + lo; a light at the point has L = n; constant attenuation is one
+// number the host computed.
+inline floatN toward_light(__global const float* l, vec3N P, vec3N n, vec3N* L) {
+  const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
+  floatN d;
+  *L = direction_to(D, n, &d);
+  return l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+}
+
 // Adds one light's terms: `scale` is f_att (times the spot factor), L the unit direction to it.
 inline void add_light(const Surface* sf, vec3N L, floatN scale, float ir, float ig, float ib, vec3N* diffuse,
                       vec3N* specular) {
@@ -196,10 +206,8 @@ __kernel void shade(const int n_pixels,
     vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
     for (int i = 0; i < n_point; ++i) {
       __global const float* l = point_lights + i * POINT_STRIDE;
-      const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
-      floatN d;
-      const vec3N L = direction_to(D, sf.n, &d);
-      const floatN f = l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+      vec3N L;
+      const floatN f = toward_light(l, P, sf.n, &L);
       add_light(&sf, L, f, l[6], l[7], l[8], &diffuse, &specular);
     }
     for (int i = 0; i < n_directional; ++i) {
@@ -208,10 +216,8 @@ __kernel void shade(const int n_pixels,
     }
     for (int i = 0; i < n_spot; ++i) {
       __global const float* l = spot_lights + i * SPOT_STRIDE;
-      const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
-      floatN d;
-      const vec3N L = direction_to(D, sf.n, &d);
-      const floatN f = l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+      vec3N L;
+      const floatN f = toward_light(l, P, sf.n, &L);
       // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
       // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
       const vec3N LD = v3_add(L, v3s(l[14], l[15], l[16]));
