@@ -323,6 +323,32 @@ TEST(KernelDeviceBuffers, SameAsHostPath) {
   EXPECT_THROW(renderer.shade(short_one, out), InputError);
 }
 
+// A context made of the caller's own OpenCL objects shades like clshade's own.
+TEST(KernelContext, WrapsCallerObjects) {
+  Random r("KernelWrap");
+  const Scene s = random_scene(r, 3, 2, 1);
+  const GBuffer g = random_gbuffer(r, 19, 5, 2);
+  Context mine(context().context(), context().device(), context().queue());
+  EXPECT_EQ(mine.info().name, context().info().name);
+  const Image a = Renderer(mine, s).shade(g), b = Renderer(context(), s).shade(g);
+  for (size_t i = 0; i < a.rgba.size(); ++i) ASSERT_EQ(a.rgba[i], b.rgba[i]) << "value " << i;
+}
+
+// CLSHADE_LANES overrides the packet width the device suggests; other values are refused.
+TEST(KernelContext, LanesFromEnvironment) {
+  Scene s;
+  s.materials.emplace_back();
+  ::unsetenv("CLSHADE_LANES");
+  const int device_lanes = kernel_config(s, context()).lanes;
+  if (!context().is_cpu()) EXPECT_EQ(device_lanes, 1);
+  ::setenv("CLSHADE_LANES", device_lanes == 4 ? "8" : "4", 1);
+  EXPECT_EQ(kernel_config(s, context()).lanes, device_lanes == 4 ? 8 : 4);
+  ::setenv("CLSHADE_LANES", "3", 1);
+  EXPECT_THROW(kernel_config(s, context()), Error);
+  ::unsetenv("CLSHADE_LANES");
+  EXPECT_EQ(kernel_config(s, context()).lanes, device_lanes);
+}
+
 // The golden cases of ../shared/golden through the kernels.
 class Golden : public ::testing::TestWithParam<std::string> {};
 
