@@ -340,7 +340,9 @@ TEST(KernelContext, LanesFromEnvironment) {
   s.materials.emplace_back();
   ::unsetenv("CLSHADE_LANES");
   const int device_lanes = kernel_config(s, context()).lanes;
-  if (!context().is_cpu()) EXPECT_EQ(device_lanes, 1);
+  if (!context().is_cpu()) {
+    EXPECT_EQ(device_lanes, 1);
+  }
   ::setenv("CLSHADE_LANES", device_lanes == 4 ? "8" : "4", 1);
   EXPECT_EQ(kernel_config(s, context()).lanes, device_lanes == 4 ? 8 : 4);
   ::setenv("CLSHADE_LANES", "3", 1);
