@@ -323,6 +323,30 @@ TEST(KernelDeviceBuffers, SameAsHostPath) {
   EXPECT_THROW(renderer.shade(short_one, out), InputError);
 }
 
+// Ray-cast G-buffers (real surfaces: front faces, silhouettes, texture seams) with every light
+// type and specular model, every filter and wrap mode.
+TEST(KernelRaycast, LectureAndMixedScenesAgree) {
+  Random r("KernelRaycast");
+  Scene lecture = load_scene(std::string(CLSHADE_SOURCE_DIR) + "/examples/lecture/scene.json");
+  lecture.geometry->width = 161;
+  lecture.geometry->height = 121;
+  expect_agreement(lecture, raycast(lecture), "lecture example, 161x121");
+
+  Scene s = lecture;  // its textures, a new set of materials and lights
+  s.textures[0].filter = Filter::Linear;
+  s.textures[0].wrap = Wrap::Mirror;
+  s.textures[1].wrap = Wrap::Clamp;
+  s.textures[1].flip_y = false;
+  s.materials = {random_material(r, 2), random_material(r, 2), random_material(r, 2)};
+  s.materials[0].specular = SpecularModel::CookTorrance;
+  s.materials[1].specular = SpecularModel::BlinnPhong;
+  s.materials[2].specular = SpecularModel::Phong;
+  for (auto& m : s.materials) m.lit = true;
+  s.lights.clear();
+  for (int i = 0; i < 9; ++i) s.lights.push_back(random_light(r));
+  expect_agreement(s, raycast(s), "mixed materials and lights on the lecture geometry");
+}
+
 // A context made of the caller's own OpenCL objects shades like clshade's own.
 TEST(KernelContext, WrapsCallerObjects) {
   Random r("KernelWrap");
