@@ -62,7 +62,23 @@ void BM_PointLights1080p(benchmark::State& state) {
   }
   run(state, s, g);
 }
-BENCHMARK(BM_PointLights1080p)->Arg(1)->Arg(16)->Arg(128)->Arg(1024)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointLights1080p)->Arg(1)->Arg(16)->Arg(64)->Arg(128)->Arg(1024)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+// The cost of texturing alone: the lecture geometry at 1920x1080 without lights, every material
+// with 0, 1 or 2 textures (nearest, the lecture's stone and logo).
+void BM_Textures1080p(benchmark::State& state) {
+  Scene s = lecture();
+  s.geometry->width = 1920;
+  s.geometry->height = 1080;
+  static const GBuffer g = raycast(s);
+  s.lights.clear();
+  for (Material& m : s.materials) {
+    m.texture0 = state.range(0) >= 1 ? 0 : -1;
+    m.texture1 = state.range(0) >= 2 ? 1 : -1;
+  }
+  run(state, s, g);
+}
+BENCHMARK(BM_Textures1080p)->Arg(0)->Arg(1)->Arg(2)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
