@@ -237,7 +237,7 @@ void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba) {
 void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba) {
   const size_t n = size_t(width) * size_t(height);
   if (n > size_t(INT32_MAX) - 64) throw InputError("", "gbuffer", "more than 2^31 pixels");
-  cl::CommandQueue& q = const_cast<cl::CommandQueue&>(context_.queue());
+  const cl::CommandQueue& q = context_.queue();
   const cl_int zero = 0;
   check(q.enqueueFillBuffer(counters_, zero, 0, 2 * sizeof(cl_int)), "clEnqueueFillBuffer(counters)");
 
