@@ -386,9 +386,9 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
       const double sharpness = m.specular == SpecularModel::BlinnPhong
                                    ? m.shininess
                                    : 2.0 / std::max(m.roughness * m.roughness, 1e-300);
-      // The likely error, not a jump: weighted 1/5 so that it flags the pixel where it passes
-      // 5e-6 of the pixel's value, a quarter of the tests' relative bound.
-      jump += 0.2 * sharpness * theta * 6e-8 / lv * in.factor * ip * spec;
+      // The likely error, not a jump: weighted 1/10 so that it flags the pixel where it passes
+      // 1e-5 of the pixel's value, half the tests' relative bound (2e-5).
+      jump += 0.1 * sharpness * theta * 6e-8 / lv * in.factor * ip * spec;
     }
   }
   if (m.specular == SpecularModel::CookTorrance) {
@@ -399,7 +399,7 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
       // G / (4 n.V) divides by n.V (and by n.L where G = 2 (n.H)(n.L) / V.H wins): float32's
       // error in a dot product of unit vectors, about 3e-7, becomes 3e-7 / n.V relative there.
       // Weighted as the Blinn-Phong estimate below.
-      jump += 0.2 * 3e-7 * (1.0 / nV + 1.0 / std::max(nL, margin)) * in.factor * ip * spec;
+      jump += 0.1 * 3e-7 * (1.0 / nV + 1.0 / std::max(nL, margin)) * in.factor * ip * spec;
     }
   }
   return jump;
