@@ -12,14 +12,8 @@
 #define TEX_MIRROR 2
 #define TEX_FLIP_Y 8
 
-#ifndef HAS_NEAREST
-#define HAS_NEAREST 1
-#endif
 #ifndef HAS_LINEAR
 #define HAS_LINEAR 1
-#endif
-#ifndef HAS_REPEAT
-#define HAS_REPEAT 1
 #endif
 #ifndef HAS_CLAMP
 #define HAS_CLAMP 1
@@ -42,6 +36,30 @@ inline floatN wrap_coordinate(floatN u, intN wrap) {
   return x;
 }
 
+// The rounding error of wrap_coordinate: x + wrap_error(u, wrap) is the wrapped coordinate
+// exactly (x = wrap_coordinate(u, wrap)). u - floor(u) rounds for negative u (-0.26 + 1), and so does mirror's u - 2 floor(u/2):
+// up to 6e-8, which bilinear filtering multiplies by the texture's size (7.6e-6 of a weight on a
+// 128-texel texture, 2.4e-4 on 4096). The nearest filter does not want it: SPEC fixes its float32
+// arithmetic. Each error is that of one addition, u + k with k = -floor(u) or -2 floor(u / 2),
+// recovered exactly by Knuth's TwoSum.
+inline floatN two_sum_error(floatN a, floatN b, floatN s) {
+  const floatN bb = s - a;
+  return (a - (s - bb)) + (b - bb);
+}
+inline floatN wrap_error(floatN u, intN wrap) {
+  floatN lo = two_sum_error(u, -floor(u), u - floor(u));  // repeat
+#if HAS_CLAMP
+  lo = select(lo, (floatN)(0.0f), wrap == TEX_CLAMP);  // clamping is exact
+#endif
+#if HAS_MIRROR
+  const floatN k = -2.0f * floor(u / 2.0f);
+  const floatN w = u + k;
+  const floatN w_lo = two_sum_error(u, k, w);
+  lo = select(lo, select(-w_lo, w_lo, w < 1.0f), wrap == TEX_MIRROR);  // 2 - w is exact for w in [1, 2]
+#endif
+  return lo;
+}
+
 // A texel index one step outside [0, size - 1] (bilinear's neighbours of a wrapped coordinate
 // reach -1 and size) wrapped again by the mode: repeat goes round, clamp stays at the edge,
 // mirror (period 2 size, the second copy reversed) reflects -1 to 0 and size to size - 1.
@@ -51,13 +69,14 @@ inline intN wrap_index(intN i, intN size, intN wrap) {
   return select(repeat, edge, wrap != TEX_REPEAT);
 }
 
-// Bilinear's t = x W - 0.5: returns floor(t) and sets *f = t - floor(t), the weight. Rounding
-// x W costs up to W * 6e-8 of the weight (2e-4 on a 4096-texel texture); the product's exact
-// error e = fma(x, W, -fl(x W)) is added back, and p - 0.5 is exact for p in [0.5, 2^23], so the
-// weight is as accurate as float allows. e can carry t across an integer: the fix-ups.
-inline intN bilinear_base(floatN x, floatN size, floatN* f) {
+// Bilinear's t = (x + x_lo) W - 0.5 (x_lo from wrap_error): returns floor(t) and sets *f to
+// t - floor(t), the weight. Rounding x W costs up to W * 6e-8 of the weight as well; the
+// product's exact error fma(x, W, -fl(x W)) is added back with x_lo W, and p - 0.5 is exact for
+// p in [0.5, 2^23], so the weight is as accurate as float allows. The small terms can carry t
+// across an integer: the fix-ups.
+inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
   const floatN p = x * size;
-  const floatN e = fma(x, size, -p);
+  const floatN e = fma(x, size, -p) + x_lo * size;
   const floatN th = p - 0.5f;
   floatN b = floor(th);
   floatN w = (th - b) + e;
@@ -124,7 +143,8 @@ inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* r
   any_linear = ANY(linear);
   if (any_linear) {
     floatN fx_lin, fy_lin;
-    const intN li = bilinear_base(x, Wf, &fx_lin), lj = bilinear_base(y, Hf, &fy_lin);
+    const intN li = bilinear_base(x, wrap_error(u, wrap), Wf, &fx_lin);
+    const intN lj = bilinear_base(y, wrap_error(v, wrap), Hf, &fy_lin);
     i0 = select(i0, wrap_index(li, W, wrap), linear);
     i1 = select(i1, wrap_index(li + 1, W, wrap), linear);
     j0 = select(j0, wrap_index(lj, H, wrap), linear);

@@ -72,6 +72,41 @@ TEST(Texture, KernelSamplesAsReferenceAtHardCoordinates) {
       }
 }
 
+// Bilinear weights on a wide texture: in float32, u - floor(u) for negative u (and mirror's
+// u - 2 floor(u / 2)) rounds by up to 6e-8, which a 4096-texel texture turns into 2.4e-4 of a
+// weight; kernels/texture.cl recovers that rounding. Texels in [0, 1], so 4e-7 is a few float
+// roundings of the blend.
+TEST(Texture, BilinearWeightsStayExactOnWideTextures) {
+  Random r("TextureWide");
+  for (Wrap w : {Wrap::Repeat, Wrap::Clamp, Wrap::Mirror}) {
+    Texture t = random_texture(r, 4096, 3);
+    t.filter = Filter::Linear;
+    t.wrap = w;
+    Scene s;
+    s.textures.push_back(t);
+    Material m;
+    m.lit = false;
+    m.texture0 = 0;
+    s.materials.push_back(m);
+    GBuffer g(257, 9);
+    for (size_t i = 0; i < g.pixels(); ++i) {
+      g.nz[i] = 1;
+      g.u0[i] = float(r.uniform(-3, 3));
+      g.v0[i] = float(r.uniform(-3, 3));
+    }
+    Image k(g.width, g.height);
+    std::fill(k.rgba.begin(), k.rgba.end(), NAN);
+    Renderer(context(), s).shade(g, k);
+    double worst = 0;
+    for (size_t i = 0; i < g.pixels(); ++i) {
+      const auto ref = reference_sample(t, g.u0[i], g.v0[i]);
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(k.rgba[4 * i + size_t(c)] - ref[size_t(c)]));
+    }
+    EXPECT_LE(worst, 4e-7) << "wrap " << int(w);
+    std::printf("[ texture  ] 4096 wide, wrap %d: max abs error %.3g\n", int(w), worst);
+  }
+}
+
 // The same texel choices by hand, so that the reference itself is pinned down: a 4 x 2 texture
 // whose texel (i, row) holds i + 10 row in red.
 TEST(Texture, ReferenceNearestPicksTheTexelSpecSays) {

@@ -38,15 +38,9 @@ std::string KernelConfig::build_options() const {
 KernelConfig kernel_config(const Scene& scene, const Context& context) {
   KernelConfig c;
   c.lanes = lanes_for(context);
-  c.point_lights = c.directional_lights = c.spot_lights = false;
-  for (const auto& l : scene.lights) {
-    c.point_lights |= l.type == LightType::Point;
-    c.directional_lights |= l.type == LightType::Directional;
-    c.spot_lights |= l.type == LightType::Spot;
-  }
   c.phong = c.blinn_phong = c.cook_torrance = false;
   c.textures = c.two_textures = c.unlit = false;
-  c.nearest = c.linear = c.repeat = c.clamp = c.mirror = false;
+  c.linear = c.clamp = c.mirror = false;
   for (const auto& m : scene.materials) {
     c.unlit |= !m.lit;
     if (m.lit && m.ks != Vec3{0, 0, 0}) {  // ks = 0 makes any specular model add nothing
@@ -58,9 +52,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context) {
       if (t < 0 || t >= int(scene.textures.size())) continue;
       const Texture& tex = scene.textures[size_t(t)];
       c.textures = true;
-      c.nearest |= tex.filter == Filter::Nearest;
       c.linear |= tex.filter == Filter::Linear;
-      c.repeat |= tex.wrap == Wrap::Repeat;
       c.clamp |= tex.wrap == Wrap::Clamp;
       c.mirror |= tex.wrap == Wrap::Mirror;
     }

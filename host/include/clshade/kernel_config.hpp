@@ -13,13 +13,14 @@ class Context;
 struct KernelConfig {
   int lanes = 16;  // pixels per work-item, in OpenCL vector types: 1 (GPU), 2, 4, 8 or 16
 
-  // Features the scene uses; a kernel leaves out what is false.
-  bool point_lights = true, directional_lights = true, spot_lights = true;
-  bool phong = true, blinn_phong = true, cook_torrance = true;
+  // Features the scene uses; a kernel leaves out what is false. Light types need no switch
+  // (a type's loop is empty when the scene has none), nor do nearest filtering and repeat
+  // wrapping (they are the base that the others select from).
+  bool phong = true, blinn_phong = true, cook_torrance = true;  // used with a non-zero ks
   bool textures = true;       // any material samples a texture
-  bool two_textures = true;   // any material mixes two
-  bool nearest = true, linear = true;
-  bool repeat = true, clamp = true, mirror = true;
+  bool two_textures = true;   // any material samples texture1
+  bool linear = true;         // any sampled texture filters bilinearly
+  bool clamp = true, mirror = true;
   bool unlit = true;          // any material has lit = false
 
   std::string build_options() const;  // "-DLANES=16 -DHAS_PHONG=1 ..."
