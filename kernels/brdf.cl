@@ -32,14 +32,17 @@ inline floatN blinn_phong(vec3N n, vec3N H, intN h_valid, floatN s) {
 //    is 0 in float for any roughness below 1e7 while 1 / c^4 would overflow, so D = 0 there.
 //  - G / (4 n.V) = min(1 / (4 n.V), c min(1, n.L / n.V) / (2 V.H)), so a grazing eye (n.V -> 0)
 //    divides nothing by zero.
-inline vec3N cook_torrance(vec3N n, vec3N V, vec3N H, intN h_valid, floatN nL, floatN nV, floatN rcp_nV,
+//  - V.H comes in as |L + V| / 2 (equal for unit L, V), not as a dot product: where L and V
+//    nearly oppose, V.H is small and G divides by it, and the dot product's error would be
+//    6e-8 / |L + V| of H's direction over V.H (3e-5 relative at |L + V| = 0.06, measured),
+//    while the length of L + V keeps its relative accuracy.
+inline vec3N cook_torrance(vec3N n, vec3N H, floatN VH, intN h_valid, floatN nL, floatN nV, floatN rcp_nV,
                            floatN inv_m2, floatN norm, vec3N f0) {
   const floatN t = one_minus_cos(n, H);
   const floatN c = 1.0f - t;
   const floatN inv_c2 = 1.0f / (c * c);
   const floatN tan2 = t * (2.0f - t) * inv_c2;
   const floatN D = exp(-tan2 * inv_m2) * norm * (inv_c2 * inv_c2);
-  const floatN VH = v3_dot(V, H);
   const floatN a = 1.0f - VH, a2 = a * a;
   const floatN schlick = a * a2 * a2;  // (1 - V.H)^5
   const floatN G_4nV = fmin(0.25f * rcp_nV, 0.5f * c * fmin(1.0f, nL * rcp_nV) / VH);

@@ -89,14 +89,15 @@ inline void add_light(const Surface* sf, vec3N L, floatN scale, float ir, float 
     const vec3N Hv = v3_add(L, sf->V);
     const floatN h2 = v3_dot(Hv, Hv);
     const intN h_valid = h2 > 0.0f;  // L + V = 0: no halfway vector
-    const vec3N H = v3_scale(Hv, rsqrt(select((floatN)(1.0f), h2, h_valid)));
+    const floatN inv_h = rsqrt(select((floatN)(1.0f), h2, h_valid));
+    const vec3N H = v3_scale(Hv, inv_h);
 #if HAS_BLINN_PHONG
     if (sf->any_blinn) S = select(S, blinn_phong(sf->n, H, h_valid, sf->s), sf->model == SPEC_BLINN_PHONG);
 #endif
 #if HAS_COOK_TORRANCE
     if (sf->any_ct) {
-      const vec3N F = cook_torrance(sf->n, sf->V, H, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2, sf->ct_norm,
-                                    sf->f0);
+      const vec3N F = cook_torrance(sf->n, H, 0.5f * h2 * inv_h, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2,
+                                    sf->ct_norm, sf->f0);
       const floatN k = select((floatN)(0.0f), scale, front & (sf->model == SPEC_COOK_TORRANCE));
       *specular = v3_fma(v3_mul(Ip, F), k, *specular);
     }
