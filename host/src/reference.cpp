@@ -391,17 +391,8 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
       jump += 0.1 * sharpness * theta * 6e-8 / lv * in.factor * ip * spec;
     }
   }
-  if (m.specular == SpecularModel::CookTorrance) {
-    const double nV = std::fabs(dot(n, V)), nL = std::fabs(dot(n, in.L));
-    if (nV < margin) {
-      jump = std::max(jump, in.factor * ip * spec);  // D F G / (4 n.V) does not go to 0 as n.V -> 0
-    } else {
-      // G / (4 n.V) divides by n.V (and by n.L where G = 2 (n.H)(n.L) / V.H wins): float32's
-      // error in a dot product of unit vectors, about 3e-7, becomes 3e-7 / n.V relative there.
-      // Weighted as the Blinn-Phong estimate below.
-      jump += 0.1 * 3e-7 * (1.0 / nV + 1.0 / std::max(nL, margin)) * in.factor * ip * spec;
-    }
-  }
+  if (m.specular == SpecularModel::CookTorrance && std::fabs(dot(n, V)) < margin)
+    jump = std::max(jump, in.factor * ip * spec);  // D F G / (4 n.V) does not go to 0 as n.V -> 0
   return jump;
 }
 
