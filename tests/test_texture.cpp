@@ -9,6 +9,17 @@
 namespace clshade::test {
 namespace {
 
+// A scene whose one material is unlit with texture t: the image is the texture's sample.
+Scene sampling_scene(const Texture& t) {
+  Scene s;
+  s.textures.push_back(t);
+  Material m;
+  m.lit = false;
+  m.texture0 = 0;
+  s.materials.push_back(m);
+  return s;
+}
+
 // Coordinates that stress the wrap and index rules, for a texture of `size` texels.
 std::vector<float> hard_coordinates(int size, Random& r) {
   std::vector<float> c = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 2.0f, -2.0f, 3.0f, 1e-30f, -1e-30f,
@@ -34,12 +45,7 @@ TEST(Texture, KernelSamplesAsReferenceAtHardCoordinates) {
         t.filter = f;
         t.wrap = w;
         t.flip_y = flip;
-        Scene s;
-        s.textures.push_back(t);
-        Material m;
-        m.lit = false;
-        m.texture0 = 0;
-        s.materials.push_back(m);
+        const Scene s = sampling_scene(t);
 
         const std::vector<float> us = hard_coordinates(t.width, r), vs = hard_coordinates(t.height, r);
         GBuffer g(int(us.size()), int(vs.size()));
@@ -82,12 +88,7 @@ TEST(Texture, BilinearWeightsStayExactOnWideTextures) {
     Texture t = random_texture(r, 4096, 3);
     t.filter = Filter::Linear;
     t.wrap = w;
-    Scene s;
-    s.textures.push_back(t);
-    Material m;
-    m.lit = false;
-    m.texture0 = 0;
-    s.materials.push_back(m);
+    const Scene s = sampling_scene(t);
     GBuffer g(257, 9);
     for (size_t i = 0; i < g.pixels(); ++i) {
       g.nz[i] = 1;
