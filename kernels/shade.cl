@@ -40,7 +40,7 @@ enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 
 
 // What the light loops need to know of the surface at each lane.
 typedef struct {
-  vec3N P, n, V;
+  vec3N n, V;
   floatN nV, rcp_nV;
   floatN s;  // shininess
   intN model;
@@ -185,7 +185,6 @@ __kernel void shade(const int n_pixels,
   const intN shaded = lit & (bg == 0);
   if (ANY(shaded)) {
     Surface sf;
-    sf.P = P;
     floatN length;  // not needed here
     sf.n = direction_to(N, v3s(0.0f, 0.0f, 1.0f), &length);
     // V = (E - P) / |E - P|; an eye at the point has V = n.

@@ -130,7 +130,6 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
     for (double v : m.f0) materials.push_back(float(v));
     materials.resize(materials.size() + (kMaterialStride - 20), 0.0f);
   }
-  n_materials_ = int(scene.materials.size());
 
   // All textures in one buffer of float4 texels; tex_info[k] = (width, height, offset, flags).
   std::vector<cl_int4> info;
@@ -253,7 +252,7 @@ void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl:
   arg(spot_lights_);
   arg(cl_int(n_spot_));
   arg(materials_);
-  arg(cl_int(n_materials_));
+  arg(cl_int(stats_.materials));
   arg(texture_info_);
   arg(texels_);
   arg(cl_float4{{eye_hi_[0], eye_hi_[1], eye_hi_[2], 0}});
@@ -286,7 +285,7 @@ void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl:
   if (counts[1] > 0)
     throw InputError("", "mat",
                      std::to_string(counts[1]) + " surface pixels have a material index outside [0, " +
-                         std::to_string(n_materials_) + ")");
+                         std::to_string(stats_.materials) + ")");
 }
 
 }  // namespace clshade

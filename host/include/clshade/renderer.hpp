@@ -67,7 +67,6 @@ class Renderer {
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
-  int n_materials_ = 0;
   FrameStats stats_;
 };
 
