@@ -17,7 +17,7 @@ option(CLSHADE_BUILD_BENCH "Build the benchmarks" ON)
 find_package(OpenCL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # Debian 12's OpenImageIO CMake config names /usr/include/opencv4; its pkg-config file works
-# (see ../shared/BUILD-NOTES.md).
+# (docs/DECISIONS.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 

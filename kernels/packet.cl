@@ -1,7 +1,7 @@
 // packet.cl: how the kernel runs, not what it computes. Each work-item shades a packet of LANES
 // consecutive pixels held in OpenCL vector types (floatN): PoCL's implicit work-item loop does
 // not vectorize a kernel with a light loop and math built-ins, explicit vectors do
-// (../shared/PERFORMANCE.md: 16-wide packets ran 50x faster than one pixel per work-item).
+// (docs/PERFORMANCE.md: 16-wide packets ran 50x faster than one pixel per work-item).
 // LANES = 1 gives plain scalars for GPUs, where the hardware runs work-items in lockstep.
 //
 // Masks: comparisons return -1 per true lane for vectors but 1 for scalars, so masks are only

@@ -5,8 +5,8 @@ function(clshade_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE clshade GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
-    CLSHADE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    CLSHADE_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/../shared/golden"
+    CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CLSHADE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/data/golden"
     CLSHADE_CLI="$<TARGET_FILE:clshade-cli>")
   add_test(NAME ${name} COMMAND ${name})
 endfunction()

@@ -265,20 +265,4 @@ inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const st
   return a;
 }
 
-// Re-decodes 8-bit sRGB texels the way the golden generator did: alpha premultiplied in 8 bits,
-// q' = (q * a) / 255 truncated, then float(q') * (1.0f / 255), then the sRGB curve in double.
-inline void decode_like_golden(Scene& scene) {
-  for (Texture& t : scene.textures)
-    for (std::size_t px = 0; px < t.texels.size(); px += 4) {
-      const long a = std::lround(t.texels[px + 3] * 255);
-      ASSERT_NEAR(a / 255.0, t.texels[px + 3], 1e-15) << t.path << ": not an 8-bit alpha";
-      for (std::size_t k = px; k < px + 3; ++k) {
-        const long q = std::lround(linear_to_srgb(t.texels[k]) * 255);
-        ASSERT_NEAR(srgb_to_linear(q / 255.0), t.texels[k], 1e-15) << t.path << ": not an 8-bit sRGB texel";
-        const long premultiplied = (q * a) / 255;
-        t.texels[k] = srgb_to_linear(double(float(premultiplied) * (1.0f / 255.0f)));
-      }
-    }
-}
-
 }  // namespace clshade::test

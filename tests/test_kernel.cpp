@@ -375,20 +375,17 @@ TEST(KernelContext, LanesFromEnvironment) {
   EXPECT_EQ(kernel_config(s, context()).lanes, device_lanes);
 }
 
-// The golden cases of ../shared/golden through the kernels.
+// The golden cases (tests/data/golden) through the kernels.
 class Golden : public ::testing::TestWithParam<std::string> {};
 
-// Two checks: against clshade's reference on the golden G-buffer (the stated bound), and against
-// the outside implementation's expected.exr on every pixel once the textures are decoded the way
-// its generator decoded them (premultiplied alpha, OIIO's float scale: see test_reference.cpp;
-// clshade reads straight alpha, as SPEC s.3 says alpha does not affect lighting).
+// Two checks, both with the kernels' stated bound: against clshade's reference on the golden
+// G-buffer, and against the independent implementation's expected.exr on every pixel.
 TEST_P(Golden, KernelMatchesReferenceAndExpected) {
   const std::string dir = std::string(CLSHADE_GOLDEN_DIR) + "/" + GetParam();
-  Scene s = load_scene(dir + "/scene.json");
+  const Scene s = load_scene(dir + "/scene.json");
   const GBuffer g = scene_gbuffer(s);
   const Agreement own = expect_agreement(s, g, GetParam() + " against the reference");
 
-  decode_like_golden(s);
   const ImageD expected = read_image(dir + "/expected.exr");
   Renderer renderer(context(), s);
   Image k(g.width, g.height);

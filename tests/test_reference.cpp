@@ -815,91 +815,40 @@ TEST(Raycast, ShadesThroughTheReference) {
 }
 
 // ================================================================================================
-// Golden cases: an independent double implementation's expected.exr.
+// Golden cases: an independent double implementation's expected.exr (tests/data/golden).
 //
-// What the comparison found (pixel by pixel, see the report printed by each case): the golden
-// generator reads 8-bit texels as OpenImageIO does by default and clshade does not, in two ways:
-//  1. Alpha: OIIO by default associates (premultiplies) a PNG's alpha on reading, in 8-bit
-//     integers with truncation, q' = (q * a) / 255. clshade's texture loader reads straight alpha
-//     (oiio:UnassociatedAlpha), as SPEC s.3 says alpha "does not affect lighting" and as WebGL
-//     does without UNPACK_PREMULTIPLY_ALPHA_WEBGL. Only texels with alpha < 1 differ: the logo's
-//     antialiased and transparent parts. E.g. lecture pixel (17, 8): clshade 0.27310478921870007,
-//     expected 0.065848760306835175 (the logo texel there has alpha 64/255).
-//  2. Scale: the generator takes float(q) * (1.0f / 255) (OIIO's integer-to-float conversion);
-//     clshade takes q / 255.0 exactly (SPEC s.3: "integer values divided by their type's
-//     maximum"). The encoded value differs by about a float ulp, which the sRGB curve's 2.4 power
-//     raises to up to ~2.5e-7 relative in the linear texel.
-// The checks: (a) with clshade's texels, every pixel whose texels are all opaque matches within
-// 4e-7 relative (2. plus expected.exr's float rounding); (b) with the texels re-decoded the
-// generator's way (1. and 2.), every value matches within expected.exr's float rounding, 2^-24
-// relative: everything else of SPEC reads the same in both implementations.
+// Both implementations evaluate the model in double; expected.exr stores float32, so the only
+// difference left is that file's rounding, 2^-24 relative (round to nearest), plus the two
+// double evaluations' own error, far below 1e-12 relative. Every value of every pixel is held to
+// 2^-24 + 1e-12 relative (plus 1e-30 absolute for exact zeros). A texel decoded an ulp off (float
+// instead of double scale) measured up to 2.5e-7, premultiplied alpha 0.2: both would fail it.
 
 namespace {
 
-struct GoldenFigures {
-  double max_abs = 0, max_rel = 0;
-  std::size_t bad = 0, skipped = 0;
-};
-
-// Whether pixel p samples a texel whose alpha is below 1 (where straight and premultiplied
-// decoding differ).
-bool samples_translucent_texel(const Scene& scene, const GBuffer& g, std::size_t p) {
-  if (is_background(g, p)) return false;
-  const Material& m = scene.materials[std::size_t(g.material[p])];
-  if (m.texture0 >= 0 && reference_sample(scene.textures[std::size_t(m.texture0)], g.u0[p], g.v0[p])[3] < 1)
-    return true;
-  if (m.texture1 >= 0 && reference_sample(scene.textures[std::size_t(m.texture1)], g.u1[p], g.v1[p])[3] < 1)
-    return true;
-  return false;
-}
-
-GoldenFigures compare_golden(const std::string& name, const Scene& scene, const GBuffer& g, double rel_bound,
-                             bool skip_translucent, const char* label) {
-  const std::string dir = std::string(CLSHADE_GOLDEN_DIR) + "/" + name;
-  const ImageD got = reference_shade(scene, g);
-  const ImageD want = read_image(dir + "/expected.exr");
-  GoldenFigures f;
-  EXPECT_EQ(got.width, want.width);
-  EXPECT_EQ(got.height, want.height);
-  if (got.rgba.size() != want.rgba.size()) return f;
-  std::size_t worst = 0;
-  double skipped_max_abs = 0;
-  for (std::size_t p = 0; p < got.pixels(); ++p) {
-    const bool skip = skip_translucent && samples_translucent_texel(scene, g, p);
-    f.skipped += skip;
-    for (std::size_t k = p * 4; k < p * 4 + 4; ++k) {
-      const double a = got.rgba[k], b = want.rgba[k];
-      const double err = std::fabs(a - b);
-      if (skip) {
-        skipped_max_abs = std::max(skipped_max_abs, err);
-        continue;
-      }
-      if (err > f.max_abs) f.max_abs = err, worst = k;
-      if (std::fabs(b) > 1e-6) f.max_rel = std::max(f.max_rel, err / std::fabs(b));
-      if (!(err <= rel_bound * std::fabs(b) + 1e-15) && ++f.bad <= 5)
-        ADD_FAILURE() << name << " (" << label << "): pixel (" << p % got.width << ", " << p / got.width
-                      << ") channel " << k % 4 << ": reference " << a << ", expected " << b << ", material "
-                      << g.material[p];
-    }
-  }
-  std::printf("[golden %s, %s] %dx%d: max abs %.3g, max rel %.3g (where |expected| > 1e-6), largest error "
-              "at value %zu: %.12g vs %.12g; %zu over %.3g relative",
-              name.c_str(), label, got.width, got.height, f.max_abs, f.max_rel, worst, got.rgba[worst],
-              want.rgba[worst], f.bad, rel_bound);
-  if (skip_translucent)
-    std::printf("; %zu pixels sampling a texel with alpha < 1 left out (max abs %.3g there)", f.skipped,
-                skipped_max_abs);
-  std::printf("\n");
-  return f;
-}
-
 void golden(const std::string& name) {
   const std::string dir = std::string(CLSHADE_GOLDEN_DIR) + "/" + name;
-  Scene scene = load_scene(dir + "/scene.json");
+  const Scene scene = load_scene(dir + "/scene.json");
   const GBuffer g = scene_gbuffer(scene);
-  EXPECT_EQ(compare_golden(name, scene, g, 4e-7, true, "clshade's texels").bad, 0u);
-  test::decode_like_golden(scene);
-  EXPECT_EQ(compare_golden(name, scene, g, 0x1p-24, false, "texels decoded as the generator did").bad, 0u);
+  const ImageD got = reference_shade(scene, g);
+  const ImageD want = read_image(dir + "/expected.exr");
+  ASSERT_EQ(got.width, want.width);
+  ASSERT_EQ(got.height, want.height);
+  ASSERT_EQ(got.rgba.size(), want.rgba.size());
+  double max_abs = 0, max_rel = 0;
+  std::size_t bad = 0, worst = 0;
+  const double bound = 0x1p-24 + 1e-12;
+  for (std::size_t k = 0; k < got.rgba.size(); ++k) {
+    const double a = got.rgba[k], b = want.rgba[k], err = std::fabs(a - b);
+    if (err > max_abs) max_abs = err, worst = k;
+    if (std::fabs(b) > 1e-6) max_rel = std::max(max_rel, err / std::fabs(b));
+    if (!(err <= bound * std::fabs(b) + 1e-30) && ++bad <= 5)
+      ADD_FAILURE() << name << ": pixel (" << (k / 4) % std::size_t(got.width) << ", " << (k / 4) / std::size_t(got.width)
+                    << ") channel " << k % 4 << ": reference " << a << ", expected " << b;
+  }
+  std::printf("[golden %s] %dx%d: max abs %.3g, max rel %.3g (where |expected| > 1e-6), largest error at value "
+              "%zu: %.12g vs %.12g; %zu over 2^-24 relative\n",
+              name.c_str(), got.width, got.height, max_abs, max_rel, worst, got.rgba[worst], want.rgba[worst], bad);
+  EXPECT_EQ(bad, 0u);
 }
 
 }  // namespace
