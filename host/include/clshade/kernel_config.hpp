@@ -1,8 +1,11 @@
 #pragma once
 // How a scene runs, kept apart from what it computes (SPEC's equations live in kernels/): the
-// packet width, the precision mode and the features a scene uses, turned into the kernel's -D
-// build options in one place.
+// packet width and the features a scene uses, turned into the kernel's -D build options in one
+// place (kernel_config.cpp). What is decided here is what a kernel variant depends on: a change
+// of the scene that alters none of it (light positions, intensities and count, the eye, colours)
+// needs no rebuild.
 #include <string>
+#include <vector>
 
 #include "clshade/scene.hpp"
 
@@ -10,25 +13,48 @@ namespace clshade {
 
 class Context;
 
+// Specialised: the kernel holds only what the scene uses, and each material's integer shininess
+// as a compile-time constant. General: one kernel for every scene on a device, shininess read at
+// run time.
+enum class Variant { Specialised, General };
+
+// The largest integer shininess compiled as a constant: (1 - t)^s by repeated squaring costs
+// about log2(s) multiplies, against some 25 operations for the run-time power; above this the
+// run-time power is taken (docs/PERFORMANCE.md).
+constexpr int kMaxConstantShininess = 4096;
+
 struct KernelConfig {
   int lanes = 16;  // pixels per work-item, in OpenCL vector types: 1 (GPU), 2, 4, 8 or 16
+  Variant variant = Variant::General;
 
-  // Features the scene uses; a kernel leaves out what is false. Light types need no switch
-  // (a type's loop is empty when the scene has none), nor do nearest filtering and repeat
-  // wrapping (they are the base that the others select from).
+  // Features the scene uses; a kernel leaves out what is false. Nearest filtering and repeat
+  // wrapping are the base that the others select from.
   bool phong = true, blinn_phong = true, cook_torrance = true;  // used with a non-zero ks
   bool textures = true;       // any material samples a texture
   bool two_textures = true;   // any material samples texture1
   bool linear = true;         // any sampled texture filters bilinearly
   bool clamp = true, mirror = true;
   bool unlit = true;          // any material has lit = false
+  bool point_lights = true, directional_lights = true, spot_lights = true;  // light types present
+  bool constant_attenuation = false;  // every point and spot light has c2 = c3 = 0
+  bool one_material = false;          // the scene has one material: no per-lane gathers
+  // Specialised (model, shininess) pairs: material k of the scene takes loop `case_of[k]`
+  // (0: the run-time loop), case i >= 1 being cases[i - 1]. Phong and Blinn-Phong only.
+  struct ConstantCase {
+    int model = 0;      // 1 Phong, 2 Blinn-Phong (brdf.cl's SPEC_ ids)
+    int shininess = 0;  // 0 .. kMaxConstantShininess
+    bool operator==(const ConstantCase&) const = default;
+  };
+  std::vector<ConstantCase> cases;
+  std::vector<int> case_of;  // per material; empty in the general variant
 
   std::string build_options() const;  // "-DLANES=16 -DHAS_PHONG=1 ..."
+  std::string describe() const;       // what was decided, one line per item, for --stats
 };
 
 // The configuration for `scene` on `context`'s device: packet width from the device (its
 // preferred float vector width on a CPU, 1 on a GPU; CLSHADE_LANES overrides), features from
-// the scene.
-KernelConfig kernel_config(const Scene& scene, const Context& context);
+// the scene. The general variant keeps every feature and reads shininess at run time.
+KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant = Variant::Specialised);
 
 }  // namespace clshade
