@@ -26,6 +26,8 @@ int lanes_for(const Context& context) {
 
 }  // namespace
 
+std::string KernelConfig::describe() const { return build_options(); }
+
 std::string KernelConfig::build_options() const {
   std::ostringstream o;
   o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DHAS_PHONG=" << phong << " -DHAS_BLINN_PHONG=" << blinn_phong
@@ -35,9 +37,11 @@ std::string KernelConfig::build_options() const {
   return o.str();
 }
 
-KernelConfig kernel_config(const Scene& scene, const Context& context) {
+KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant) {
   KernelConfig c;
   c.lanes = lanes_for(context);
+  c.variant = variant;
+  if (variant == Variant::General) return c;
   c.phong = c.blinn_phong = c.cook_torrance = false;
   c.textures = c.two_textures = c.unlit = false;
   c.linear = c.clamp = c.mirror = false;
