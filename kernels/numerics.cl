@@ -15,25 +15,52 @@ inline vec3N normalize_scaled(vec3N a, vec3N fallback, floatN* length) {
   return v3_select(v3_div(s, l), fallback, zero);
 }
 
-// The direction and length of d, fast: rsqrt of the squared length. Packets where some lane's
-// squared length leaves the range where that is accurate (below 2^-100 or above 2^100, i.e.
-// lengths outside about [1e-15, 1e15]) take normalize_scaled; a zero d gives `fallback`.
-inline vec3N direction_to(vec3N d, vec3N fallback, floatN* length) {
+// 1 / sqrt(x) for x in [2^-100, 2^100] without vsqrtps: PoCL lowers rsqrt() to a square root
+// and a division, and the square root is the most expensive operation of a light (measured:
+// 0.13 ns per lane for rsqrt() against 0.08 for this, docs/PERFORMANCE.md). The exponent-halving
+// bit trick (0x5f375a86, max relative error 3.4e-2) and three Newton-Raphson steps
+// y' = y (3/2 - x y^2 / 2), each of which squares the relative error: 3.4e-2 -> 1.8e-3 -> 4.7e-6
+// -> 3e-11. The last step is written as y + y r with the small residual r = 1/2 - (x/2 y) y
+// formed by one fma, so its rounding is not carried into y: measured 1.25 ulp at most and no
+// bias over 2e7 random inputs (the plain form y (3/2 - x y^2 / 2) measured 2.4 ulp, always low,
+// which doubled the worst error of the random kernel tests).
+inline floatN rsqrt_fast(floatN x) {
+  floatN y = CLS_CAT(as_float, LANES_SUFFIX)(0x5f375a86 - (CLS_CAT(as_int, LANES_SUFFIX)(x) >> 1));
+  const floatN hx = 0.5f * x;
+  y = y * fma(-hx, y * y, 1.5f);
+  y = y * fma(-hx, y * y, 1.5f);
+  return fma(y, fma(-(hx * y), y, 0.5f), y);
+}
+
+// The direction and length of d, fast: rsqrt_fast of the squared length, exact to float
+// rounding where the squared length lies in [2^-100, 2^100] (lengths in about [1e-15, 1e15]).
+// Lanes outside that range are flagged in *bad (their result is meaningless) for the caller to
+// redo with direction_to: a light loop tests the flags once, after all its lights.
+inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
   const floatN d2 = v3_dot(d, d);
-  if (ANY((d2 < 0x1p-100f) | (d2 > 0x1p100f))) return normalize_scaled(d, fallback, length);
-  const floatN inv = rsqrt(d2);
+  *bad = *bad | (d2 < 0x1p-100f) | (d2 > 0x1p100f);
+  const floatN inv = rsqrt_fast(d2);
   *length = d2 * inv;
   return v3_scale(d, inv);
 }
 
-// log2(1 - t) for t in [0, 1], accurate to a few ulp of the result, vectorized. PoCL's log2
-// built-in cost 0.86 ns per pixel-light here, two thirds of a whole light (measured with 64 point
-// lights at 1920x1080); this costs one division and a dozen fused multiply-adds.
-// With u = 1 - t = m 2^e, m in [1/sqrt2, sqrt2): ln m = 2 atanh(z), z = (m - 1) / (m + 1),
-// |z| <= 0.1716, = 2 (z + z^3/3 + ... + z^9/9) with a truncation error below z^10 / 11 = 2e-9
-// relative. Where u >= 1/sqrt2 (e = 0, the highlights that matter) z is formed from t itself,
-// z = -t / (2 - t): no cancellation in 1 - t, so a highlight near its peak keeps full relative
-// accuracy in t, which s then multiplies (pow_one_minus). u = 0 gives -inf.
+// The same, exact for every finite d: packets where some lane is outside the fast range take
+// normalize_scaled; a zero d gives `fallback`.
+inline vec3N direction_to(vec3N d, vec3N fallback, floatN* length) {
+  const floatN d2 = v3_dot(d, d);
+  if (ANY((d2 < 0x1p-100f) | (d2 > 0x1p100f))) return normalize_scaled(d, fallback, length);
+  const floatN inv = rsqrt_fast(d2);
+  *length = d2 * inv;
+  return v3_scale(d, inv);
+}
+
+// log2(1 - t) for t in [0, 1], a few ulp of the result, vectorized and without a division
+// (PoCL's log2 built-in cost two thirds of a light). With u = 1 - t = m 2^e, m in
+// [1/sqrt2, sqrt2) and x = m - 1 (exact), ln(1 + x) = x - x^2/2 + x^3 P(x), with Cephes' logf
+// polynomial P of degree 8 (relative error about 1e-7 on that interval). Where u >= 1/sqrt2
+// (e = 0: the highlights that matter) x is -t itself: no cancellation in 1 - t, so a highlight
+// near its peak keeps full relative accuracy in t, which s then multiplies (pow_one_minus).
+// u = 0 gives -inf.
 inline floatN log2_one_minus(floatN t) {
   const floatN u = 1.0f - t;
   const intN near_one = t <= 0.29289322f;  // u >= 1 / sqrt(2)
@@ -44,24 +71,90 @@ inline floatN log2_one_minus(floatN t) {
   const intN big = m > 1.41421356f;
   m = select(m, 0.5f * m, big);
   e = select(e, e + 1, big);
-  const floatN num = select(m - 1.0f, -t, near_one);
-  const floatN den = select(m + 1.0f, 2.0f - t, near_one);
+  const floatN x = select(m - 1.0f, -t, near_one);
   e = select(e, (intN)(0), near_one);
-  const floatN z = num / den, z2 = z * z;
-  const floatN p = z2 * fma(z2, fma(z2, fma(z2, 2.0f / 9.0f, 2.0f / 7.0f), 2.0f / 5.0f), 2.0f / 3.0f);
-  const floatN ln_m = fma(z, p, 2.0f * z);
+  floatN p = fma(x, 7.0376836292e-2f, -1.1514610310e-1f);
+  p = fma(p, x, 1.1676998740e-1f);
+  p = fma(p, x, -1.2420140846e-1f);
+  p = fma(p, x, 1.4249322787e-1f);
+  p = fma(p, x, -1.6668057665e-1f);
+  p = fma(p, x, 2.0000714765e-1f);
+  p = fma(p, x, -2.4999993993e-1f);
+  p = fma(p, x, 3.3333331174e-1f);
+  const floatN z = x * x;
+  const floatN ln_m = x + fma(x * z, p, -0.5f * z);
   const floatN l = fma(ln_m, M_LOG2E_F, TO_FLOATN(e));
   return select(l, (floatN)(-INFINITY), u == 0.0f);
 }
 
-// (1 - t)^s for t in [0, 1], s >= 0, as exp2(s log2(1 - t)). Phong's and Blinn-Phong's
+// 2^x for x <= 0 (-inf included), vectorized: PoCL's exp2 built-in works on half vectors and
+// cost 0.19 ns per lane here, more than a whole light without it. x = k + f, k = round(x),
+// f in [-1/2, 1/2] (exact), 2^f by its Taylor series to degree 7 (truncation 5e-9 relative),
+// times 2^k from the bits. Results below 2^-126 are flushed to 0: they are below any value the
+// stated bound can see (its absolute floor is 1e-6).
+inline floatN exp2_neg(floatN x) {
+  x = fmax(x, -150.0f);
+  // Round to the nearest integer by adding 1.5 * 2^23, whose last bit is the ones: two additions
+  // and an integer subtraction (PoCL's convert_int_rte took ten instructions). FP_CONTRACT is
+  // off and the math is not relaxed, so the compiler keeps (x + C) - C as written.
+  const floatN r = x + 0x1.8p23f;
+  const intN k = CLS_CAT(as_int, LANES_SUFFIX)(r) - 0x4b400000;
+  const floatN f = (x - (r - 0x1.8p23f)) * M_LN2_F;
+  floatN p = fma(f, 1.0f / 5040.0f, 1.0f / 720.0f);
+  p = fma(p, f, 1.0f / 120.0f);
+  p = fma(p, f, 1.0f / 24.0f);
+  p = fma(p, f, 1.0f / 6.0f);
+  p = fma(p, f, 0.5f);
+  p = fma(p, f, 1.0f);
+  p = fma(p, f, 1.0f);
+  const floatN scale = CLS_CAT(as_float, LANES_SUFFIX)((k + 127) << 23);
+  return select(p * scale, (floatN)(0.0f), k < -126);
+}
+
+// (1 - t)^s for t in [0, 1], s >= 0, as 2^(s log2(1 - t)). Phong's and Blinn-Phong's
 // max(cos, 0)^s near the highlight has cos close to 1, where cos itself cannot be stored well:
 // float's spacing near 1 is 6e-8, and that absolute error becomes a relative error of s * 6e-8
 // in cos^s (6% at s = 1e6). So callers pass t = 1 - cos computed without cancellation
 // (t = |R - V|^2 / 2 for unit R, V), and log2_one_minus never forms 1 - t where it matters. The
 // result's error then grows like |log2 of it|, not like s. SPEC: 0^0 = 1, 0^s = 0 for s > 0.
 inline floatN pow_one_minus(floatN t, floatN s) {
-  return select(exp2(s * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
+  return select(exp2_neg(s * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
+}
+
+// (1 - t)^S for a compile-time integer S >= 0 (a material's shininess in a specialised kernel):
+// repeated squaring, about log2(S) multiplies. Two errors need care.
+//  - 1 - t rounds: c = fl(1 - t) is off by up to 2^-25 relative, which S multiplies. Its error
+//    c_lo = (1 - c) - t is exact (Fast2Sum: 1 >= t), and the power is formed of c + c_lo.
+//  - Each squaring's rounding is doubled by every squaring after it: plain squaring loses up to
+//    S * 2^-24 (7.6e-6 at S = 128). So the product is carried as hi + lo (the error of hi * hi
+//    is fma(hi, hi, -hi * hi) exactly) through all but the last three squarings, whose rounding
+//    is amplified at most 4x. The bound: at most about 12 * 2^-24 (7e-7) relative, whatever S.
+inline floatN pow_one_minus_const(floatN t, const int S) {
+  if (S == 0) return (floatN)(1.0f);  // SPEC: 0^0 = 1
+  const floatN c = 1.0f - t;
+  const floatN c_lo = (1.0f - c) - t;
+  const int top = 31 - clz(S);  // the highest set bit
+  const int first_plain = min(top - 1, 2);
+  floatN h = c, l = c_lo;
+#pragma unroll
+  for (int b = 30; b >= 0; --b) {
+    if (b >= top) continue;
+    if (b > first_plain) {
+      floatN p = h * h;
+      l = fma(h, l + l, fma(h, h, -p));
+      h = p;
+      if ((S >> b) & 1) {
+        p = h * c;
+        l = fma(h, c_lo, fma(l, c, fma(h, c, -p)));
+        h = p;
+      }
+    } else {
+      if (b == first_plain && top > 2) h = h + l;
+      h = h * h;
+      if ((S >> b) & 1) h = h * c;
+    }
+  }
+  return h;
 }
 
 // SPEC's attenuation min(1 / (c1 + c2 d + c3 d^2), 1), in Horner form so that c3 = 0 with a huge

@@ -28,15 +28,40 @@
 #ifndef HAS_UNLIT
 #define HAS_UNLIT 1
 #endif
+#ifndef HAS_POINT
+#define HAS_POINT 1
+#endif
+#ifndef HAS_DIRECTIONAL
+#define HAS_DIRECTIONAL 1
+#endif
+#ifndef HAS_SPOT
+#define HAS_SPOT 1
+#endif
+#ifndef CONST_ATTENUATION  // every point and spot light has c2 = c3 = 0: f_att is one number
+#define CONST_ATTENUATION 0
+#endif
+#ifndef ONE_MATERIAL  // the scene has one material: every lane reads the same record
+#define ONE_MATERIAL 0
+#endif
+#ifndef N_CASES  // (model, shininess) pairs compiled with a constant shininess: CASE<i>_MODEL, CASE<i>_S
+#define N_CASES 0
+#endif
 
 // Layouts of the host's arrays (renderer.cpp writes them).
 #define POINT_STRIDE 16  // pos_hi[3] pos_lo[3] Ip[3] c1 c2 c3 f_const is_const
 #define DIRECTIONAL_STRIDE 8  // L[3] Ip[3]
 #define SPOT_STRIDE 20   // point's 14, then D[3] (unit, travel direction), t_cut, exponent
-#define MAT_STRIDE 24    // ka[3] kd[3] ks[3] s model tex0 tex1 w lit inv_m2 ct_norm f0[3]
+#define MAT_STRIDE 24    // ka[3] kd[3] ks[3] s model tex0 tex1 w lit inv_m2 ct_norm f0[3] case
 
 enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 = 12, M_MIX = 13,
-       M_LIT = 14, M_INV_M2 = 15, M_CT_NORM = 16, M_F0 = 17 };
+       M_LIT = 14, M_INV_M2 = 15, M_CT_NORM = 16, M_F0 = 17, M_CASE = 20 };
+
+// The light loop is compiled once per way a packet can be shaded (shade_lights' MODEL and S):
+// with one specular model or several (SPEC_MIXED: per-lane selects), with the shininess read at
+// run time (S_RUNTIME) or a compile-time constant.
+#define SPEC_MIXED (-1)
+#define S_RUNTIME (-1)
+#define ALWAYS_INLINE __attribute__((always_inline))
 
 // What the light loops need to know of the surface at each lane.
 typedef struct {
@@ -65,47 +90,107 @@ inline vec3N material_rgb(__global const float* restrict materials, const int* i
 // A point or spot light's L (into *L) and f_att (returned), from the first 14 floats of its
 // record: Q - P as (hi - P) + lo; a light at the point has L = n; constant attenuation is one
 // number the host computed.
-inline floatN toward_light(__global const float* l, vec3N P, vec3N n, vec3N* L) {
+// ROBUST (a compile-time constant) 0: the fast direction, lanes outside its range flagged in
+// *bad; 1: exact for every input (a light at the point, or 1e30 away).
+inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N n, vec3N* L, const int ROBUST,
+                                         intN* bad) {
   const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
   floatN d;
-  *L = direction_to(D, n, &d);
+  *L = ROBUST ? direction_to(D, n, &d) : direction_fast(D, &d, bad);
+#if CONST_ATTENUATION
+  return (floatN)(l[12]);
+#else
   return l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+#endif
+}
+
+// (1 - t)^s: a compile-time constant S, or the material's s at run time.
+inline ALWAYS_INLINE floatN specular_power(floatN t, floatN s, const int S) {
+  return S >= 0 ? pow_one_minus_const(t, S) : pow_one_minus(t, s);
 }
 
 // Adds one light's terms: `scale` is f_att (times the spot factor), L the unit direction to it.
-inline void add_light(const Surface* sf, vec3N L, floatN scale, float ir, float ig, float ib, vec3N* diffuse,
-                      vec3N* specular) {
+// MODEL and S are compile-time constants (see SPEC_MIXED): the branches on them fold away.
+inline ALWAYS_INLINE void add_light(const Surface* sf, vec3N L, floatN scale, float ir, float ig, float ib,
+                                    vec3N* diffuse, vec3N* specular, const int MODEL, const int S) {
   const floatN nL = v3_dot(sf->n, L);
   const intN front = nL > 0.0f;  // SPEC: no highlight from a light behind the surface
   const vec3N Ip = v3s(ir, ig, ib);
   *diffuse = v3_fma(Ip, scale * fmax(nL, 0.0f), *diffuse);
+  if (MODEL == SPEC_NONE) return;
 
-  floatN S = 0.0f;
+  floatN spec = 0.0f;
 #if HAS_PHONG
-  if (sf->any_phong) S = select(S, phong(sf->n, L, sf->V, nL, sf->s), sf->model == SPEC_PHONG);
+  if (MODEL == SPEC_PHONG || (MODEL == SPEC_MIXED && sf->any_phong)) {
+    const floatN p = specular_power(phong_t(sf->n, L, sf->V, nL), sf->s, S);
+    spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_PHONG) : p;
+  }
 #endif
 #if HAS_BLINN_PHONG || HAS_COOK_TORRANCE
-  if (sf->any_blinn || sf->any_ct) {
+  const bool blinn = HAS_BLINN_PHONG && (MODEL == SPEC_BLINN_PHONG || (MODEL == SPEC_MIXED && sf->any_blinn));
+  const bool ct = HAS_COOK_TORRANCE && (MODEL == SPEC_COOK_TORRANCE || (MODEL == SPEC_MIXED && sf->any_ct));
+  if (blinn || ct) {
     const vec3N Hv = v3_add(L, sf->V);
     const floatN h2 = v3_dot(Hv, Hv);
     const intN h_valid = h2 > 0.0f;  // L + V = 0: no halfway vector
-    const floatN inv_h = rsqrt(select((floatN)(1.0f), h2, h_valid));
+    // |L + V| below 2^-50 gives H no meaningful direction in float; the clamp keeps rsqrt_fast
+    // in its range (the reference marks such pixels as ill-conditioned).
+    const floatN inv_h = rsqrt_fast(fmax(h2, 0x1p-100f));
     const vec3N H = v3_scale(Hv, inv_h);
-#if HAS_BLINN_PHONG
-    if (sf->any_blinn) S = select(S, blinn_phong(sf->n, H, h_valid, sf->s), sf->model == SPEC_BLINN_PHONG);
-#endif
+    if (blinn) {
+      const floatN p = select((floatN)(0.0f), specular_power(blinn_phong_t(sf->n, H), sf->s, S), h_valid);
+      spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_BLINN_PHONG) : p;
+    }
 #if HAS_COOK_TORRANCE
-    if (sf->any_ct) {
+    if (ct) {
       const vec3N F = cook_torrance(sf->n, H, 0.5f * h2 * inv_h, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2,
                                     sf->ct_norm, sf->f0);
-      const floatN k = select((floatN)(0.0f), scale, front & (sf->model == SPEC_COOK_TORRANCE));
-      *specular = v3_fma(v3_mul(Ip, F), k, *specular);
+      intN on = front;
+      if (MODEL == SPEC_MIXED) on = on & (sf->model == SPEC_COOK_TORRANCE);
+      *specular = v3_fma(v3_mul(Ip, F), select((floatN)(0.0f), scale, on), *specular);
     }
 #endif
   }
 #endif
-  S = select((floatN)(0.0f), S, front);
-  *specular = v3_fma(Ip, scale * S, *specular);
+  if (MODEL == SPEC_COOK_TORRANCE) return;
+  spec = select((floatN)(0.0f), spec, front);
+  *specular = v3_fma(Ip, scale * spec, *specular);
+}
+
+// Every light's terms at the packet, summed into diffuse and specular. Lights come sorted by
+// type, so no loop branches on it; a type the scene lacks is compiled out.
+inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
+                                       int n_point, __global const float* restrict directional_lights,
+                                       int n_directional, __global const float* restrict spot_lights, int n_spot,
+                                       vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
+                                       const int ROBUST, intN* bad) {
+#if HAS_POINT
+  for (int i = 0; i < n_point; ++i) {
+    __global const float* l = point_lights + i * POINT_STRIDE;
+    vec3N L;
+    const floatN f = toward_light(l, P, sf->n, &L, ROBUST, bad);
+    add_light(sf, L, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+  }
+#endif
+#if HAS_DIRECTIONAL
+  for (int i = 0; i < n_directional; ++i) {
+    __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
+    add_light(sf, v3s(l[0], l[1], l[2]), (floatN)(1.0f), l[3], l[4], l[5], diffuse, specular, MODEL, S);
+  }
+#endif
+#if HAS_SPOT
+  for (int i = 0; i < n_spot; ++i) {
+    __global const float* l = spot_lights + i * SPOT_STRIDE;
+    vec3N L;
+    const floatN f = toward_light(l, P, sf->n, &L, ROBUST, bad);
+    // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
+    // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
+    const vec3N LD = v3_add(L, v3s(l[14], l[15], l[16]));
+    const floatN t = 0.5f * v3_dot(LD, LD);
+    const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[18])), t <= l[17]);
+    add_light(sf, L, f * cone, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+  }
+#endif
 }
 
 __kernel void shade(const int n_pixels,
@@ -157,7 +242,7 @@ __kernel void shade(const int n_pixels,
 
   int idx[LANES];
   VSTOREI(m, 0, idx);
-  const bool uniform = ALL(m == idx[0]);
+  const bool uniform = ONE_MATERIAL || ALL(m == idx[0]);
 
   // T: SPEC s.3. The host stores w = mix where both textures are present, 0 for tex0 alone, 1
   // for tex1 alone; a lane without a texture samples 1.
@@ -204,27 +289,69 @@ __kernel void shade(const int n_pixels,
 #endif
 
     vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
-    for (int i = 0; i < n_point; ++i) {
-      __global const float* l = point_lights + i * POINT_STRIDE;
-      vec3N L;
-      const floatN f = toward_light(l, P, sf.n, &L);
-      add_light(&sf, L, f, l[6], l[7], l[8], &diffuse, &specular);
+    // Each loop takes the fast light directions; a packet where some lane's light distance
+    // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
+#define LIGHTS_(MODEL, S, ROBUST)                                                                       \
+  shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
+               &diffuse, &specular, MODEL, S, ROBUST, &bad)
+#define LIGHTS(MODEL, S)                                                \
+  do {                                                                  \
+    intN bad = 0;                                                       \
+    LIGHTS_(MODEL, S, 0);                                               \
+    if (ANY(bad)) {                                                     \
+      diffuse = specular = v3s(0.0f, 0.0f, 0.0f);                       \
+      LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);                                \
+    }                                                                   \
+  } while (0)
+    // A packet of one material takes the loop compiled for it: its shininess as a constant where
+    // the host made it one (case >= 1), else its model's loop; a packet of several materials the
+    // loop that selects per lane.
+    const int kase = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_CASE]) : -1;
+    const int model = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_MODEL]) : SPEC_MIXED;
+    switch (kase) {
+#if N_CASES >= 1
+      case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
+#endif
+#if N_CASES >= 2
+      case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
+#endif
+#if N_CASES >= 3
+      case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
+#endif
+#if N_CASES >= 4
+      case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
+#endif
+#if N_CASES >= 5
+      case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
+#endif
+#if N_CASES >= 6
+      case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
+#endif
+#if N_CASES >= 7
+      case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
+#endif
+#if N_CASES >= 8
+      case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
+#endif
+      default:
+        switch (model) {
+#if HAS_PHONG
+          case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
+#endif
+#if HAS_BLINN_PHONG
+          case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
+#endif
+#if HAS_COOK_TORRANCE
+          case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
+#endif
+#if HAS_PHONG || HAS_BLINN_PHONG || HAS_COOK_TORRANCE
+          case SPEC_MIXED: LIGHTS(SPEC_MIXED, S_RUNTIME); break;
+#endif
+          default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
+        }
     }
-    for (int i = 0; i < n_directional; ++i) {
-      __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
-      add_light(&sf, v3s(l[0], l[1], l[2]), (floatN)(1.0f), l[3], l[4], l[5], &diffuse, &specular);
-    }
-    for (int i = 0; i < n_spot; ++i) {
-      __global const float* l = spot_lights + i * SPOT_STRIDE;
-      vec3N L;
-      const floatN f = toward_light(l, P, sf.n, &L);
-      // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
-      // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
-      const vec3N LD = v3_add(L, v3s(l[14], l[15], l[16]));
-      const floatN t = 0.5f * v3_dot(LD, LD);
-      const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[18])), t <= l[17]);
-      add_light(&sf, L, f * cone, l[6], l[7], l[8], &diffuse, &specular);
-    }
+#undef LIGHTS
+#undef LIGHTS_
 
     const vec3N ka = material_rgb(materials, idx, uniform, M_KA);
     const vec3N kd = material_rgb(materials, idx, uniform, M_KD);

@@ -158,20 +158,133 @@ TEST(KernelRandom, EveryPacketWidthAgrees) {
   }
 }
 
-// Feature switches only remove code: a kernel with every feature on gives the same image.
-TEST(KernelRandom, SpecialisedKernelEqualsGeneralOne) {
-  Random r("KernelSpecialised");
-  Scene s = random_scene(r, 5, 2, 1);
-  for (auto& m : s.materials) m.specular = SpecularModel::Phong;
-  const GBuffer g = random_gbuffer(r, 50, 9, 2);
-  Renderer special(context(), s);
-  KernelConfig all = kernel_config(s, context());
-  all.phong = all.blinn_phong = all.cook_torrance = all.textures = all.two_textures = true;
-  all.linear = all.clamp = all.mirror = all.unlit = true;
-  Renderer general(context(), s, all);
-  ASSERT_NE(special.config().build_options(), general.config().build_options());
-  const Image a = special.shade(g), b = general.shade(g);
-  for (size_t i = 0; i < a.rgba.size(); ++i) ASSERT_EQ(a.rgba[i], b.rgba[i]) << "value " << i;
+// The specialised variant (features from the scene, integer shininess compiled as constants)
+// against the reference and against the general variant, on random scenes with every model,
+// light type and texture mode, and shininess drawn from integers that exercise every branch of
+// the constant power (0, 1, powers of two, odd and large exponents) and from non-integers. Both
+// variants hold the stated bound against the reference, so they differ from each other by at
+// most twice it: |a - b| <= 2 (kRelative max(|a|, |b|) + kAbsolute scale). A wrong constant (s
+// off by one) moves a highlight by about 1/s of itself, a hundred times that.
+TEST(KernelRandom, SpecialisedVariantAgreesWithGeneralAndReference) {
+  Random r("KernelSpecialisedVariant");
+  const std::vector<double> shininess = {0, 1, 2, 3, 5, 8, 13, 16, 31, 64, 100, 128, 255, 1000, 4096, 17.5, 300.25};
+  for (int run = 0; run < 4; ++run) {
+    const int materials = r.integer(1, 6);
+    Scene s = random_scene(r, r.integer(1, 9), materials, r.integer(0, 3));
+    for (Material& m : s.materials) m.shininess = shininess[size_t(r.integer(0, int(shininess.size()) - 1))];
+    const GBuffer g = random_gbuffer(r, 97, 41, materials);
+    const std::string what = "specialised run " + std::to_string(run);
+    const KernelConfig special = kernel_config(s, context(), Variant::Specialised);
+    const KernelConfig general = kernel_config(s, context(), Variant::General);
+    std::printf("[ variant  ] %s: %s\n", what.c_str(), special.build_options().c_str());
+    expect_agreement(s, g, what, &special);
+    expect_agreement(s, g, "general run " + std::to_string(run), &general);
+    Renderer rs(context(), s, special), rg(context(), s, general);
+    const Image a = rs.shade(g), b = rg.shade(g);
+    double scale = 1;
+    for (float v : b.rgba) scale = std::max(scale, double(std::abs(v)));
+    size_t bad = 0;
+    for (size_t i = 0; i < a.rgba.size(); ++i) {
+      const double x = a.rgba[i], y = b.rgba[i];
+      const double bound = 2 * (kRelative * std::max(std::abs(x), std::abs(y)) + kAbsolute * scale);
+      if (!(std::abs(x - y) <= bound) && ++bad <= 3) ADD_FAILURE() << what << ": value " << i << ": " << x << " vs " << y;
+    }
+    EXPECT_EQ(bad, 0u) << what;
+  }
+}
+
+// The constant power alone, at every integer shininess that changes its code path, on a
+// highlight that sweeps from its peak to nothing: one directional light, Phong and Blinn-Phong.
+TEST(KernelSpecialised, ConstantShininessHoldsTheBound) {
+  Random r("KernelConstantShininess");
+  for (SpecularModel model : {SpecularModel::Phong, SpecularModel::BlinnPhong})
+    for (int sh : {1, 2, 3, 4, 7, 8, 9, 15, 16, 17, 63, 64, 127, 128, 129, 1023, 2048, 4095, 4096}) {
+      Scene s = one_material_scene(shiny(model, sh));
+      Light l;
+      l.type = LightType::Directional;
+      l.direction = {0, 0, -1};
+      l.intensity = {1, 1, 1};
+      s.lights.push_back(l);
+      s.eye = {0, 0, 1e3};
+      // A plane z = 0 seen from far above: n = (0, 0, 1), normals tilted a little per pixel so
+      // that R.V (or n.H) runs from 1 down to well past the highlight's edge.
+      GBuffer g(256, 1);
+      for (size_t i = 0; i < g.pixels(); ++i) {
+        const double a = std::sqrt(double(i) / 255.0) * 4 / std::sqrt(double(sh));
+        g.px[i] = g.py[i] = g.pz[i] = 0;
+        g.nx[i] = float(std::sin(a));
+        g.ny[i] = float(r.uniform(-1e-3, 1e-3));
+        g.nz[i] = float(std::cos(a));
+      }
+      const KernelConfig c = kernel_config(s, context());
+      ASSERT_EQ(c.cases.size(), 1u);
+      ASSERT_EQ(c.cases[0].shininess, sh);
+      expect_agreement(s, g, std::string(model == SpecularModel::Phong ? "phong " : "blinn-phong ") + std::to_string(sh), &c);
+    }
+}
+
+// What the host decides from hand-written scenes (kernel_config.cpp).
+TEST(KernelSpecialised, FeaturesDerivedFromTheScene) {
+  {
+    Scene s = one_material_scene(shiny(SpecularModel::Phong, 16));
+    Light l;
+    l.type = LightType::Directional;
+    l.direction = {0, -1, 0};
+    s.lights.push_back(l);
+    const KernelConfig c = kernel_config(s, context());
+    EXPECT_TRUE(c.phong);
+    EXPECT_FALSE(c.blinn_phong || c.cook_torrance || c.textures || c.unlit);
+    EXPECT_TRUE(c.directional_lights);
+    EXPECT_FALSE(c.point_lights || c.spot_lights);
+    EXPECT_TRUE(c.one_material);
+    ASSERT_EQ(c.cases.size(), 1u);
+    EXPECT_EQ(c.cases[0], (KernelConfig::ConstantCase{1, 16}));
+    EXPECT_EQ(c.case_of, std::vector<int>{1});
+  }
+  {
+    Scene s = one_material_scene(shiny(SpecularModel::BlinnPhong, 64));
+    s.materials.push_back(shiny(SpecularModel::Phong, 12.5));     // not an integer: run time
+    s.materials.push_back(shiny(SpecularModel::BlinnPhong, 64));  // shares the first one's loop
+    s.materials.push_back(shiny(SpecularModel::Phong, 1e6));       // above the limit
+    Material dull = shiny(SpecularModel::CookTorrance);
+    dull.ks = {0, 0, 0};  // no specular term at all
+    s.materials.push_back(dull);
+    s.lights.push_back(point({1, 2, 3}, {2, 0, 0}));
+    Light spot = point({0, 3, 0}, {1, 0, 0});
+    spot.type = LightType::Spot;
+    spot.direction = {0, -1, 0};
+    spot.cutoff_deg = 30;
+    s.lights.push_back(spot);
+    KernelConfig c = kernel_config(s, context());
+    EXPECT_TRUE(c.phong && c.blinn_phong);
+    EXPECT_FALSE(c.cook_torrance);  // its only material has ks = 0
+    EXPECT_TRUE(c.point_lights && c.spot_lights);
+    EXPECT_FALSE(c.directional_lights);
+    EXPECT_TRUE(c.constant_attenuation);
+    EXPECT_FALSE(c.one_material);
+    ASSERT_EQ(c.cases.size(), 1u);
+    EXPECT_EQ(c.case_of, (std::vector<int>{1, 0, 1, 0, 0}));
+    s.lights[0].attenuation = {1, 0.1, 0};
+    EXPECT_FALSE(kernel_config(s, context()).constant_attenuation);
+    // A spot with cutoff 180 is a point light.
+    s.lights[1].cutoff_deg = 180;
+    c = kernel_config(s, context());
+    EXPECT_FALSE(c.spot_lights);
+  }
+  {
+    // The general variant keeps everything and no constant.
+    const Scene s = one_material_scene(shiny(SpecularModel::Phong, 16));
+    const KernelConfig c = kernel_config(s, context(), Variant::General);
+    EXPECT_TRUE(c.phong && c.blinn_phong && c.cook_torrance && c.textures && c.point_lights && c.spot_lights &&
+                c.directional_lights && c.unlit);
+    EXPECT_FALSE(c.one_material || c.constant_attenuation);
+    EXPECT_TRUE(c.cases.empty());
+    // The light count is never part of a variant.
+    Scene more = s;
+    more.lights.assign(7, point({1, 2, 3}));
+    EXPECT_EQ(kernel_config(more, context()).build_options(),
+              kernel_config([&] { Scene t = more; t.lights.resize(1); return t; }(), context()).build_options());
+  }
 }
 
 // SPEC s.2's extreme inputs: all results finite, and still within the bound.

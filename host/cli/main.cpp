@@ -55,7 +55,9 @@ const std::map<std::string, std::string> kHelp = {
      "  --repeat N          shade N times and report the median kernel time\n"
      "  --encode srgb|raw   8-bit outputs: sRGB-encode (default) or clamp only\n"
      "  --stats             print statistics (pixels, lights, device, build and kernel time)\n"
-     "  --json              print the statistics as one JSON object on stdout\n"},
+     "  --json              print the statistics as one JSON object on stdout\n"
+     "  --variant V         specialised (default: the kernel holds only what the scene uses, integer\n"
+     "                      shininess as constants) or general (every feature, shininess at run time)\n"},
     {"gbuffer",
      "usage: clshade gbuffer SCENE.json -o G.exr\n"
      "\n"
@@ -200,17 +202,21 @@ GBuffer gbuffer_for(const Scene& scene, const Args& a) {
 const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif", "tiff"};
 
 int cmd_render(int argc, char** argv) {
-  const Args a = parse("render", argc, argv, {"output", "device", "gbuffer", "layer", "repeat", "encode"},
+  const Args a = parse("render", argc, argv, {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant"},
                        {"stats", "json"}, 1);
   const std::string out = output_path(a, "render", kImageTypes);
   const int repeat = positive_int(a, "render", "repeat", 1);
   const std::string encode = a.value("encode").value_or("srgb");
   if (encode != "srgb" && encode != "raw") throw UsageError("render: --encode " + encode + ": expected srgb or raw");
+  const std::string variant_name = a.value("variant").value_or("specialised");
+  if (variant_name != "specialised" && variant_name != "general")
+    throw UsageError("render: --variant " + variant_name + ": expected specialised or general");
+  const Variant variant = variant_name == "general" ? Variant::General : Variant::Specialised;
 
   const Scene scene = load_scene(a.positional[0]);
   const GBuffer g = gbuffer_for(scene, a);
   Context context(a.value("device").value_or(""));
-  Renderer renderer(context, scene);
+  Renderer renderer(context, scene, kernel_config(scene, context, variant));
   Image image;
   std::vector<double> times;
   for (int i = 0; i < repeat; ++i) {
@@ -234,6 +240,7 @@ int cmd_render(int argc, char** argv) {
               {"device", s.device},
               {"lanes", s.lanes},
               {"build_options", s.build_options},
+              {"variant", variant_name},
               {"build_ms", s.build_ms},
               {"kernel_ms", median},
               {"kernel_ms_min", times.front()},
@@ -247,6 +254,7 @@ int cmd_render(int argc, char** argv) {
     std::printf("lights             %zu\n", s.lights);
     std::printf("materials          %zu\n", s.materials);
     std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
+    std::printf("%s", renderer.config().describe().c_str());
     std::printf("build time         %.1f ms%s\n", s.build_ms, s.build_ms == 0 ? " (cached)" : "");
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
   } else if (repeat > 1) {

@@ -1,5 +1,7 @@
 #include "clshade/kernel_config.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -24,16 +26,63 @@ int lanes_for(const Context& context) {
   return 1;
 }
 
+// The kernel's model id of a material: none where ks = 0, whose specular term adds nothing
+// (ks * S with S finite), so such a material never pays for a specular model.
+int model_id(const Material& m) {
+  if (m.ks == Vec3{0, 0, 0}) return 0;
+  switch (m.specular) {
+    case SpecularModel::Phong: return 1;
+    case SpecularModel::BlinnPhong: return 2;
+    case SpecularModel::CookTorrance: return 3;
+    default: return 0;
+  }
+}
+
+const char* model_name(int id) {
+  return id == 1 ? "phong" : id == 2 ? "blinn-phong" : id == 3 ? "cook-torrance" : "none";
+}
+
+constexpr int kMaxCases = 8;  // kernels/shade.cl's switch has this many constant cases
+
 }  // namespace
 
-std::string KernelConfig::describe() const { return build_options(); }
+int kernel_model_id(const Material& m) { return model_id(m); }
 
 std::string KernelConfig::build_options() const {
   std::ostringstream o;
   o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DHAS_PHONG=" << phong << " -DHAS_BLINN_PHONG=" << blinn_phong
     << " -DHAS_COOK_TORRANCE=" << cook_torrance << " -DHAS_TEXTURES=" << textures
     << " -DHAS_TWO_TEXTURES=" << two_textures << " -DHAS_LINEAR=" << linear << " -DHAS_CLAMP=" << clamp
-    << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit;
+    << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights
+    << " -DHAS_DIRECTIONAL=" << directional_lights << " -DHAS_SPOT=" << spot_lights
+    << " -DCONST_ATTENUATION=" << constant_attenuation << " -DONE_MATERIAL=" << one_material
+    << " -DN_CASES=" << cases.size();
+  for (size_t i = 0; i < cases.size(); ++i)
+    o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
+  return o.str();
+}
+
+std::string KernelConfig::describe() const {
+  std::ostringstream o;
+  auto yes = [](bool b) { return b ? "yes" : "no"; };
+  o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
+  o << "pixels per item    " << lanes << "\n";
+  o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
+    << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
+  o << "light types        " << (point_lights ? "point " : "") << (directional_lights ? "directional " : "")
+    << (spot_lights ? "spot" : "") << (point_lights || directional_lights || spot_lights ? "" : "none") << "\n";
+  o << "attenuation        " << (constant_attenuation ? "constant (c2 = c3 = 0)" : "per light") << "\n";
+  o << "materials          " << (one_material ? "one (no gathers)" : "several") << "\n";
+  o << "textures           " << (textures ? (two_textures ? "two" : "one") : "none")
+    << (textures ? std::string(", filters nearest") + (linear ? "+linear" : "") + ", wraps repeat" +
+                       (clamp ? "+clamp" : "") + (mirror ? "+mirror" : "")
+                 : "")
+    << "\n";
+  o << "unlit materials    " << yes(unlit) << "\n";
+  o << "constant shininess ";
+  if (cases.empty()) o << "none (read at run time)";
+  for (size_t i = 0; i < cases.size(); ++i) o << (i ? ", " : "") << model_name(cases[i].model) << " " << cases[i].shininess;
+  o << "\n";
   return o.str();
 }
 
@@ -41,17 +90,31 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   KernelConfig c;
   c.lanes = lanes_for(context);
   c.variant = variant;
-  if (variant == Variant::General) return c;
+  if (variant == Variant::General) return c;  // every feature, shininess at run time
+
   c.phong = c.blinn_phong = c.cook_torrance = false;
   c.textures = c.two_textures = c.unlit = false;
   c.linear = c.clamp = c.mirror = false;
-  for (const auto& m : scene.materials) {
-    c.unlit |= !m.lit;
-    if (m.lit && m.ks != Vec3{0, 0, 0}) {  // ks = 0 makes any specular model add nothing
-      c.phong |= m.specular == SpecularModel::Phong;
-      c.blinn_phong |= m.specular == SpecularModel::BlinnPhong;
-      c.cook_torrance |= m.specular == SpecularModel::CookTorrance;
+  c.point_lights = c.directional_lights = c.spot_lights = false;
+  c.constant_attenuation = true;
+  for (const Light& l : scene.lights) {
+    if (l.type == LightType::Directional) {
+      c.directional_lights = true;
+      continue;
     }
+    // A spot with cutoff 180 is shaded as a point light (renderer.cpp).
+    (l.type == LightType::Point || l.cutoff_deg == 180 ? c.point_lights : c.spot_lights) = true;
+    c.constant_attenuation &= l.attenuation[1] == 0 && l.attenuation[2] == 0;
+  }
+  c.one_material = scene.materials.size() == 1;
+  c.case_of.assign(scene.materials.size(), 0);
+  for (size_t k = 0; k < scene.materials.size(); ++k) {
+    const Material& m = scene.materials[k];
+    c.unlit |= !m.lit;
+    const int model = m.lit ? model_id(m) : 0;
+    c.phong |= model == 1;
+    c.blinn_phong |= model == 2;
+    c.cook_torrance |= model == 3;
     for (int t : {m.texture0, m.texture1}) {
       if (t < 0 || t >= int(scene.textures.size())) continue;
       const Texture& tex = scene.textures[size_t(t)];
@@ -61,7 +124,17 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
       c.mirror |= tex.wrap == Wrap::Mirror;
     }
     c.two_textures |= m.texture1 >= 0;  // tex1 alone is sampled in the second slot
+    // An integer shininess up to the limit becomes a constant of its own loop (Phong and
+    // Blinn-Phong; Cook-Torrance has no power). Materials sharing (model, shininess) share it.
+    const double s = m.shininess;
+    if ((model == 1 || model == 2) && s == std::floor(s) && s >= 0 && s <= kMaxConstantShininess) {
+      const KernelConfig::ConstantCase cc{model, int(s)};
+      auto it = std::find(c.cases.begin(), c.cases.end(), cc);
+      if (it == c.cases.end() && int(c.cases.size()) < kMaxCases) it = c.cases.insert(c.cases.end(), cc);
+      if (it != c.cases.end()) c.case_of[k] = int(it - c.cases.begin()) + 1;
+    }
   }
+  if (!c.point_lights && !c.spot_lights) c.constant_attenuation = false;  // nothing to say
   return c;
 }
 

@@ -10,7 +10,6 @@ namespace {
 
 // The layouts kernels/shade.cl reads (POINT_STRIDE, ...); keep the two in step.
 constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 20, kMaterialStride = 24;
-constexpr int kModelNone = 0, kModelPhong = 1, kModelBlinnPhong = 2, kModelCookTorrance = 3;
 constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
 
 // A double as hi + lo floats: hi = fl(x), lo = fl(x - hi). The kernel forms Q - P as
@@ -109,15 +108,12 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   n_spot_ = int(spots.size() / kSpotStride);
 
   std::vector<float> materials;
-  for (const Material& m : scene.materials) {
+  for (size_t k = 0; k < scene.materials.size(); ++k) {
+    const Material& m = scene.materials[k];
     for (const Vec3* c : {&m.ka, &m.kd, &m.ks})
       for (double v : *c) materials.push_back(to_float_clamped(v));
     materials.push_back(to_float_clamped(m.shininess));
-    const int model = m.specular == SpecularModel::Phong          ? kModelPhong
-                      : m.specular == SpecularModel::BlinnPhong   ? kModelBlinnPhong
-                      : m.specular == SpecularModel::CookTorrance ? kModelCookTorrance
-                                                                  : kModelNone;
-    materials.push_back(float(model));
+    materials.push_back(float(kernel_model_id(m)));
     materials.push_back(float(m.texture0));
     materials.push_back(float(m.texture1));
     // The weight of the second slot: mix with two textures, 1 with texture1 alone, else 0.
@@ -128,7 +124,9 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
     materials.push_back(to_float_clamped(1.0 / m2));
     materials.push_back(to_float_clamped(1.0 / (std::numbers::pi * m2)));
     for (double v : m.f0) materials.push_back(float(v));
-    materials.resize(materials.size() + (kMaterialStride - 20), 0.0f);
+    // The loop compiled for this material's constant shininess (0: the run-time one).
+    materials.push_back(float(config_.case_of.empty() ? 0 : config_.case_of[k]));
+    materials.resize(materials.size() + (kMaterialStride - 21), 0.0f);
   }
 
   // All textures in one buffer of float4 texels; tex_info[k] = (width, height, offset, flags).

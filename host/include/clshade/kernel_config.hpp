@@ -57,4 +57,8 @@ struct KernelConfig {
 // the scene. The general variant keeps every feature and reads shininess at run time.
 KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant = Variant::Specialised);
 
+// The specular model id the kernel shades material m with (kernels/brdf.cl's SPEC_ ids): 0 (none)
+// where ks = 0, whose specular term adds nothing.
+int kernel_model_id(const Material& m);
+
 }  // namespace clshade
