@@ -1,18 +1,29 @@
-cmake_minimum_required(VERSION 3.20)
+cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL
 project(clshade VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+# Three libraries (README "Targets"):
+#   clshade        (clshade::clshade) the renderer: OpenCL only
+#   clshade_io     (clshade::io)      scene, texture, G-buffer and image files: OpenImageIO, JSON
+#   clshade_tools  (clshade::tools)   ray-caster, double reference, error figures
+# and the `clshade` command over all three. Static unless BUILD_SHARED_LIBS is set.
+
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE RelWithDebInfo)
+  endif()
 endif()
+# Directory-scoped, so a parent project that add_subdirectory()s clshade does not get them.
 # The reference and the texel-index code must not have a*b+c fused into an FMA:
 # SPEC s.2 asks the nearest filter's index to be computed in float32 exactly as written.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
 
-option(CLSHADE_BUILD_TESTS "Build the tests" ON)
-option(CLSHADE_BUILD_BENCH "Build the benchmarks" ON)
+option(CLSHADE_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(CLSHADE_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
 
 find_package(OpenCL REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -28,37 +39,64 @@ set(CLSHADE_KERNELS
   kernels/texture.cl
   kernels/brdf.cl
   kernels/shade.cl)
-set(EMBEDDED_CPP ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
+set(EMBEDDED_CPP ${PROJECT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${EMBEDDED_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${EMBEDDED_CPP} -DSRC_DIR=${CMAKE_SOURCE_DIR}
-          "-DFILES=${CLSHADE_KERNELS}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMAND ${CMAKE_COMMAND} -DOUT=${EMBEDDED_CPP} -DSRC_DIR=${PROJECT_SOURCE_DIR}
+          "-DFILES=${CLSHADE_KERNELS}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
   DEPENDS ${CLSHADE_KERNELS} cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
-add_library(clshade
+# Common settings of the three libraries: C++20 for consumers too, the public headers (source
+# tree while building, include/ once installed), versioned names.
+function(clshade_library target export_name)
+  add_library(${target} ${ARGN})
+  add_library(clshade::${export_name} ALIAS ${target})
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_target_properties(${target} PROPERTIES
+    EXPORT_NAME ${export_name}
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR})
+endfunction()
+
+# Core: context and program cache, kernel configuration, renderer, and the plain-data helpers
+# the public core headers declare (validate_scene, GBuffer::resize, image conversions).
+clshade_library(clshade clshade
   host/src/error.cpp
-  host/src/scene_io.cpp
-  host/src/texture_io.cpp
-  host/src/gbuffer_io.cpp
-  host/src/image_io.cpp
-  host/src/write_whole.cpp
-  host/src/raycast.cpp
-  host/src/reference.cpp
-  host/src/compare.cpp
+  host/src/scene.cpp
+  host/src/gbuffer.cpp
+  host/src/image.cpp
   host/src/context.cpp
   host/src/kernel_config.cpp
   host/src/renderer.cpp
   ${EMBEDDED_CPP})
-target_include_directories(clshade PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/host/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE nlohmann_json::nlohmann_json PkgConfig::OIIO)
+target_link_libraries(clshade PUBLIC OpenCL::OpenCL)
+
+# Files: scenes (JSON), textures, G-buffer EXRs, output images. OpenImageIO and nlohmann_json are
+# private (no public header names them); a static build still needs them at the consumer's link.
+clshade_library(clshade_io io
+  host/src/scene_io.cpp
+  host/src/texture_io.cpp
+  host/src/gbuffer_io.cpp
+  host/src/image_io.cpp
+  host/src/write_whole.cpp)
+target_link_libraries(clshade_io PUBLIC clshade PRIVATE nlohmann_json::nlohmann_json PkgConfig::OIIO)
+
+# Tools: raycast.cpp's scene_gbuffer() reads a scene's G-buffer file, hence io; compare.cpp
+# writes its JSON figures with nlohmann_json.
+clshade_library(clshade_tools tools
+  host/src/raycast.cpp
+  host/src/reference.cpp
+  host/src/compare.cpp)
+target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(clshade-cli host/cli/main.cpp)
 set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
-target_link_libraries(clshade-cli PRIVATE clshade nlohmann_json::nlohmann_json)
+target_link_libraries(clshade-cli PRIVATE clshade_tools nlohmann_json::nlohmann_json)
 
 if(CLSHADE_BUILD_TESTS)
   enable_testing()

@@ -3,7 +3,7 @@ find_package(GTest REQUIRED)
 # Each test binary gets the source and golden folders as definitions, so it runs from anywhere.
 function(clshade_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE clshade GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE clshade::tools GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLSHADE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/data/golden"

@@ -14,13 +14,6 @@
 
 namespace clshade {
 
-int encode_srgb8(double linear) {
-  // Written so that NaN lands on 0 (no comparison with NaN is true), +inf on 255.
-  if (!(linear > 0.0)) return 0;
-  if (linear >= 1.0) return 255;
-  return int(std::lround(linear_to_srgb(linear) * 255.0));
-}
-
 namespace {
 
 bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }

@@ -126,21 +126,4 @@ ImageD read_image(const std::string& path) {
   return image;
 }
 
-ImageD to_double(const Image& image) {
-  ImageD d;
-  d.width = image.width;
-  d.height = image.height;
-  d.rgba.assign(image.rgba.begin(), image.rgba.end());
-  return d;
-}
-
-Image to_float(const ImageD& image) {
-  Image f;
-  f.width = image.width;
-  f.height = image.height;
-  f.rgba.resize(image.rgba.size());
-  std::transform(image.rgba.begin(), image.rgba.end(), f.rgba.begin(), [](double v) { return float(v); });
-  return f;
-}
-
 }  // namespace clshade

@@ -1,10 +1,11 @@
 // The scene file of SPEC section 4: strict reading (every key known and applicable, every value
-// of the right type and range), validation of scenes built in code, and writing.
+// of the right type and range) and writing.
 //
 // Reading is in two steps. The JSON is first turned into a Scene, checking only structure (keys,
 // types, array lengths, required keys); then check_fields() checks the ranges and indices on the
 // Scene itself. The key paths of a Scene's fields are the same as the JSON's ("lights[2].direction"),
-// so the one range check serves files and scenes built in code alike.
+// so the one range check serves files and scenes built in code alike. The range checks and
+// validate_scene() are scene.cpp's, in the core library (no JSON there).
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -26,6 +27,7 @@
 
 #include "clshade/error.hpp"
 #include "clshade/scene.hpp"
+#include "scene_check.hpp"
 #include "write_whole.hpp"
 
 namespace clshade {
@@ -35,9 +37,6 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 using ordered_json = nlohmann::ordered_json;
-
-// Generous limits for a ray-cast frame: beyond them width * height overflows the kernels' int math.
-constexpr int kMaxImageSide = 65536;
 
 // ---------------------------------------------------------------------------------------------
 // Names of the enumerations, shared by reading and writing so the two cannot drift apart.
@@ -76,24 +75,11 @@ std::string list_names(const Name<E> (&names)[N]) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Small text helpers for messages.
+// The range checks and the key-path helpers are shared with scene.cpp (scene_check.hpp).
 
-// Shortest text that reads back as the same double, so a message shows the value as written.
-std::string format_number(double x) {
-  if (std::isnan(x)) return "NaN";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char buffer[32];
-  auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
-  return std::string(buffer, result.ptr);
-}
-
-std::string child_key(const std::string& parent, std::string_view key) {
-  return parent.empty() ? std::string(key) : parent + "." + std::string(key);
-}
-
-std::string element_key(const std::string& parent, std::size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
-}
+using detail::check_fields;
+using detail::child_key;
+using detail::element_key;
 
 // "a string", "an array of 2 values", "-1.5"...: what was found instead of what was expected.
 std::string describe(const json& j) {
@@ -413,180 +399,6 @@ Scene read_scene(const json& root, const std::string& file, const std::string& b
   return s;
 }
 
-// ---------------------------------------------------------------------------------------------
-// Range checks on a Scene (SPEC s.1, s.3, s.4), shared by files and scenes built in code.
-
-class FieldCheck {
- public:
-  explicit FieldCheck(const std::string& file) : file_(file) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& why) const { throw InputError(file_, key, why); }
-
-  void finite(const std::string& key, double x) const {
-    if (!std::isfinite(x)) fail(key, "expected a finite number, got " + format_number(x));
-  }
-  void finite(const std::string& key, const Vec3& v) const {
-    for (double x : v)
-      if (!std::isfinite(x)) fail(key, "expected 3 finite numbers, got " + text(v));
-  }
-  void at_least(const std::string& key, double x, double low) const {
-    finite(key, x);
-    if (!(x >= low)) fail(key, "expected a number >= " + format_number(low) + ", got " + format_number(x));
-  }
-  void above(const std::string& key, double x, double low) const {
-    finite(key, x);
-    if (!(x > low)) fail(key, "expected a number > " + format_number(low) + ", got " + format_number(x));
-  }
-  void in_range(const std::string& key, double x, double low, double high) const {
-    finite(key, x);
-    if (!(x >= low && x <= high))
-      fail(key, "expected a number in [" + format_number(low) + ", " + format_number(high) + "], got " + format_number(x));
-  }
-  void non_negative(const std::string& key, const Vec3& v) const {
-    finite(key, v);
-    for (double x : v)
-      if (x < 0) fail(key, "expected 3 numbers >= 0, got " + text(v));
-  }
-  void non_zero(const std::string& key, const Vec3& v) const {
-    finite(key, v);
-    if (v[0] == 0 && v[1] == 0 && v[2] == 0) fail(key, "expected a vector of non-zero length, got [0, 0, 0]");
-  }
-  void index(const std::string& key, int i, std::size_t count, const char* what) const {
-    if (i >= 0 && std::size_t(i) < count) return;
-    const std::string plural = std::string(what) + (count == 1 ? "" : "s");
-    if (count == 0) fail(key, "got " + std::string(what) + " index " + std::to_string(i) + ", but the scene has no " + plural);
-    fail(key, "expected a " + std::string(what) + " index in [0, " + std::to_string(count) + "), got " +
-                  std::to_string(i) + " (the scene has " + std::to_string(count) + " " + plural + ")");
-  }
-
-  static std::string text(const Vec3& v) {
-    return "[" + format_number(v[0]) + ", " + format_number(v[1]) + ", " + format_number(v[2]) + "]";
-  }
-
- private:
-  const std::string& file_;
-};
-
-// Scaled so that huge or tiny components neither overflow nor underflow the cross product.
-bool parallel(const Vec3& a, const Vec3& b) {
-  auto scaled = [](const Vec3& v) {
-    const double m = std::max({std::fabs(v[0]), std::fabs(v[1]), std::fabs(v[2])});
-    return Vec3{v[0] / m, v[1] / m, v[2] / m};
-  };
-  const Vec3 x = scaled(a), y = scaled(b);
-  return x[1] * y[2] - x[2] * y[1] == 0 && x[2] * y[0] - x[0] * y[2] == 0 && x[0] * y[1] - x[1] * y[0] == 0;
-}
-
-void check_texture(const FieldCheck& c, const Texture& t, const std::string& key) {
-  if (t.path.empty()) c.fail(child_key(key, "path"), "expected a non-empty path");
-}
-
-void check_material(const FieldCheck& c, const Material& m, const std::string& key, std::size_t textures) {
-  c.finite(child_key(key, "ka"), m.ka);
-  c.finite(child_key(key, "kd"), m.kd);
-  c.finite(child_key(key, "ks"), m.ks);
-  c.at_least(child_key(key, "shininess"), m.shininess, 0);
-  if (m.texture0 != -1) c.index(child_key(key, "texture0"), m.texture0, textures, "texture");
-  if (m.texture1 != -1) c.index(child_key(key, "texture1"), m.texture1, textures, "texture");
-  c.in_range(child_key(key, "mix"), m.mix, 0, 1);
-  c.above(child_key(key, "roughness"), m.roughness, 0);
-  c.finite(child_key(key, "f0"), m.f0);
-}
-
-void check_light(const FieldCheck& c, const Light& l, const std::string& key) {
-  c.finite(child_key(key, "intensity"), l.intensity);
-  if (l.type != LightType::Directional) {
-    c.finite(child_key(key, "position"), l.position);
-    c.non_negative(child_key(key, "attenuation"), l.attenuation);
-  }
-  if (l.type != LightType::Point) c.non_zero(child_key(key, "direction"), l.direction);
-  if (l.type == LightType::Spot) {
-    const std::string cutoff = child_key(key, "cutoff_deg");
-    c.finite(cutoff, l.cutoff_deg);
-    if (!((l.cutoff_deg >= 0 && l.cutoff_deg <= 90) || l.cutoff_deg == 180))
-      c.fail(cutoff, "expected a number in [0, 90] or exactly 180 (no cone), got " + format_number(l.cutoff_deg));
-    c.at_least(child_key(key, "exponent"), l.exponent, 0);
-  }
-}
-
-void check_object(const FieldCheck& c, const Object& o, const std::string& key, std::size_t materials) {
-  switch (o.type) {
-    case ObjectType::Sphere:
-      c.finite(child_key(key, "center"), o.center);
-      c.above(child_key(key, "radius"), o.radius, 0);
-      break;
-    case ObjectType::Plane:
-      c.finite(child_key(key, "point"), o.point);
-      c.non_zero(child_key(key, "normal"), o.normal);
-      c.non_zero(child_key(key, "u_axis"), o.u_axis);
-      // u_axis is made perpendicular to the normal: along the normal it has nothing left.
-      if (parallel(o.u_axis, o.normal)) c.fail(child_key(key, "u_axis"), "expected a direction not parallel to the normal");
-      break;
-    case ObjectType::Box:
-      c.finite(child_key(key, "min"), o.min);
-      c.finite(child_key(key, "max"), o.max);
-      // The UVs divide by max - min: a flat box has none.
-      for (int k = 0; k < 3; ++k)
-        if (!(o.min[k] < o.max[k]))
-          c.fail(child_key(key, "max"), "expected each component above min's, got min " + FieldCheck::text(o.min) +
-                                            " and max " + FieldCheck::text(o.max));
-      break;
-  }
-  c.index(child_key(key, "material"), o.material, materials, "material");
-}
-
-void check_geometry(const FieldCheck& c, const Geometry& g, const Vec3& eye, std::size_t materials) {
-  if (g.width < 1 || g.width > kMaxImageSide)
-    c.fail("geometry.width", "expected an integer in [1, " + std::to_string(kMaxImageSide) + "], got " + std::to_string(g.width));
-  if (g.height < 1 || g.height > kMaxImageSide)
-    c.fail("geometry.height",
-           "expected an integer in [1, " + std::to_string(kMaxImageSide) + "], got " + std::to_string(g.height));
-  const Camera& cam = g.camera;
-  c.finite("geometry.camera.fov_deg", cam.fov_deg);
-  if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
-    c.fail("geometry.camera.fov_deg", "expected a number in (0, 180), got " + format_number(cam.fov_deg));
-  c.finite("geometry.camera.target", cam.target);
-  c.non_zero("geometry.camera.up", cam.up);
-  // The camera's frame needs a view direction and an up that is not along it.
-  const Vec3 view{cam.target[0] - eye[0], cam.target[1] - eye[1], cam.target[2] - eye[2]};
-  if (view[0] == 0 && view[1] == 0 && view[2] == 0)
-    c.fail("geometry.camera.target", "expected a point other than the eye " + FieldCheck::text(eye));
-  if (parallel(cam.up, view)) c.fail("geometry.camera.up", "expected a direction not parallel to the view direction");
-  for (std::size_t i = 0; i < g.objects.size(); ++i)
-    check_object(c, g.objects[i], element_key("geometry.objects", i), materials);
-}
-
-void check_fields(const Scene& s, const std::string& file) {
-  const FieldCheck c(file);
-  c.finite("eye", s.eye);
-  c.finite("ambient", s.ambient);
-  c.finite("background", s.background);
-  for (std::size_t i = 0; i < s.textures.size(); ++i) check_texture(c, s.textures[i], element_key("textures", i));
-  if (s.materials.empty()) c.fail("materials", "expected at least one material");
-  for (std::size_t i = 0; i < s.materials.size(); ++i)
-    check_material(c, s.materials[i], element_key("materials", i), s.textures.size());
-  for (std::size_t i = 0; i < s.lights.size(); ++i) check_light(c, s.lights[i], element_key("lights", i));
-  if (s.geometry && !s.gbuffer.empty()) c.fail("gbuffer", "a scene has \"geometry\" or \"gbuffer\", not both");
-  if (s.geometry) check_geometry(c, *s.geometry, s.eye, s.materials.size());
-}
-
-void check_texels(const Scene& s, const std::string& file) {
-  const FieldCheck c(file);
-  for (std::size_t i = 0; i < s.textures.size(); ++i) {
-    const Texture& t = s.textures[i];
-    const std::string key = element_key("textures", i);
-    if (t.width < 1 || t.height < 1)
-      c.fail(key, "expected a loaded image of at least 1x1 texels, got " + std::to_string(t.width) + "x" +
-                      std::to_string(t.height));
-    const std::size_t expected = std::size_t(t.width) * std::size_t(t.height) * 4;
-    if (t.texels.size() != expected)
-      c.fail(key, "expected width * height * 4 = " + std::to_string(expected) + " texel values, got " +
-                      std::to_string(t.texels.size()));
-    for (std::size_t k = 0; k < expected; ++k)
-      if (!std::isfinite(t.texels[k])) c.fail(key, "texel value " + std::to_string(k) + " is not finite");
-  }
-}
-
 // All textures are looked for before any is read, so a missing one costs nothing; a Scene is
 // only returned whole, so nothing half-loaded escapes on error.
 void load_textures_of(Scene& s, const std::string& file, const std::string& base_dir) {
@@ -706,11 +518,6 @@ Scene load_scene(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) throw InputError(path, "", "cannot read scene file");
   return parse_scene(text.str(), path, fs::path(path).parent_path().string(), true);
-}
-
-void validate_scene(const Scene& scene) {
-  check_fields(scene, scene.source);
-  check_texels(scene, scene.source);
 }
 
 std::string scene_to_json(const Scene& scene) {

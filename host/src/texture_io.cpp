@@ -13,17 +13,6 @@
 
 namespace clshade {
 
-double srgb_to_linear(double encoded) {
-  // IEC 61966-2-1, piecewise: the linear toe below 0.04045, the 2.4 power above.
-  if (encoded <= 0.04045) return encoded / 12.92;
-  return std::pow((encoded + 0.055) / 1.055, 2.4);
-}
-
-double linear_to_srgb(double linear) {
-  if (linear <= 0.0031308) return linear * 12.92;
-  return 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-}
-
 namespace {
 
 // A texture larger than this is surely a mistake, and its texel count would overflow int math in

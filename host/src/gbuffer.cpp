@@ -1,0 +1,27 @@
+// The host G-buffer's own functions (gbuffer.hpp), in the core library; reading and writing
+// EXR files is gbuffer_io.cpp's (the io library).
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "clshade/gbuffer.hpp"
+
+namespace clshade {
+
+void GBuffer::resize(int w, int h) {
+  width = w;
+  height = h;
+  std::size_t n = pixels();
+  for (std::vector<float>* plane : {&px, &py, &pz, &nx, &ny, &nz, &u0, &v0, &u1, &v1}) plane->assign(n, 0.0f);
+  material.assign(n, 0);
+}
+
+bool is_background(const GBuffer& g, std::size_t i) {
+  float p[3] = {g.px[i], g.py[i], g.pz[i]};
+  float n[3] = {g.nx[i], g.ny[i], g.nz[i]};
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(p[k]) || !std::isfinite(n[k])) return true;
+  return n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f;
+}
+
+}  // namespace clshade

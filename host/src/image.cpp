@@ -1,0 +1,36 @@
+// Image conversions (image.hpp) and SPEC s.6's 8-bit encoding (declared in compare.hpp, used by
+// image_io.cpp's writer and by compare.cpp), in the core library: no OpenImageIO.
+#include <algorithm>
+#include <cmath>
+
+#include "clshade/compare.hpp"
+#include "clshade/image.hpp"
+#include "clshade/scene.hpp"
+
+namespace clshade {
+
+int encode_srgb8(double linear) {
+  // Written so that NaN lands on 0 (no comparison with NaN is true), +inf on 255.
+  if (!(linear > 0.0)) return 0;
+  if (linear >= 1.0) return 255;
+  return int(std::lround(linear_to_srgb(linear) * 255.0));
+}
+
+ImageD to_double(const Image& image) {
+  ImageD d;
+  d.width = image.width;
+  d.height = image.height;
+  d.rgba.assign(image.rgba.begin(), image.rgba.end());
+  return d;
+}
+
+Image to_float(const ImageD& image) {
+  Image f;
+  f.width = image.width;
+  f.height = image.height;
+  f.rgba.resize(image.rgba.size());
+  std::transform(image.rgba.begin(), image.rgba.end(), f.rgba.begin(), [](double v) { return float(v); });
+  return f;
+}
+
+}  // namespace clshade
