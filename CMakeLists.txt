@@ -22,15 +22,21 @@ add_compile_options(-Wall -Wextra -ffp-contract=off)
 
 option(CLSHADE_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CLSHADE_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(CLSHADE_INSTALL "Install the libraries, headers, CLI and CMake package" ON)
 
 include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 find_package(OpenCL REQUIRED)
 find_package(nlohmann_json REQUIRED)
 # Debian 12's OpenImageIO CMake config names /usr/include/opencv4; its pkg-config file works
-# (docs/DECISIONS.md).
+# (docs/DECISIONS.md). clshadeConfig.cmake re-creates the same PkgConfig::OIIO for consumers.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+# The version header: clshade/version.hpp, from project(VERSION).
+set(CLSHADE_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/generated/include)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${CLSHADE_GENERATED_INCLUDE}/clshade/version.hpp @ONLY)
 
 # Kernels: the .cl files are embedded as strings at build time; no file lookup at run time.
 set(CLSHADE_KERNELS
@@ -49,13 +55,14 @@ add_custom_command(
   VERBATIM)
 
 # Common settings of the three libraries: C++20 for consumers too, the public headers (source
-# tree while building, include/ once installed), versioned names.
+# tree and generated version header while building, include/ once installed), versioned names.
 function(clshade_library target export_name)
   add_library(${target} ${ARGN})
   add_library(clshade::${export_name} ALIAS ${target})
   target_compile_features(${target} PUBLIC cxx_std_20)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
+    $<BUILD_INTERFACE:${CLSHADE_GENERATED_INCLUDE}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   set_target_properties(${target} PROPERTIES
     EXPORT_NAME ${export_name}
@@ -97,6 +104,9 @@ target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlo
 add_executable(clshade-cli host/cli/main.cpp)
 set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
 target_link_libraries(clshade-cli PRIVATE clshade_tools nlohmann_json::nlohmann_json)
+if(BUILD_SHARED_LIBS)
+  set_target_properties(clshade-cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
 
 if(CLSHADE_BUILD_TESTS)
   enable_testing()
@@ -104,4 +114,24 @@ if(CLSHADE_BUILD_TESTS)
 endif()
 if(CLSHADE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# Install: libraries, headers, the CLI, and the CMake package (find_package(clshade)).
+if(CLSHADE_INSTALL)
+  set(CLSHADE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
+  install(TARGETS clshade clshade_io clshade_tools EXPORT clshadeTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(TARGETS clshade-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/host/include/clshade ${CLSHADE_GENERATED_INCLUDE}/clshade
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT clshadeTargets NAMESPACE clshade:: DESTINATION ${CLSHADE_CMAKE_DIR})
+  configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clshadeConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/clshadeConfig.cmake
+    INSTALL_DESTINATION ${CLSHADE_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/clshadeConfigVersion.cmake
+    COMPATIBILITY SameMajorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/clshadeConfig.cmake ${PROJECT_BINARY_DIR}/clshadeConfigVersion.cmake
+    DESTINATION ${CLSHADE_CMAKE_DIR})
 endif()

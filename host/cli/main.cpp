@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "clshade/clshade.hpp"
+#include "clshade/version.hpp"
 
 namespace {
 
@@ -36,7 +37,7 @@ const char* kTopHelp =
     "  compare A.exr B.exr                           error of B against the reference A (SPEC s.2)\n"
     "  devices                                       list the OpenCL devices\n"
     "\n"
-    "Run 'clshade COMMAND --help' for a command's options.\n";
+    "Run 'clshade COMMAND --help' for a command's options; 'clshade --version' for the version.\n";
 
 const std::map<std::string, std::string> kHelp = {
     {"render",
@@ -322,6 +323,10 @@ int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help") {
     std::fputs(kTopHelp, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
+  }
+  if (std::string(argv[1]) == "--version") {
+    std::printf("clshade %s\n", CLSHADE_VERSION_STRING);
+    return 0;
   }
   const std::string command = argv[1];
   for (int i = 2; i < argc; ++i)
