@@ -3,7 +3,7 @@ find_package(GTest REQUIRED)
 # Each test binary gets the source and golden folders as definitions, so it runs from anywhere.
 function(clshade_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE clshade GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE clshade::tools GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLSHADE_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/data/golden"
@@ -17,3 +17,7 @@ clshade_test(test_reference test_reference.cpp)
 clshade_test(test_texture test_texture.cpp)
 clshade_test(test_kernel test_kernel.cpp)
 clshade_test(test_cli test_cli.cpp)
+
+# `clshade --version` prints the project's version (from the generated clshade/version.hpp).
+add_test(NAME cli_version COMMAND clshade-cli --version)
+set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "^clshade ${PROJECT_VERSION}\n$")
