@@ -78,6 +78,7 @@ clshade_library(clshade clshade
   host/src/gbuffer.cpp
   host/src/image.cpp
   host/src/context.cpp
+  host/src/program_cache.cpp
   host/src/kernel_config.cpp
   host/src/renderer.cpp
   ${EMBEDDED_CPP})

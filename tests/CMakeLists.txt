@@ -21,3 +21,4 @@ clshade_test(test_cli test_cli.cpp)
 # `clshade --version` prints the project's version (from the generated clshade/version.hpp).
 add_test(NAME cli_version COMMAND clshade-cli --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "^clshade ${PROJECT_VERSION}\n$")
+clshade_test(test_cache test_cache.cpp)

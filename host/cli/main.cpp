@@ -243,6 +243,9 @@ int cmd_render(int argc, char** argv) {
               {"build_options", s.build_options},
               {"variant", variant_name},
               {"build_ms", s.build_ms},
+              {"program_source", s.program_source},
+              {"first_launch_ms", s.first_launch_ms},
+              {"decisions", renderer.config().describe()},
               {"kernel_ms", median},
               {"kernel_ms_min", times.front()},
               {"kernel_ms_max", times.back()},
@@ -256,7 +259,8 @@ int cmd_render(int argc, char** argv) {
     std::printf("materials          %zu\n", s.materials);
     std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
     std::printf("%s", renderer.config().describe().c_str());
-    std::printf("build time         %.1f ms%s\n", s.build_ms, s.build_ms == 0 ? " (cached)" : "");
+    std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",
+                s.program_source.c_str(), s.build_ms, s.first_launch_ms);
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
   } else if (repeat > 1) {
     std::printf("kernel time        %.3f ms (median of %d)\n", median, repeat);

@@ -1,5 +1,7 @@
 #include "clshade/context.hpp"
 
+#include "program_cache.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -144,22 +146,49 @@ Context::Context(cl::Context context, cl::Device device, cl::CommandQueue queue)
   info_ = describe(cl::Platform(pid, true), device_);
 }
 
-cl::Program Context::program(const std::string& options, double* build_ms) {
+cl::Program Context::program(const std::string& options, double* build_ms, ProgramSource* source) {
   std::lock_guard<std::mutex> lock(cache_mutex_);
   if (build_ms) *build_ms = 0;
+  if (source) *source = ProgramSource::Memory;
   if (auto it = programs_.find(options); it != programs_.end()) return it->second;
 
   const auto start = std::chrono::steady_clock::now();
   const std::string_view src = detail::kernel_source();
+  // The disk cache's key: everything a binary depends on. The driver version covers a PoCL
+  // upgrade; the source's hash covers a new clshade.
+  std::string driver;
+  device_.getInfo(CL_DRIVER_VERSION, &driver);
+  const std::string key = info_.platform + "\n" + info_.name + "\n" + info_.version + "\n" + driver + "\n" +
+                          std::to_string(detail::fnv1a(src.data(), src.size())) + "\n" + options;
+  const std::string dir = disk_cache_ ? detail::program_cache_dir() : "";
   cl_int err = CL_SUCCESS;
-  cl::Program program(context_, std::string(src), false, &err);
-  check(err, "clCreateProgramWithSource");
-  err = program.build(std::vector<cl::Device>{device_}, options.c_str());
-  if (err != CL_SUCCESS) {
-    std::string log;
-    program.getBuildInfo(device_, CL_PROGRAM_BUILD_LOG, &log);
-    throw BuildError(err, options, log);
+  cl::Program program;
+  bool from_disk = false;
+  if (auto binary = detail::load_cached_binary(dir, key)) {
+    std::vector<cl_int> status;
+    cl::Program p(context_, std::vector<cl::Device>{device_}, cl::Program::Binaries{*binary}, &status, &err);
+    // A binary the driver refuses (stale, corrupt) is rebuilt from source and replaced.
+    if (err == CL_SUCCESS && p.build(std::vector<cl::Device>{device_}, options.c_str()) == CL_SUCCESS) {
+      program = p;
+      from_disk = true;
+    }
   }
+  if (!from_disk) {
+    program = cl::Program(context_, std::string(src), false, &err);
+    check(err, "clCreateProgramWithSource");
+    err = program.build(std::vector<cl::Device>{device_}, options.c_str());
+    if (err != CL_SUCCESS) {
+      std::string log;
+      program.getBuildInfo(device_, CL_PROGRAM_BUILD_LOG, &log);
+      throw BuildError(err, options, log);
+    }
+    if (!dir.empty()) {
+      std::vector<std::vector<unsigned char>> binaries;
+      if (program.getInfo(CL_PROGRAM_BINARIES, &binaries) == CL_SUCCESS && binaries.size() == 1)
+        detail::store_cached_binary(dir, key, binaries[0]);
+    }
+  }
+  if (source) *source = from_disk ? ProgramSource::Disk : ProgramSource::Built;
   if (build_ms)
     *build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   programs_.emplace(options, program);

@@ -1,6 +1,7 @@
 #include "clshade/renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cfloat>
 #include <cmath>
 #include <numbers>
@@ -71,7 +72,11 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   stats_.build_options = config_.build_options();
   stats_.lights = scene.lights.size();
   stats_.materials = scene.materials.size();
-  cl::Program program = context.program(stats_.build_options, &stats_.build_ms);
+  Context::ProgramSource source = Context::ProgramSource::Built;
+  cl::Program program = context.program(stats_.build_options, &stats_.build_ms, &source);
+  stats_.program_source = source == Context::ProgramSource::Built    ? "built"
+                          : source == Context::ProgramSource::Memory ? "memory cache"
+                                                                     : "disk cache";
   cl_int err = CL_SUCCESS;
   kernel_ = cl::Kernel(program, "shade", &err);
   check(err, "clCreateKernel(shade)");
@@ -267,12 +272,17 @@ void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl:
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
   const size_t local = std::min(work_group_size_, packets);
   const size_t global = (packets + local - 1) / local * local;
+  const auto start = std::chrono::steady_clock::now();
   cl::Event done;
   check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local), nullptr, &done),
         "clEnqueueNDRangeKernel(shade)");
   cl_int counts[2] = {0, 0};
   check(q.enqueueReadBuffer(counters_, CL_TRUE, 0, sizeof(counts), counts), "clEnqueueReadBuffer(counters)");
 
+  if (!launched_) {
+    stats_.first_launch_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    launched_ = true;
+  }
   cl_ulong t0 = 0, t1 = 0;
   stats_.kernel_ms = 0;
   if (done.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0) == CL_SUCCESS &&

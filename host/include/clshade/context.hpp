@@ -41,9 +41,18 @@ class Context {
   const DeviceInfo& info() const { return info_; }
   bool is_cpu() const { return info_.type == "CPU"; }
 
-  // The clshade program built with `options`, from the cache keyed by options (the device is
-  // this context's). build_ms gets the time the build took (0 for a cache hit).
-  cl::Program program(const std::string& options, double* build_ms = nullptr);
+  // Where program() found a program: built from source now, this context's memory cache, or the
+  // on-disk cache of program binaries (CLSHADE_CACHE_DIR, else the user's cache folder).
+  enum class ProgramSource { Built, Memory, Disk };
+
+  // The clshade program built with `options`, from the memory cache keyed by options (the device
+  // is this context's), else the disk cache keyed by device, driver version, kernel source and
+  // options, else built from source (and stored on disk). build_ms gets the time it took (0 for
+  // a memory hit). Thread-safe.
+  cl::Program program(const std::string& options, double* build_ms = nullptr, ProgramSource* source = nullptr);
+
+  // Turns the on-disk program cache off (it is on unless CLSHADE_CACHE_DIR=off).
+  void set_disk_cache(bool on) { disk_cache_ = on; }
 
  private:
   void init_info();
@@ -54,6 +63,7 @@ class Context {
   DeviceInfo info_;
   std::mutex cache_mutex_;
   std::map<std::string, cl::Program> programs_;
+  bool disk_cache_ = true;
 };
 
 }  // namespace clshade

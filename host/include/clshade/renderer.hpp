@@ -28,7 +28,11 @@ struct FrameStats {
   std::string device;
   int lanes = 0;
   std::string build_options;
-  double build_ms = 0;   // building the program when the renderer was made (0: it was cached)
+  double build_ms = 0;   // getting the program when the renderer was made (0: from memory)
+  std::string program_source;  // "built", "memory cache" or "disk cache"
+  // The first launch's wall time: PoCL compiles a kernel's work-group function at its first
+  // launch (and caches that itself), so this is part of the cost of a new variant.
+  double first_launch_ms = 0;
   double kernel_ms = 0;  // the last launch, from OpenCL profiling events
 };
 
@@ -64,6 +68,7 @@ class Renderer {
   cl::Kernel kernel_;
   cl::Buffer point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_, counters_;
   size_t work_group_size_ = 1;
+  bool launched_ = false;
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
