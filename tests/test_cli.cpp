@@ -191,7 +191,7 @@ TEST_F(Cli, RenderPngWithStats) {
   const clshade::ImageD img = clshade::read_image(out);
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 480);
-  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "build time", "kernel time"})
+  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "variant", "constant shininess", "program", "first launch", "kernel time"})
     EXPECT_NE(r.out.find(word), std::string::npos) << "no \"" << word << "\" in\n" << r.out;
   EXPECT_NE(r.out.find("307200"), std::string::npos) << r.out;
   // Nothing but the image in the folder: no temporary left behind.
@@ -213,9 +213,11 @@ TEST_F(Cli, RenderJson) {
   json j;
   ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;  // throws on anything after the object too
   ASSERT_TRUE(j.is_object()) << r.out;
-  for (const char* key : {"pixels", "background_pixels", "lights", "materials", "device", "build_ms", "kernel_ms"})
+  for (const char* key : {"pixels", "background_pixels", "lights", "materials", "device", "build_ms", "kernel_ms",
+                          "variant", "program_source", "first_launch_ms", "decisions"})
     EXPECT_TRUE(j.contains(key)) << "no " << key << " in " << r.out;
   EXPECT_EQ(j.value("repeat", 0), 3);
+  EXPECT_EQ(j.value("variant", ""), "specialised");
   EXPECT_EQ(j.value("pixels", 0), 640 * 480);
   EXPECT_EQ(j.value("lights", 0), 2);
   EXPECT_EQ(j.value("materials", 0), 3);
@@ -235,6 +237,25 @@ TEST_F(Cli, RenderJson) {
   ASSERT_EQ(once.code, 0) << once.err;
   EXPECT_EQ(lines(once.out), 1u) << once.out;
   EXPECT_EQ(json::parse(once.out).value("repeat", 0), 1);
+}
+
+// --variant general shades the same image within twice the stated bound (both hold it against
+// the reference; test_kernel checks the bound itself); an unknown variant is a usage error.
+TEST_F(Cli, VariantGeneral) {
+  const Result r = run({"render", kLecture, "-o", path("g.exr"), "--json", "--variant", "general"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j.value("variant", ""), "general");
+  EXPECT_NE(j.value("build_options", "").find("-DN_CASES=0"), std::string::npos) << r.out;
+  ASSERT_EQ(run({"render", kLecture, "-o", path("s.exr")}).code, 0);
+  const clshade::ImageD g = clshade::read_image(path("g.exr")), s = clshade::read_image(path("s.exr"));
+  ASSERT_EQ(g.rgba.size(), s.rgba.size());
+  for (size_t i = 0; i < g.rgba.size(); ++i)
+    ASSERT_NEAR(g.rgba[i], s.rgba[i], 2 * (2e-5 * std::abs(g.rgba[i]) + 1e-6)) << "value " << i;
+  const Result bad = run({"render", kLecture, "-o", path("b.png"), "--variant", "fastest"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--variant fastest"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("b.png")));
 }
 
 TEST_F(Cli, EncodeRawDiffersFromSrgb) {

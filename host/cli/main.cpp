@@ -53,7 +53,7 @@ const std::map<std::string, std::string> kHelp = {
      "                      else PoCL's CPU device)\n"
      "  --gbuffer G.exr     take the G-buffer from this file instead of the scene's\n"
      "  --layer NAME        the view layer of a multi-layer (Blender) G-buffer\n"
-     "  --repeat N          shade N times and report the median kernel time\n"
+     "  --repeat N          shade N times after one untimed warm-up, report the median kernel time\n"
      "  --encode srgb|raw   8-bit outputs: sRGB-encode (default) or clamp only\n"
      "  --stats             print statistics (pixels, lights, device, build and kernel time)\n"
      "  --json              print the statistics as one JSON object on stdout\n"
@@ -220,6 +220,9 @@ int cmd_render(int argc, char** argv) {
   Renderer renderer(context, scene, kernel_config(scene, context, variant));
   Image image;
   std::vector<double> times;
+  // With --repeat, one launch first that is not timed: PoCL compiles a kernel's work-group code
+  // at its first launch (first_launch_ms reports it).
+  if (repeat > 1) renderer.shade(g, image);
   for (int i = 0; i < repeat; ++i) {
     renderer.shade(g, image);
     times.push_back(renderer.stats().kernel_ms);
