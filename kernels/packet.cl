@@ -17,6 +17,10 @@
 #define LANES 16
 #endif
 
+// Functions whose compile-time arguments select their code (a light loop's model and
+// shininess) must be inlined for those branches to fold; PoCL otherwise calls them.
+#define ALWAYS_INLINE __attribute__((always_inline))
+
 #define CLS_CAT_(a, b) a##b
 #define CLS_CAT(a, b) CLS_CAT_(a, b)
 
@@ -90,4 +94,65 @@ inline intN load_plane_int(__global const int* restrict p, int packet, int n) {
   int a[LANES];
   for (int k = 0; k < LANES; ++k) a[k] = p[min(base + k, n - 1)];
   return VLOADI(0, a);
+}
+
+// The number of true lanes of mask m among the first `count` (the last packet of an image may
+// be partly outside it): a horizontal sum of the masks' low bits, no lane loop.
+#if LANES == 1
+inline int count_lanes(intN m, int count) { return count > 0 && m != 0; }
+#else
+#if LANES == 2
+#define LANE_IDS (int2)(0, 1)
+#elif LANES == 4
+#define LANE_IDS (int4)(0, 1, 2, 3)
+#elif LANES == 8
+#define LANE_IDS (int8)(0, 1, 2, 3, 4, 5, 6, 7)
+#else
+#define LANE_IDS (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#endif
+inline ALWAYS_INLINE int count_lanes(intN m, int count) {
+  intN ones = (m & 1) & (LANE_IDS < count);
+#if LANES == 16
+  const int8 s8 = ones.lo + ones.hi;
+  const int4 s4 = s8.lo + s8.hi;
+#elif LANES == 8
+  const int4 s4 = ones.lo + ones.hi;
+#elif LANES == 4
+  const int4 s4 = ones;
+#endif
+#if LANES >= 4
+  const int2 s2 = s4.lo + s4.hi;
+#else
+  const int2 s2 = ones;
+#endif
+  return s2.x + s2.y;
+}
+#endif
+
+// Stores a packet's colours as float4 pixels. A whole 16-wide packet is transposed with
+// shuffles and written as four float16 (the lane loop cost a sixth of a 0-light frame); other
+// widths and the last, partial packet go lane by lane.
+inline ALWAYS_INLINE void store_rgba(__global float4* restrict out, int base, int count, floatN r, floatN g, floatN b, floatN a) {
+#if LANES == 16
+  if (count == 16) {
+    const uint16 lo = (uint16)(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    const uint16 hi = lo + 8u;
+    const float16 rg_lo = shuffle2(r, g, lo), rg_hi = shuffle2(r, g, hi);  // r0 g0 r1 g1 ...
+    const float16 ba_lo = shuffle2(b, a, lo), ba_hi = shuffle2(b, a, hi);  // b0 a0 b1 a1 ...
+    const uint16 p0 = (uint16)(0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);
+    const uint16 p1 = p0 + 8u;
+    __global float* o = (__global float*)(out + base);
+    vstore16(shuffle2(rg_lo, ba_lo, p0), 0, o);
+    vstore16(shuffle2(rg_lo, ba_lo, p1), 1, o);
+    vstore16(shuffle2(rg_hi, ba_hi, p0), 2, o);
+    vstore16(shuffle2(rg_hi, ba_hi, p1), 3, o);
+    return;
+  }
+#endif
+  float rr[LANES], gg[LANES], bb[LANES], aa[LANES];
+  VSTOREF(r, 0, rr);
+  VSTOREF(g, 0, gg);
+  VSTOREF(b, 0, bb);
+  VSTOREF(a, 0, aa);
+  for (int k = 0; k < count; ++k) out[base + k] = (float4)(rr[k], gg[k], bb[k], aa[k]);
 }

@@ -61,7 +61,6 @@ enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 
 // run time (S_RUNTIME) or a compile-time constant.
 #define SPEC_MIXED (-1)
 #define S_RUNTIME (-1)
-#define ALWAYS_INLINE __attribute__((always_inline))
 
 // What the light loops need to know of the surface at each lane.
 typedef struct {
@@ -227,15 +226,8 @@ __kernel void shade(const int n_pixels,
   // Statistics the host reports: background pixels, and surface pixels whose material index is
   // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
   {
-    int b[LANES], e[LANES], count_bg = 0, count_bad = 0;
-    VSTOREI(bg, 0, b);
-    VSTOREI(bad_material, 0, e);
-    for (int k = 0; k < LANES; ++k) {
-      if (base + k < n_pixels) {
-        count_bg += b[k] != 0;
-        count_bad += e[k] != 0;
-      }
-    }
+    const int count = min(LANES, n_pixels - base);
+    const int count_bg = count_lanes(bg, count), count_bad = count_lanes(bad_material, count);
     if (count_bg) atomic_add(&counters[0], count_bg);
     if (count_bad) atomic_add(&counters[1], count_bad);
   }
@@ -276,7 +268,9 @@ __kernel void shade(const int n_pixels,
     const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
     sf.V = direction_to(toE, sf.n, &length);
     sf.nV = v3_dot(sf.n, sf.V);
+#if HAS_COOK_TORRANCE
     sf.rcp_nV = 1.0f / sf.nV;
+#endif
     sf.s = material_param(materials, idx, uniform, M_S);
     sf.model = TO_INTN(material_param(materials, idx, uniform, M_MODEL));
     sf.any_phong = ANY(shaded & (sf.model == SPEC_PHONG));
@@ -369,11 +363,5 @@ __kernel void shade(const int n_pixels,
   color = v3_select(color, v3s(background.x, background.y, background.z), bg);
   const floatN alpha = select((floatN)(1.0f), (floatN)(0.0f), bg);
 
-  float r[LANES], g[LANES], b[LANES], a[LANES];
-  VSTOREF(color.x, 0, r);
-  VSTOREF(color.y, 0, g);
-  VSTOREF(color.z, 0, b);
-  VSTOREF(alpha, 0, a);
-  const int count = min(LANES, n_pixels - base);
-  for (int k = 0; k < count; ++k) out[base + k] = (float4)(r[k], g[k], b[k], a[k]);
+  store_rgba(out, base, min(LANES, n_pixels - base), color.x, color.y, color.z, alpha);
 }

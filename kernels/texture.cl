@@ -90,7 +90,7 @@ inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
 // One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
 // Packets whose lanes all sample one texture (most of an image) read its description once and
 // branch on its filter; mixed packets gather the descriptions lane by lane.
-inline vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
+inline ALWAYS_INLINE vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
                             __global const float4* restrict texels) {
   int id[LANES], off[LANES], fl[LANES];
   VSTOREI(tex, 0, id);
