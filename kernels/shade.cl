@@ -260,92 +260,97 @@ __kernel void shade(const int n_pixels,
   vec3N color;
   const intN lit = material_param(materials, idx, uniform, M_LIT) != 0.0f;
   const intN shaded = lit & (bg == 0);
+  // Without lights (a frame may have none: the light count is not part of the variant) the
+  // result is the ambient term alone, and n, V and the loops are skipped.
+  const bool any_light = n_point + n_directional + n_spot > 0;
   if (ANY(shaded)) {
-    Surface sf;
-    floatN length;  // not needed here
-    sf.n = direction_to(N, v3s(0.0f, 0.0f, 1.0f), &length);
-    // V = (E - P) / |E - P|; an eye at the point has V = n.
-    const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
-    sf.V = direction_to(toE, sf.n, &length);
-    sf.nV = v3_dot(sf.n, sf.V);
+    vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
+    if (any_light) {
+      Surface sf;
+      floatN length;  // not needed here
+      sf.n = direction_to(N, v3s(0.0f, 0.0f, 1.0f), &length);
+      // V = (E - P) / |E - P|; an eye at the point has V = n.
+      const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
+      sf.V = direction_to(toE, sf.n, &length);
+      sf.nV = v3_dot(sf.n, sf.V);
 #if HAS_COOK_TORRANCE
-    sf.rcp_nV = 1.0f / sf.nV;
+      sf.rcp_nV = 1.0f / sf.nV;
 #endif
-    sf.s = material_param(materials, idx, uniform, M_S);
-    sf.model = TO_INTN(material_param(materials, idx, uniform, M_MODEL));
-    sf.any_phong = ANY(shaded & (sf.model == SPEC_PHONG));
-    sf.any_blinn = ANY(shaded & (sf.model == SPEC_BLINN_PHONG));
-    sf.any_ct = ANY(shaded & (sf.model == SPEC_COOK_TORRANCE));
+      sf.s = material_param(materials, idx, uniform, M_S);
+      sf.model = TO_INTN(material_param(materials, idx, uniform, M_MODEL));
+      sf.any_phong = ANY(shaded & (sf.model == SPEC_PHONG));
+      sf.any_blinn = ANY(shaded & (sf.model == SPEC_BLINN_PHONG));
+      sf.any_ct = ANY(shaded & (sf.model == SPEC_COOK_TORRANCE));
 #if HAS_COOK_TORRANCE
-    sf.inv_m2 = material_param(materials, idx, uniform, M_INV_M2);
-    sf.ct_norm = material_param(materials, idx, uniform, M_CT_NORM);
-    sf.f0 = material_rgb(materials, idx, uniform, M_F0);
+      sf.inv_m2 = material_param(materials, idx, uniform, M_INV_M2);
+      sf.ct_norm = material_param(materials, idx, uniform, M_CT_NORM);
+      sf.f0 = material_rgb(materials, idx, uniform, M_F0);
 #endif
 
-    vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
-    // Each loop takes the fast light directions; a packet where some lane's light distance
-    // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
+      // Each loop takes the fast light directions; a packet where some lane's light distance
+      // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
 #define LIGHTS_(MODEL, S, ROBUST)                                                                       \
-  shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
-               &diffuse, &specular, MODEL, S, ROBUST, &bad)
+    shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
+                 &diffuse, &specular, MODEL, S, ROBUST, &bad)
 #define LIGHTS(MODEL, S)                                                \
-  do {                                                                  \
-    intN bad = 0;                                                       \
-    LIGHTS_(MODEL, S, 0);                                               \
-    if (ANY(bad)) {                                                     \
-      diffuse = specular = v3s(0.0f, 0.0f, 0.0f);                       \
-      LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);                                \
-    }                                                                   \
-  } while (0)
-    // A packet of one material takes the loop compiled for it: its shininess as a constant where
-    // the host made it one (case >= 1), else its model's loop; a packet of several materials the
-    // loop that selects per lane.
-    const int kase = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_CASE]) : -1;
-    const int model = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_MODEL]) : SPEC_MIXED;
-    switch (kase) {
+    do {                                                                  \
+      intN bad = 0;                                                       \
+      LIGHTS_(MODEL, S, 0);                                               \
+      if (ANY(bad)) {                                                     \
+        diffuse = specular = v3s(0.0f, 0.0f, 0.0f);                       \
+        LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);                                \
+      }                                                                   \
+    } while (0)
+      // A packet of one material takes the loop compiled for it: its shininess as a constant where
+      // the host made it one (case >= 1), else its model's loop; a packet of several materials the
+      // loop that selects per lane.
+      const int kase = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_CASE]) : -1;
+      const int model = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_MODEL]) : SPEC_MIXED;
+      switch (kase) {
 #if N_CASES >= 1
-      case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
+        case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
 #endif
 #if N_CASES >= 2
-      case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
+        case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
 #endif
 #if N_CASES >= 3
-      case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
+        case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
 #endif
 #if N_CASES >= 4
-      case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
+        case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
 #endif
 #if N_CASES >= 5
-      case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
+        case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
 #endif
 #if N_CASES >= 6
-      case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
+        case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
 #endif
 #if N_CASES >= 7
-      case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
+        case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
 #endif
 #if N_CASES >= 8
-      case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
+        case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
 #endif
-      default:
-        switch (model) {
+        default:
+          switch (model) {
 #if HAS_PHONG
-          case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
+            case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
 #endif
 #if HAS_BLINN_PHONG
-          case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
+            case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
 #endif
 #if HAS_COOK_TORRANCE
-          case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
+            case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
 #endif
 #if HAS_PHONG || HAS_BLINN_PHONG || HAS_COOK_TORRANCE
-          case SPEC_MIXED: LIGHTS(SPEC_MIXED, S_RUNTIME); break;
+            case SPEC_MIXED: LIGHTS(SPEC_MIXED, S_RUNTIME); break;
 #endif
-          default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
-        }
-    }
+            default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
+          }
+      }
 #undef LIGHTS
 #undef LIGHTS_
+    }
 
     const vec3N ka = material_rgb(materials, idx, uniform, M_KA);
     const vec3N kd = material_rgb(materials, idx, uniform, M_KD);
