@@ -221,7 +221,18 @@ __kernel void shade(const int n_pixels,
   P = v3_select(P, v3s(0.0f, 0.0f, 0.0f), bg);
   N = v3_select(N, v3s(0.0f, 0.0f, 1.0f), bg);
   const intN bad_material = ((m < 0) | (m >= n_materials)) & (bg == 0);
-  m = select(m, (intN)(0), bg | bad_material);
+  // Background lanes (and the error lanes) take the material of the packet's first surface lane,
+  // so that a packet at a silhouette against the sky still has one material: their result is
+  // replaced at the end anyway.
+  {
+    int mm[LANES], skip[LANES];
+    VSTOREI(m, 0, mm);
+    VSTOREI(bg | bad_material, 0, skip);
+    int first = 0;
+    for (int k = LANES - 1; k >= 0; --k)
+      if (!skip[k]) first = mm[k];
+    m = select(m, (intN)(first), bg | bad_material);
+  }
 
   // Statistics the host reports: background pixels, and surface pixels whose material index is
   // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
@@ -276,77 +287,95 @@ __kernel void shade(const int n_pixels,
 #if HAS_COOK_TORRANCE
       sf.rcp_nV = 1.0f / sf.nV;
 #endif
-      sf.s = material_param(materials, idx, uniform, M_S);
-      sf.model = TO_INTN(material_param(materials, idx, uniform, M_MODEL));
-      sf.any_phong = ANY(shaded & (sf.model == SPEC_PHONG));
-      sf.any_blinn = ANY(shaded & (sf.model == SPEC_BLINN_PHONG));
-      sf.any_ct = ANY(shaded & (sf.model == SPEC_COOK_TORRANCE));
-#if HAS_COOK_TORRANCE
-      sf.inv_m2 = material_param(materials, idx, uniform, M_INV_M2);
-      sf.ct_norm = material_param(materials, idx, uniform, M_CT_NORM);
-      sf.f0 = material_rgb(materials, idx, uniform, M_F0);
-#endif
-
       // Each loop takes the fast light directions; a packet where some lane's light distance
       // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
 #define LIGHTS_(MODEL, S, ROBUST)                                                                       \
-    shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
-                 &diffuse, &specular, MODEL, S, ROBUST, &bad)
-#define LIGHTS(MODEL, S)                                                \
-    do {                                                                  \
-      intN bad = 0;                                                       \
-      LIGHTS_(MODEL, S, 0);                                               \
-      if (ANY(bad)) {                                                     \
-        diffuse = specular = v3s(0.0f, 0.0f, 0.0f);                       \
-        LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);                                \
-      }                                                                   \
-    } while (0)
-      // A packet of one material takes the loop compiled for it: its shininess as a constant where
-      // the host made it one (case >= 1), else its model's loop; a packet of several materials the
-      // loop that selects per lane.
-      const int kase = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_CASE]) : -1;
-      const int model = uniform ? (int)(materials[idx[0] * MAT_STRIDE + M_MODEL]) : SPEC_MIXED;
-      switch (kase) {
+  shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
+               &d, &sp, MODEL, S, ROBUST, &bad)
+#define LIGHTS(MODEL, S)                         \
+  do {                                           \
+    intN bad = 0;                                \
+    LIGHTS_(MODEL, S, 0);                        \
+    if (ANY(bad)) {                              \
+      d = sp = v3s(0.0f, 0.0f, 0.0f);            \
+      LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);         \
+    }                                            \
+  } while (0)
+      // The lights, once per material of the packet (most packets have one): each material takes
+      // the loop compiled for it, its shininess a constant where the host made it one (case >= 1),
+      // else its model's loop with the shininess read at run time. The loops have no branch on
+      // the model and no per-lane select between models.
+      intN todo = shaded;
+      for (;;) {
+        int mk = idx[0];
+        if (!uniform) {
+          int t[LANES];
+          VSTOREI(todo, 0, t);
+          for (int k = LANES - 1; k >= 0; --k)
+            if (t[k]) mk = idx[k];
+        }
+        __global const float* mat_k = materials + mk * MAT_STRIDE;
+        sf.s = (floatN)(mat_k[M_S]);
+        const int model = (int)(mat_k[M_MODEL]);
+        sf.model = (intN)(model);
+        sf.any_phong = model == SPEC_PHONG;
+        sf.any_blinn = model == SPEC_BLINN_PHONG;
+        sf.any_ct = model == SPEC_COOK_TORRANCE;
+#if HAS_COOK_TORRANCE
+        sf.inv_m2 = (floatN)(mat_k[M_INV_M2]);
+        sf.ct_norm = (floatN)(mat_k[M_CT_NORM]);
+        sf.f0 = v3s(mat_k[M_F0], mat_k[M_F0 + 1], mat_k[M_F0 + 2]);
+#endif
+        vec3N d = v3s(0.0f, 0.0f, 0.0f), sp = v3s(0.0f, 0.0f, 0.0f);
+        switch ((int)(mat_k[M_CASE])) {
 #if N_CASES >= 1
-        case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
+          case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
 #endif
 #if N_CASES >= 2
-        case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
+          case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
 #endif
 #if N_CASES >= 3
-        case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
+          case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
 #endif
 #if N_CASES >= 4
-        case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
+          case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
 #endif
 #if N_CASES >= 5
-        case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
+          case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
 #endif
 #if N_CASES >= 6
-        case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
+          case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
 #endif
 #if N_CASES >= 7
-        case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
+          case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
 #endif
 #if N_CASES >= 8
-        case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
+          case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
 #endif
-        default:
-          switch (model) {
+          default:
+            switch (model) {
 #if HAS_PHONG
-            case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
+              case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
 #endif
 #if HAS_BLINN_PHONG
-            case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
+              case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
 #endif
 #if HAS_COOK_TORRANCE
-            case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
+              case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
 #endif
-#if HAS_PHONG || HAS_BLINN_PHONG || HAS_COOK_TORRANCE
-            case SPEC_MIXED: LIGHTS(SPEC_MIXED, S_RUNTIME); break;
-#endif
-            default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
-          }
+              default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
+            }
+        }
+        if (uniform) {
+          diffuse = d;
+          specular = sp;
+          break;
+        }
+        const intN lanes = m == mk;
+        diffuse = v3_select(diffuse, d, lanes);
+        specular = v3_select(specular, sp, lanes);
+        todo = todo & (lanes == 0);
+        if (!ANY(todo)) break;
       }
 #undef LIGHTS
 #undef LIGHTS_
