@@ -71,11 +71,13 @@ function(clshade_library target export_name)
 endfunction()
 
 # Core: context and program cache, kernel configuration, renderer, and the plain-data helpers
-# the public core headers declare (validate_scene, GBuffer::resize, image conversions).
+# the public core headers declare (validate_scene, GBuffer::resize, the pinhole camera and
+# positions_from_depth, image conversions).
 clshade_library(clshade clshade
   host/src/error.cpp
   host/src/scene.cpp
   host/src/gbuffer.cpp
+  host/src/camera.cpp
   host/src/image.cpp
   host/src/context.cpp
   host/src/program_cache.cpp

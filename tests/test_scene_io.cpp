@@ -9,6 +9,7 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -154,6 +155,12 @@ void expect_same(const Scene& a, const Scene& b) {
     for (std::size_t i = 0; i < ga.objects.size(); ++i) expect_same(ga.objects[i], gb.objects[i], "objects[" + std::to_string(i) + "]");
   }
   EXPECT_EQ(a.gbuffer, b.gbuffer);
+  ASSERT_EQ(a.camera.has_value(), b.camera.has_value());
+  if (a.camera) {
+    EXPECT_EQ(a.camera->fov_deg, b.camera->fov_deg);
+    EXPECT_EQ(a.camera->target, b.camera->target);
+    EXPECT_EQ(a.camera->up, b.camera->up);
+  }
 }
 
 // A scene that uses every feature, with values that do not print short (1/3, 0.1).
@@ -753,6 +760,84 @@ TEST(SceneRoundTrip, GbufferSceneAndSaveScene) {
   EXPECT_THROW(save_scene(bad, path), InputError);
   EXPECT_NO_THROW(load_scene(path));
   EXPECT_THROW(save_scene(a, dir.file("no/such/folder/s.json")), Error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The top-level camera of a depth G-buffer (SPEC s.5).
+
+TEST(SceneCamera, DefaultsAndValues) {
+  json j = base_json();
+  j["camera"] = json::object();
+  Scene s = parse_scene(j.dump(), "cam.json", "", false);
+  ASSERT_TRUE(s.camera.has_value());
+  EXPECT_EQ(s.camera->fov_deg, 60);  // geometry.camera's defaults
+  EXPECT_EQ(s.camera->target, (Vec3{0, 0, 0}));
+  EXPECT_EQ(s.camera->up, (Vec3{0, 1, 0}));
+  j["camera"] = {{"fov_deg", 39.6}, {"target", {1, 2, 3}}, {"up", {0, 0, 1}}};
+  s = parse_scene(j.dump(), "cam.json", "", false);
+  ASSERT_TRUE(s.camera.has_value());
+  EXPECT_EQ(s.camera->fov_deg, 39.6);
+  EXPECT_EQ(s.camera->target, (Vec3{1, 2, 3}));
+  EXPECT_EQ(s.camera->up, (Vec3{0, 0, 1}));
+  // Without the key: no camera (a G-buffer with positions needs none).
+  EXPECT_FALSE(parse_scene(base_json().dump(), "cam.json", "", false).camera.has_value());
+}
+
+TEST(SceneCamera, Errors) {
+  // SPEC s.5: a camera key without a gbuffer is an error, with geometry as well (its camera is
+  // geometry.camera).
+  json geo = geometry_json();
+  geo["camera"] = json::object();
+  expect_json_rejected(geo, "camera", "\"gbuffer\"");
+  const json b = base_json();
+  expect_edit_rejected(b, [](json& j) { j["camera"] = {{"fov", 30}}; }, "camera.fov", "not a key of a camera");
+  expect_edit_rejected(b, [](json& j) { j["camera"] = 3; }, "camera", "expected a camera");
+  expect_edit_rejected(b, [](json& j) { j["camera"] = {{"fov_deg", 180}}; }, "camera.fov_deg", "(0, 180)");
+  expect_edit_rejected(b, [](json& j) { j["camera"] = {{"fov_deg", "wide"}}; }, "camera.fov_deg", "expected a number");
+  expect_edit_rejected(b, [](json& j) { j["camera"] = {{"target", {0, 0, 5}}}; }, "camera.target", "other than the eye");
+  expect_edit_rejected(b, [](json& j) { j["camera"] = {{"up", {0, 0, -2}}}; }, "camera.up", "not parallel");
+  expect_edit_rejected(b, [](json& j) { j["camera"] = {{"up", {0, 0, 0}}}; }, "camera.up", "non-zero length");
+  // The same checks for a scene built in code; the message is one line.
+  Scene s = parse_scene(b.dump(), "code.json", "", false);
+  s.textures.clear();  // validate_scene wants loaded texels
+  for (Material& m : s.materials) m.texture0 = m.texture1 = -1;
+  s.camera = Camera{};
+  EXPECT_NO_THROW(validate_scene(s));
+  s.gbuffer.clear();
+  s.geometry = parse_scene(geometry_json().dump(), "geo.json", "", false).geometry;
+  try {
+    validate_scene(s);
+    ADD_FAILURE() << "a camera without a gbuffer was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "camera");
+    EXPECT_EQ(e.file(), "code.json");
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(save_scene(s, "/nonexistent-dir/never.json"), InputError);
+}
+
+TEST(SceneCamera, RoundTripsThroughJsonAndSaveScene) {
+  TempDir dir;
+  Scene a = parse_scene(base_json().dump(), "cam.json", dir.path().string(), false);
+  a.camera = Camera{};
+  a.camera->fov_deg = 1.0 / 3.0 * 100;
+  a.camera->target = {0.1, -0.2, 1e-30};
+  a.camera->up = {0, 0, 1};
+  const std::string text = scene_to_json(a);
+  const json j = json::parse(text);
+  ASSERT_TRUE(j.contains("camera"));
+  EXPECT_EQ(j["camera"]["up"], json({0, 0, 1}));
+  EXPECT_EQ(j["camera"].size(), 3u);  // every key written out
+  expect_same(a, parse_scene(text, "again.json", dir.path().string(), false));
+  const std::string path = dir.file("cam.json");
+  save_scene(a, path);
+  std::ifstream in(path);
+  std::stringstream back;
+  back << in.rdbuf();
+  expect_same(a, parse_scene(back.str(), path, dir.path().string(), false));
+  // A scene without a camera writes none.
+  a.camera.reset();
+  EXPECT_FALSE(json::parse(scene_to_json(a)).contains("camera"));
 }
 
 // ---------------------------------------------------------------------------------------------

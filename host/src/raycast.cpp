@@ -23,6 +23,7 @@
 #include <limits>
 #include <numbers>
 
+#include "clshade/camera.hpp"
 #include "clshade/error.hpp"
 
 namespace clshade {
@@ -56,43 +57,13 @@ struct Surface {
   double u = 0, v = 0;
 };
 
-// Pinhole camera at the eye looking at the target; vertical field of view.
-struct PinholeCamera {
-  V3 eye, forward, right, up;
-  double half_h = 0, half_w = 0;
-  int width = 0, height = 0;
-
-  // Through the centre (x + 0.5, y + 0.5) of pixel (x, y), y = 0 the top row.
-  Ray ray(int x, int y) const {
-    const double sx = (2 * (x + 0.5) / width - 1) * half_w;
-    const double sy = (1 - 2 * (y + 0.5) / height) * half_h;
-    return {eye, normalize(forward + sx * right + sy * up)};
-  }
-};
-
-PinholeCamera make_camera(const Scene& scene, const Geometry& geo) {
-  const std::string& file = scene.source;
+// The pinhole camera is camera.hpp's, shared with positions_from_depth and the reference: the
+// ray through a pixel's centre is defined once.
+CameraFrame make_camera(const Scene& scene, const Geometry& geo) {
   if (geo.width <= 0 || geo.height <= 0)
-    throw InputError(file, "geometry.width", "width and height must be positive");
-  if (!(geo.camera.fov_deg > 0 && geo.camera.fov_deg < 180))
-    throw InputError(file, "geometry.camera.fov_deg", "expected a field of view in (0, 180) degrees");
-  PinholeCamera c;
-  c.eye = v3(scene.eye);
-  const V3 view = v3(geo.camera.target) - c.eye;
-  if (length(view) == 0) throw InputError(file, "geometry.camera.target", "the target must differ from the eye");
-  c.forward = normalize(view);
-  const V3 side = cross(c.forward, v3(geo.camera.up));
-  if (!(length(side) > 1e-12 * length(v3(geo.camera.up))))
-    throw InputError(file, "geometry.camera.up", "up must not be parallel to the view direction");
-  c.right = normalize(side);
-  c.up = cross(c.right, c.forward);
-  c.width = geo.width;
-  c.height = geo.height;
-  c.half_h = std::tan(geo.camera.fov_deg * kPi / 360);
-  c.half_w = c.half_h * geo.width / geo.height;
-  return c;
+    throw InputError(scene.source, "geometry.width", "width and height must be positive");
+  return camera_frame(scene.eye, geo.camera, geo.width, geo.height, scene.source, "geometry.camera");
 }
-
 // The smallest root above zero of t^2 + 2 b t + cc = 0, or kNoHit. Uses the stable pair
 // q = -b -/+ sqrt(b^2 - cc) and cc / q rather than subtracting nearly equal values.
 double nearest_positive_root(double b, double cc) {
@@ -229,7 +200,8 @@ Surface surface(const Object& obj, V3 p) {
 GBuffer raycast(const Scene& scene) {
   if (!scene.geometry) throw InputError(scene.source, "geometry", "the scene has no geometry to ray-cast");
   const Geometry& geo = *scene.geometry;
-  const PinholeCamera camera = make_camera(scene, geo);
+  const CameraFrame camera = make_camera(scene, geo);
+  const V3 eye = v3(scene.eye);
   for (std::size_t k = 0; k < geo.objects.size(); ++k) {
     const int m = geo.objects[k].material;
     if (m < 0 || std::size_t(m) >= scene.materials.size())
@@ -241,7 +213,7 @@ GBuffer raycast(const Scene& scene) {
   g.resize(geo.width, geo.height);  // zero planes: a missed pixel is background, material 0
   for (int y = 0; y < geo.height; ++y) {
     for (int x = 0; x < geo.width; ++x) {
-      const Ray ray = camera.ray(x, y);
+      const Ray ray{eye, v3(camera.ray(x, y))};
       double best = kNoHit;
       const Object* nearest = nullptr;
       for (const Object& obj : geo.objects) {

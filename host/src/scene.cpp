@@ -169,23 +169,26 @@ void check_object(const FieldCheck& c, const Object& o, const std::string& key, 
   c.index(child_key(key, "material"), o.material, materials, "material");
 }
 
+// geometry.camera (SPEC s.4) and the top-level camera of a depth G-buffer (SPEC s.5) alike.
+void check_camera(const FieldCheck& c, const Camera& cam, const Vec3& eye, const std::string& key) {
+  const std::string fov = child_key(key, "fov_deg"), target = child_key(key, "target"), up = child_key(key, "up");
+  c.finite(fov, cam.fov_deg);
+  if (!(cam.fov_deg > 0 && cam.fov_deg < 180)) c.fail(fov, "expected a number in (0, 180), got " + format_number(cam.fov_deg));
+  c.finite(target, cam.target);
+  c.non_zero(up, cam.up);
+  // The camera's frame needs a view direction and an up that is not along it.
+  const Vec3 view{cam.target[0] - eye[0], cam.target[1] - eye[1], cam.target[2] - eye[2]};
+  if (view[0] == 0 && view[1] == 0 && view[2] == 0) c.fail(target, "expected a point other than the eye " + FieldCheck::text(eye));
+  if (parallel(cam.up, view)) c.fail(up, "expected a direction not parallel to the view direction");
+}
+
 void check_geometry(const FieldCheck& c, const Geometry& g, const Vec3& eye, std::size_t materials) {
   if (g.width < 1 || g.width > kMaxImageSide)
     c.fail("geometry.width", "expected an integer in [1, " + std::to_string(kMaxImageSide) + "], got " + std::to_string(g.width));
   if (g.height < 1 || g.height > kMaxImageSide)
     c.fail("geometry.height",
            "expected an integer in [1, " + std::to_string(kMaxImageSide) + "], got " + std::to_string(g.height));
-  const Camera& cam = g.camera;
-  c.finite("geometry.camera.fov_deg", cam.fov_deg);
-  if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
-    c.fail("geometry.camera.fov_deg", "expected a number in (0, 180), got " + format_number(cam.fov_deg));
-  c.finite("geometry.camera.target", cam.target);
-  c.non_zero("geometry.camera.up", cam.up);
-  // The camera's frame needs a view direction and an up that is not along it.
-  const Vec3 view{cam.target[0] - eye[0], cam.target[1] - eye[1], cam.target[2] - eye[2]};
-  if (view[0] == 0 && view[1] == 0 && view[2] == 0)
-    c.fail("geometry.camera.target", "expected a point other than the eye " + FieldCheck::text(eye));
-  if (parallel(cam.up, view)) c.fail("geometry.camera.up", "expected a direction not parallel to the view direction");
+  check_camera(c, g.camera, eye, "geometry.camera");
   for (std::size_t i = 0; i < g.objects.size(); ++i)
     check_object(c, g.objects[i], element_key("geometry.objects", i), materials);
 }
@@ -221,6 +224,13 @@ void detail::check_fields(const Scene& s, const std::string& file) {
   for (std::size_t i = 0; i < s.lights.size(); ++i) check_light(c, s.lights[i], element_key("lights", i));
   if (s.geometry && !s.gbuffer.empty()) c.fail("gbuffer", "a scene has \"geometry\" or \"gbuffer\", not both");
   if (s.geometry) check_geometry(c, *s.geometry, s.eye, s.materials.size());
+  // SPEC s.5: the top-level camera rebuilds positions from a G-buffer's depth; the ray-caster
+  // has its own (geometry.camera).
+  if (s.camera && s.gbuffer.empty())
+    c.fail("camera",
+           "a top-level \"camera\" belongs to a scene with a \"gbuffer\" (it rebuilds positions from the "
+           "file's depth); the ray-caster's camera is geometry.camera");
+  if (s.camera) check_camera(c, *s.camera, s.eye, "camera");
 }
 
 void validate_scene(const Scene& scene) {

@@ -374,7 +374,8 @@ std::string resolve(const std::string& path, const std::string& base_dir) {
 
 Scene read_scene(const json& root, const std::string& file, const std::string& base_dir) {
   ObjectReader r(root, file, "", "a scene");
-  r.allow({"version", "eye", "ambient", "background", "textures", "materials", "lights", "geometry", "gbuffer"});
+  r.allow({"version", "eye", "ambient", "background", "textures", "materials", "lights", "geometry", "gbuffer",
+           "camera"});
   r.require("version", "\"version\": 1");
   if (r.integer("version", 0) != 1) r.fail("version", "expected 1 (the only version), got " + describe(r.at("version")));
 
@@ -396,6 +397,8 @@ Scene read_scene(const json& root, const std::string& file, const std::string& b
     throw InputError(file, "", "expected a \"geometry\" or a \"gbuffer\" key (a scene has one of them)");
   if (r.has("geometry")) s.geometry = read_geometry(r.at("geometry"), file, "geometry");
   if (r.has("gbuffer")) s.gbuffer = resolve(r.string("gbuffer"), base_dir);
+  // SPEC s.5: the camera of a depth G-buffer; without a `gbuffer` it is check_fields()'s error.
+  if (r.has("camera")) s.camera = read_camera(r.at("camera"), file, "camera");
   return s;
 }
 
@@ -488,11 +491,19 @@ ordered_json object_json(const Object& o) {
   return j;
 }
 
+ordered_json camera_json(const Camera& c) {
+  ordered_json j;
+  j["fov_deg"] = c.fov_deg;
+  j["target"] = vec3_json(c.target);
+  j["up"] = vec3_json(c.up);
+  return j;
+}
+
 ordered_json geometry_json(const Geometry& g) {
   ordered_json j;
   j["width"] = g.width;
   j["height"] = g.height;
-  j["camera"] = {{"fov_deg", g.camera.fov_deg}, {"target", vec3_json(g.camera.target)}, {"up", vec3_json(g.camera.up)}};
+  j["camera"] = camera_json(g.camera);
   j["objects"] = ordered_json::array();
   for (const Object& o : g.objects) j["objects"].push_back(object_json(o));
   return j;
@@ -534,6 +545,7 @@ std::string scene_to_json(const Scene& scene) {
   for (const Light& l : scene.lights) j["lights"].push_back(light_json(l));
   if (scene.geometry) j["geometry"] = geometry_json(*scene.geometry);
   if (!scene.gbuffer.empty()) j["gbuffer"] = scene.gbuffer;
+  if (scene.camera) j["camera"] = camera_json(*scene.camera);
   return j.dump(2) + "\n";
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // The whole public API.
+#include "clshade/camera.hpp"
 #include "clshade/compare.hpp"
 #include "clshade/context.hpp"
 #include "clshade/error.hpp"

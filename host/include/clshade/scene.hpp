@@ -92,6 +92,9 @@ struct Scene {
   std::vector<Light> lights;
   std::optional<Geometry> geometry;  // ray-cast into a G-buffer, or
   std::string gbuffer;               // the G-buffer EXR, resolved against the scene's folder
+  // SPEC s.5: the camera of a `gbuffer` that gives depth instead of position (the eye is `eye`);
+  // only with `gbuffer`. Meanings and defaults as geometry.camera.
+  std::optional<Camera> camera;
   std::string source;                // the file the scene came from (for messages); may be empty
 };
 
