@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "clshade/clshade.hpp"
+#include "common.hpp"
 
 namespace {
 
@@ -382,6 +384,135 @@ TEST_F(Cli, GbufferRoundTripRendersTheSame) {
   expect_one_line_error(r, "gbuffer of a gbuffer scene");
   EXPECT_NE(r.err.find("geometry"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(path("none.exr")));
+}
+
+// --------------------------------------------------------------------- depth G-buffers (SPEC s.5)
+
+// The lecture scene at 160 x 120 (fov 60) as a depth-only G-buffer (Z, no P) with the ray-caster's camera
+// as the scene's top-level camera. Returns the scene's path; `geometry_scene` gets the ray-cast one.
+std::string make_depth_scene(const std::function<std::string(const std::string&, std::function<void(json&)>)>& variant,
+                             const std::string& gbuffer_path, std::string& geometry_scene,
+                             std::size_t& background) {
+  const auto smaller = [](json& j) {
+    j["geometry"]["width"] = 160;
+    j["geometry"]["height"] = 120;
+    j["geometry"]["camera"]["fov_deg"] = 60;  // wider: sky above the horizon, background pixels
+  };
+  geometry_scene = variant("geometry.json", smaller);
+  const clshade::Scene s = clshade::load_scene(geometry_scene);
+  clshade::GBuffer g = clshade::raycast(s);
+  const clshade::CameraFrame cam =
+      clshade::camera_frame(s.eye, s.geometry->camera, g.width, g.height, s.source, "geometry.camera");
+  g.depth.resize(g.pixels());
+  background = 0;
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    const double d[3] = {g.px[i] - s.eye[0], g.py[i] - s.eye[1], g.pz[i] - s.eye[2]};
+    const bool bg = clshade::is_background(g, i);
+    background += bg;
+    g.depth[i] = bg ? 1e10f : float(d[0] * cam.forward[0] + d[1] * cam.forward[1] + d[2] * cam.forward[2]);
+  }
+  g.px.clear();
+  g.py.clear();
+  g.pz.clear();
+  clshade::write_gbuffer(g, gbuffer_path);
+  return variant("depth.json", [&](json& j) {
+    smaller(j);
+    j["camera"] = j["geometry"]["camera"];
+    j.erase("geometry");
+    j["gbuffer"] = fs::path(gbuffer_path).filename().string();  // relative to the scene's folder
+  });
+}
+
+// (b) `clshade render` of a scene with a camera and a depth-only G-buffer, against `clshade
+// reference` of the same, held to the kernels' stated bound (common.hpp: kRelative, kAbsolute).
+TEST_F(Cli, DepthGBufferRendersWithinTheKernelBound) {
+  auto variant = [this](const std::string& name, std::function<void(json&)> edit) { return lecture_variant(name, edit); };
+  std::string geometry;
+  std::size_t background = 0;
+  const std::string scene = make_depth_scene(variant, path("depth.exr"), geometry, background);
+  const std::string kern = path("kern.exr"), ref = path("ref.exr");
+  Result r = run({"render", scene, "-o", kern, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json stats = json::parse(r.out);
+  EXPECT_EQ(stats.value("background_pixels", size_t(0)), background);
+  EXPECT_GT(background, 0u);
+  r = run({"reference", scene, "-o", ref});
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  // The bound, as the kernel tests hold it, skipping the pixels the reference marks as near a
+  // discontinuity. The reference here is the in-process one (double), which the CLI's file holds
+  // rounded to float.
+  const clshade::Scene s = clshade::load_scene(scene);
+  ASSERT_TRUE(s.camera.has_value());
+  const clshade::GBuffer g = clshade::scene_gbuffer(s);
+  ASSERT_FALSE(g.depth.empty());
+  std::vector<uint8_t> near;
+  clshade::ReferenceOptions opt;
+  opt.near_discontinuity = &near;
+  const clshade::ImageD exact = clshade::reference_shade(s, g, opt);
+  const clshade::ImageD ref_file = clshade::read_image(ref);
+  EXPECT_TRUE(clshade::to_float(exact).rgba == clshade::to_float(ref_file).rgba) << "the CLI's reference differs";
+  const clshade::Image k = clshade::to_float(clshade::read_image(kern));
+  const clshade::test::Agreement a = clshade::test::agreement(exact, k, near);
+  EXPECT_LE(a.worst_ratio, 1.0) << clshade::test::describe(a, exact, k);
+  EXPECT_EQ(a.nonfinite, 0u);
+  EXPECT_EQ(a.unwritten, 0u);
+  EXPECT_LE(a.skipped, g.pixels() / 50);
+  std::printf("[ depth    ] render vs reference, 160x120 depth-only lecture scene: max abs %.3g, max rel %.3g, worst "
+              "error / bound %.3g, %zu of %zu pixels skipped near discontinuities\n",
+              a.max_abs, a.max_rel, a.worst_ratio, a.skipped, g.pixels());
+
+  // clshade compare agrees, and the depth render is next to the ray-cast one.
+  r = run({"compare", ref, kern, "--json", "--max-rel", "1e-4"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  std::printf("[ depth    ] clshade compare ref.exr kern.exr: %s", r.out.c_str());
+  const std::string kern_geo = path("kern-geometry.exr");
+  r = run({"render", geometry, "-o", kern_geo});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"compare", kern_geo, kern, "--json", "--max-rel", "1e-5"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  std::printf("[ depth    ] clshade compare kern-geometry.exr kern.exr (ray-cast P vs P from depth): %s", r.out.c_str());
+
+  // --gbuffer with the depth file works the same way.
+  const std::string kern2 = path("kern2.exr");
+  r = run({"render", scene, "--gbuffer", path("depth.exr"), "-o", kern2});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(clshade::read_image(kern2).rgba == clshade::read_image(kern).rgba);
+}
+
+// (d) Depth without a camera, a camera without a gbuffer: one line each, nothing written.
+TEST_F(Cli, DepthErrors) {
+  auto variant = [this](const std::string& name, std::function<void(json&)> edit) { return lecture_variant(name, edit); };
+  std::string geometry;
+  std::size_t background = 0;
+  const std::string scene = make_depth_scene(variant, path("depth.exr"), geometry, background);
+  const std::string no_camera = lecture_variant("no-camera.json", [](json& j) {
+    j.erase("geometry");
+    j["gbuffer"] = "depth.exr";
+  });
+  const std::string camera_and_geometry =
+      lecture_variant("camera-geometry.json", [](json& j) { j["camera"] = j["geometry"]["camera"]; });
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> mentions;
+    std::string output;
+  };
+  const std::vector<Case> cases = {
+      {{"render", no_camera, "-o", path("a.exr")}, {"no-camera.json", "camera", "depth.exr"}, path("a.exr")},
+      {{"reference", no_camera, "-o", path("b.exr")}, {"no-camera.json", "camera", "depth.exr"}, path("b.exr")},
+      {{"render", geometry, "--gbuffer", path("depth.exr"), "-o", path("c.exr")},
+       {"geometry.json", "camera", "depth.exr"},
+       path("c.exr")},
+      {{"render", camera_and_geometry, "-o", path("d.exr")}, {"camera-geometry.json", "camera", "gbuffer"}, path("d.exr")},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, 1) << c.args[1] << ": " << r.err;
+    expect_one_line_error(r, c.args[1]);
+    for (const auto& m : c.mentions) EXPECT_NE(r.err.find(m), std::string::npos) << "no " << m << " in " << r.err;
+    EXPECT_FALSE(fs::exists(c.output)) << c.output;
+    std::printf("[ message  ] %s", r.err.c_str());
+  }
 }
 
 // ---------------------------------------------------------------------------------- bad input

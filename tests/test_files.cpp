@@ -4,6 +4,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -17,10 +18,12 @@
 #include <string>
 #include <vector>
 
+#include "clshade/camera.hpp"
 #include "clshade/compare.hpp"
 #include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/image.hpp"
+#include "clshade/raycast.hpp"
 #include "clshade/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -429,6 +432,396 @@ TEST_F(FilesTest, NonFiniteMaterialOnlyMattersOnSurfaces) {
   GBuffer g = read_gbuffer(path("g.exr"));
   EXPECT_EQ(g.material[1], 0);
   EXPECT_TRUE(is_background(g, 1));
+}
+
+// ---------------------------------------------------------------------------------------------
+// SPEC s.5: channels without a layer prefix belong to every layer; the layer's own channel of the
+// same meaning wins (docs/DECISIONS.md: that makes a layer's IndexMA.X beat a plain mat).
+
+namespace {
+
+std::vector<float> mat_plane() { return plane_of(kN, [](int i) { return float(i % 3); }); }
+
+}  // namespace
+
+TEST_F(FilesTest, UnprefixedChannelsBelongToEveryLayer) {
+  // Blender's passes without IndexMA, and a plain mat and uv1 written beside them by another tool.
+  Channels c = without(blender_layer("ViewLayer", 0), {"ViewLayer.IndexMA.X"});
+  c.add("mat", mat_plane());
+  c.add("uv1.U", plane_of(kN, [](int i) { return 7.0f + float(i); }));
+  c.add("uv1.V", plane_of(kN, [](int i) { return 8.0f + float(i); }));
+  write_exr(path("b.exr"), kW, kH, c.names, c.planes);
+  for (const char* layer : {"", "ViewLayer"}) {
+    SCOPED_TRACE(std::string("layer \"") + layer + "\"");
+    GBuffer g = read_gbuffer(path("b.exr"), layer);
+    for (int i = 0; i < kN; ++i) {
+      std::size_t k = std::size_t(i);
+      EXPECT_EQ(g.material[k], i % 3);           // the plain mat is read
+      EXPECT_EQ(g.px[k], float(i));              // the layer's Position
+      EXPECT_EQ(g.u0[k], float(i) + 300);        // the layer's UV as uv0
+      EXPECT_EQ(g.u1[k], 7.0f + float(i));       // the plain uv1, not uv0
+      EXPECT_EQ(g.v1[k], 8.0f + float(i));
+    }
+  }
+  // Two view layers share the plain mat; one still has to be chosen.
+  Channels two = without(blender_layer("ViewLayer.001", 1000), {"ViewLayer.001.IndexMA.X"});
+  for (std::size_t k = 0; k < c.names.size(); ++k) two.add(c.names[k], c.planes[k]);
+  write_exr(path("two.exr"), kW, kH, two.names, two.planes);
+  expect_input_error([&] { read_gbuffer(path("two.exr")); }, {"\"ViewLayer\"", "\"ViewLayer.001\"", "layer"});
+  for (const char* layer : {"ViewLayer", "ViewLayer.001"}) {
+    GBuffer g = read_gbuffer(path("two.exr"), layer);
+    EXPECT_EQ(g.material[5], 2) << layer;
+    EXPECT_EQ(g.px[5], layer == std::string("ViewLayer") ? 5.0f : 1005.0f);
+  }
+  // Plain normals count for a layer that has none of its own.
+  Channels n = without(blender_layer("ViewLayer", 0), {"ViewLayer.Normal.X", "ViewLayer.Normal.Y", "ViewLayer.Normal.Z"});
+  n.add("N.X", plane_of(kN, [](int) { return 0.0f; }));
+  n.add("N.Y", plane_of(kN, [](int) { return 2.0f; }));
+  n.add("N.Z", plane_of(kN, [](int) { return 0.0f; }));
+  write_exr(path("n.exr"), kW, kH, n.names, n.planes);
+  EXPECT_EQ(read_gbuffer(path("n.exr")).ny[3], 2.0f);
+}
+
+TEST_F(FilesTest, LayersOwnChannelWinsOverUnprefixed) {
+  // The layer has IndexMA.X (i % 2); a plain mat (i % 3) is beside it: the layer's wins.
+  Channels c = blender_layer("ViewLayer", 0);
+  c.add("mat", mat_plane());
+  c.add("P.X", plane_of(kN, [](int) { return -5.0f; }));
+  c.add("P.Y", plane_of(kN, [](int) { return -5.0f; }));
+  c.add("P.Z", plane_of(kN, [](int) { return -5.0f; }));
+  c.add("uv0.U", plane_of(kN, [](int) { return -5.0f; }));
+  c.add("uv0.V", plane_of(kN, [](int) { return -5.0f; }));
+  write_exr(path("b.exr"), kW, kH, c.names, c.planes);
+  expect_blender(read_gbuffer(path("b.exr")), 0);  // materials i % 2, the layer's P and UV
+  expect_blender(read_gbuffer(path("b.exr"), "ViewLayer"), 0);
+
+  // A meaning is taken whole from the layer: its two normal components do not borrow a plain N.Z.
+  Channels half = without(blender_layer("ViewLayer", 0), {"ViewLayer.Normal.Z"});
+  half.add("N.Z", plane_of(kN, [](int) { return 1.0f; }));
+  write_exr(path("h.exr"), kW, kH, half.names, half.planes);
+  expect_input_error([&] { read_gbuffer(path("h.exr")); }, {"ViewLayer.Normal.Z", "missing"});
+
+  // A file without layers is read as before: its plain mat beats its plain IndexMA.X.
+  Channels plain = standard_channels();
+  plain.add("IndexMA.X", plane_of(kN, [](int) { return 2.0f; }));
+  write_exr(path("p.exr"), kW, kH, plain.names, plain.planes);
+  expect_standard(read_gbuffer(path("p.exr")));
+}
+
+// ---------------------------------------------------------------------------------------------
+// SPEC s.5: position from depth.
+
+namespace {
+
+constexpr double kUnitRoundoff = 0x1p-24;  // float32's relative rounding to nearest
+
+Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double norm3(const Vec3& a) { return std::sqrt(dot3(a, a)); }
+
+// A ray-cast scene for the depth tests, moved by `offset`: a sphere, a box, a plane seen at a
+// grazing angle toward the horizon, and sky (background) above it.
+Scene depth_scene(const Vec3& offset, int w = 64, int h = 48) {
+  Scene s;
+  s.eye = add(offset, {2.5, 1.5, 6});
+  s.materials.resize(3);
+  Geometry geo;
+  geo.width = w;
+  geo.height = h;
+  geo.camera.fov_deg = 50;
+  geo.camera.target = add(offset, {0, 0.5, 0});
+  Object sphere;
+  sphere.center = add(offset, {0.8, 0, 0});
+  sphere.radius = 1;
+  sphere.material = 1;
+  Object box;
+  box.type = ObjectType::Box;
+  box.min = add(offset, {-2, -1, -1.5});
+  box.max = add(offset, {-0.5, 1.2, 0.5});
+  box.material = 2;
+  Object plane;
+  plane.type = ObjectType::Plane;
+  plane.point = add(offset, {0, -1, 0});
+  plane.normal = {0, 1, 0};
+  geo.objects = {sphere, box, plane};
+  s.geometry = geo;
+  return s;
+}
+
+// The scene of a depth G-buffer file: the ray-caster's camera as the top-level camera.
+Scene depth_file_scene(const Scene& raycast_scene, const std::string& gbuffer) {
+  Scene s = raycast_scene;
+  s.camera = s.geometry->camera;
+  s.geometry.reset();
+  s.gbuffer = gbuffer;
+  s.source = "depth-scene.json";
+  return s;
+}
+
+// SPEC s.5's depth of a ray-cast G-buffer: Z = (P - E) . f from its float positions, in double,
+// rounded to float; `background` where nothing was hit (Blender writes 1e10 there).
+std::vector<float> depth_of(const Scene& s, const GBuffer& g, float background) {
+  const CameraFrame cam = camera_frame(s.eye, s.geometry->camera, g.width, g.height, "", "camera");
+  std::vector<float> z(g.pixels());
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    const Vec3 d{double(g.px[i]) - s.eye[0], double(g.py[i]) - s.eye[1], double(g.pz[i]) - s.eye[2]};
+    z[i] = is_background(g, i) ? background : float(dot3(d, cam.forward));
+  }
+  return z;
+}
+
+// The G-buffer with depth instead of positions.
+GBuffer depth_only(const GBuffer& g, std::vector<float> depth) {
+  GBuffer d = g;
+  d.px.clear();
+  d.py.clear();
+  d.pz.clear();
+  d.depth = std::move(depth);
+  return d;
+}
+
+std::vector<std::string> sorted_channels(const std::string& file) {
+  auto in = OIIO::ImageInput::open(file);
+  if (!in) return {};
+  std::vector<std::string> names = in->spec().channelnames;
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace
+
+// (a) A depth-only EXR made from a ray-cast G-buffer gives back the ray-caster's positions.
+//
+// The bound, per component k, from the float positions P_f the depth was made from (SPEC s.5's
+// ray r, unit forward f): rounding P to P_f moves it by e, |e_k| <= u |P_k| with u = 2^-24, and
+// off its ray; Z = (P_f - E).f rounded to float adds u |P - E|; the rebuilt P is then
+// P + ((e.f) / (r.f) + dZ / (r.f)) r, rounded to float once more. So
+//   |P'_k - P_f,k| <= u (|P| / (r.f) + |P - E| + 2 |P_k|)
+// (times 1.001 for the double evaluation). Beside it positions_from_depth() itself is checked
+// against the same formula in long double: one rounding to float, at most half an ulp.
+TEST_F(FilesTest, PositionsFromDepthReproduceTheRayCaster) {
+  for (const Vec3& offset : {Vec3{0, 0, 0}, Vec3{1e5, -2e5, 3e5}}) {
+    SCOPED_TRACE("offset " + std::to_string(offset[0]));
+    const Scene s = depth_scene(offset);
+    const GBuffer ray = raycast(s);
+    const GBuffer d = depth_only(ray, depth_of(s, ray, 1e10f));
+    write_gbuffer(d, path("depth.exr"));
+    EXPECT_EQ(sorted_channels(path("depth.exr")),
+              (std::vector<std::string>{"N.X", "N.Y", "N.Z", "Z", "mat", "uv0.U", "uv0.V", "uv1.U", "uv1.V"}));
+
+    GBuffer g = read_gbuffer(path("depth.exr"));
+    ASSERT_TRUE(needs_positions(g));
+    EXPECT_TRUE(g.px.empty() && g.py.empty() && g.pz.empty());
+    EXPECT_EQ(g.depth, d.depth);  // float depth: bit exact through the file
+    EXPECT_EQ(g.material, ray.material);
+    std::size_t background = 0, surface = 0;
+    for (std::size_t i = 0; i < g.pixels(); ++i) {
+      EXPECT_EQ(is_background(g, i), is_background(ray, i)) << i;
+      background += is_background(ray, i);
+    }
+    const Scene ds = depth_file_scene(s, path("depth.exr"));
+    EXPECT_NO_THROW(validate_gbuffer(g, ds, path("depth.exr")));
+    positions_from_depth(ds, g);
+    EXPECT_FALSE(needs_positions(g));
+    EXPECT_EQ(g.depth, d.depth);  // kept, for the reference
+
+    const CameraFrame cam = camera_frame(ds.eye, *ds.camera, g.width, g.height, "", "camera");
+    double worst_ratio = 0, worst_ulps = 0, worst_rounding_ulps = 0, worst_rel = 0;
+    for (int y = 0; y < g.height; ++y) {
+      for (int x = 0; x < g.width; ++x) {
+        const std::size_t i = std::size_t(y) * std::size_t(g.width) + std::size_t(x);
+        if (is_background(ray, i)) {
+          EXPECT_TRUE(std::isnan(g.px[i]) && std::isnan(g.py[i]) && std::isnan(g.pz[i])) << i;
+          EXPECT_TRUE(is_background(g, i));
+          continue;
+        }
+        ++surface;
+        const Vec3 r = cam.ray(x, y);
+        const double rf = dot3(r, cam.forward);
+        const Vec3 P{ray.px[i], ray.py[i], ray.pz[i]};
+        const Vec3 PE{P[0] - s.eye[0], P[1] - s.eye[1], P[2] - s.eye[2]};
+        const float got[3] = {g.px[i], g.py[i], g.pz[i]};
+        const long double scale = (long double)g.depth[i] / ((long double)r[0] * cam.forward[0] +
+                                                              (long double)r[1] * cam.forward[1] +
+                                                              (long double)r[2] * cam.forward[2]);
+        for (int k = 0; k < 3; ++k) {
+          const double err = std::abs(double(got[k]) - P[k]);
+          const double bound = kUnitRoundoff * (norm3(P) / rf + norm3(PE) + 2 * std::abs(P[k])) * 1.001;
+          const float size = float(std::max(norm3(P), norm3(PE)));
+          const double ulp = std::nextafter(size, INFINITY) - size;  // of the larger of |P|, |P - E|
+          worst_ratio = std::max(worst_ratio, err / bound);
+          worst_ulps = std::max(worst_ulps, err / ulp);
+          worst_rel = std::max(worst_rel, err / double(size));
+          // One rounding to float of E + Z r / (r.f): half an ulp, plus the double evaluation's 1e-15.
+          const long double exact = (long double)s.eye[k] + scale * (long double)r[k];
+          const double once = double(std::abs((long double)got[k] - exact));
+          const double half_ulp = kUnitRoundoff * double(std::abs(exact));
+          EXPECT_LE(once, half_ulp + 1e-15 * (norm3(s.eye) + norm3(PE))) << "pixel " << i << " component " << k;
+          const double ulp_exact = std::nextafter(std::abs(float(exact)), INFINITY) - std::abs(float(exact));
+          worst_rounding_ulps = std::max(worst_rounding_ulps, once / ulp_exact);
+        }
+      }
+    }
+    EXPECT_LE(worst_ratio, 1.0);
+    EXPECT_GT(background, 0u);  // both kinds of pixel are there
+    EXPECT_GT(surface, g.pixels() / 2);
+    std::printf("[ depth    ] offset %g: %zu surface pixels; rebuilt vs ray-cast P: max %.3g of max(|P|, |P - E|) "
+                "(%.3g ulp of it), worst error / bound %.3g; rounding of E + Z r / (r.f): max %.3g ulp\n",
+                offset[0], surface, worst_rel, worst_ulps, worst_ratio, worst_rounding_ulps);
+  }
+}
+
+// (c) Blender's <layer>.Depth.Z and plain Z name the same thing.
+TEST_F(FilesTest, DepthChannelNames) {
+  const Scene s = depth_scene({0, 0, 0}, 16, 12);
+  const GBuffer ray = raycast(s);
+  const std::vector<float> z = depth_of(s, ray, 1e10f);
+  const int w = ray.width, h = ray.height;
+  auto mat = [&] {
+    std::vector<float> m(ray.pixels());
+    for (std::size_t i = 0; i < m.size(); ++i) m[i] = float(ray.material[i]);
+    return m;
+  };
+  const Scene ds = depth_file_scene(s, "");
+  GBuffer from_z = read_gbuffer((write_gbuffer(depth_only(ray, z), path("z.exr")), path("z.exr")));
+  positions_from_depth(ds, from_z);
+  for (const char* layer : {"ViewLayer", "ViewLayer.001"}) {
+    SCOPED_TRACE(layer);
+    const std::string L = layer;
+    std::vector<float> nan_mat = mat();
+    for (std::size_t i = 0; i < nan_mat.size(); ++i)
+      if (is_background(ray, i)) nan_mat[i] = kNaN;  // Blender leaves garbage on the background
+    write_exr(path("b.exr"), w, h,
+              {L + ".Combined.R", L + ".Depth.Z", L + ".Normal.X", L + ".Normal.Y", L + ".Normal.Z", L + ".UV.U",
+               L + ".UV.V", L + ".IndexMA.X"},
+              {ray.nx, z, ray.nx, ray.ny, ray.nz, ray.u0, ray.v0, nan_mat});
+    for (const char* choice : {"", layer}) {
+      GBuffer g = read_gbuffer(path("b.exr"), choice);
+      ASSERT_TRUE(needs_positions(g));
+      EXPECT_EQ(g.depth, z);
+      EXPECT_EQ(g.material, ray.material);
+      positions_from_depth(ds, g);
+      for (std::size_t i = 0; i < g.pixels(); ++i) {
+        if (is_background(ray, i)) continue;
+        EXPECT_EQ(g.px[i], from_z.px[i]);
+        EXPECT_EQ(g.py[i], from_z.py[i]);
+        EXPECT_EQ(g.pz[i], from_z.pz[i]);
+      }
+    }
+  }
+  // A half-float depth is read too (as float).
+  write_exr(path("half.exr"), w, h, {"Z", "N.X", "N.Y", "N.Z"}, {z, ray.nx, ray.ny, ray.nz}, OIIO::TypeDesc::HALF);
+  GBuffer half = read_gbuffer(path("half.exr"));
+  ASSERT_TRUE(needs_positions(half));
+  for (std::size_t i = 0; i < half.pixels(); ++i)
+    if (!is_background(ray, i)) {
+      EXPECT_NEAR(half.depth[i], z[i], 1e-3 * z[i]);
+    }
+}
+
+// (d) P wins over depth; depth's background rule; what is an error.
+TEST_F(FilesTest, DepthWithPositionAndErrors) {
+  // Both P and Z: P is read, depth is not.
+  Channels c = standard_channels();
+  c.add("Z", plane_of(kN, [](int) { return 3.0f; }));
+  write_exr(path("pz.exr"), kW, kH, c.names, c.planes);
+  GBuffer g = read_gbuffer(path("pz.exr"));
+  expect_standard(g);
+  EXPECT_TRUE(g.depth.empty());
+  EXPECT_FALSE(needs_positions(g));
+  // The same for Blender's names, and for a layer's depth beside plain P (the file has both).
+  Channels b = blender_layer("ViewLayer", 0);
+  b.add("ViewLayer.Depth.Z", plane_of(kN, [](int) { return 3.0f; }));
+  write_exr(path("bz.exr"), kW, kH, b.names, b.planes);
+  g = read_gbuffer(path("bz.exr"));
+  expect_blender(g, 0);
+  EXPECT_TRUE(g.depth.empty());
+  Channels lz = without(blender_layer("ViewLayer", 0),
+                        {"ViewLayer.Position.X", "ViewLayer.Position.Y", "ViewLayer.Position.Z"});
+  lz.add("ViewLayer.Depth.Z", plane_of(kN, [](int) { return 3.0f; }));
+  lz.add("P.X", plane_of(kN, [](int i) { return float(i); }));
+  lz.add("P.Y", plane_of(kN, [](int i) { return float(i) + 100; }));
+  lz.add("P.Z", plane_of(kN, [](int i) { return float(i) + 200; }));
+  write_exr(path("lz.exr"), kW, kH, lz.names, lz.planes);
+  g = read_gbuffer(path("lz.exr"));
+  expect_blender(g, 0);
+  EXPECT_TRUE(g.depth.empty());
+  // write_gbuffer writes both when both are there; reading back uses P.
+  GBuffer both(2, 1);
+  both.nz.assign(2, 1.0f);
+  both.px = {1.0f, 2.0f};
+  both.depth = {7.0f, 8.0f};
+  write_gbuffer(both, path("both.exr"));
+  EXPECT_EQ(sorted_channels(path("both.exr")),
+            (std::vector<std::string>{"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "Z", "mat", "uv0.U", "uv0.V", "uv1.U",
+                                      "uv1.V"}));
+  g = read_gbuffer(path("both.exr"));
+  EXPECT_EQ(g.px, both.px);
+  EXPECT_TRUE(g.depth.empty());
+
+  // Depth's background: not finite, or at least 1e10. Material values there are not read.
+  Channels d = without(standard_channels(), {"P.X", "P.Y", "P.Z"});
+  const float depths[kN] = {1, kNaN, kInf, -kInf, 1e10f, 2e10f, 9.99e9f, 0.5f, 1e-3f, 4, 5, 6};
+  d.add("Z", plane_of(kN, [](int) { return 0.0f; }));
+  for (int i = 0; i < kN; ++i) d.planes.back()[std::size_t(i)] = depths[i];
+  for (int i : {1, 2, 3, 4, 5}) d.planes[7][std::size_t(i)] = kNaN;  // "mat" is index 7 after dropping P
+  ASSERT_EQ(d.names[7], "mat");
+  write_exr(path("d.exr"), kW, kH, d.names, d.planes);
+  g = read_gbuffer(path("d.exr"));
+  ASSERT_TRUE(needs_positions(g));
+  for (int i = 0; i < kN; ++i) EXPECT_EQ(is_background(g, std::size_t(i)), i >= 1 && i <= 5) << i;
+  Scene cam = scene_with_materials(3);
+  cam.source = "scene.json";
+  cam.eye = {0, 0, 5};
+  cam.camera = Camera{};
+  EXPECT_NO_THROW(validate_gbuffer(g, cam, "d.exr"));
+  positions_from_depth(cam, g);
+  for (int i = 0; i < kN; ++i) {
+    EXPECT_EQ(std::isnan(g.px[std::size_t(i)]), i >= 1 && i <= 5) << i;
+    EXPECT_EQ(is_background(g, std::size_t(i)), i >= 1 && i <= 5) << i;
+  }
+
+  // Depth without a scene camera: one line naming the scene file, the key and the G-buffer file.
+  g = read_gbuffer(path("d.exr"));
+  Scene no_cam = cam;
+  no_cam.camera.reset();
+  try {
+    validate_gbuffer(g, no_cam, "d.exr");
+    ADD_FAILURE() << "depth without a camera was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.key(), "camera") << what;
+    EXPECT_EQ(e.file(), "scene.json") << what;
+    EXPECT_NE(what.find("d.exr"), std::string::npos) << what;
+    EXPECT_NE(what.find("depth"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  expect_input_error([&] { positions_from_depth(no_cam, g); }, {"scene.json", "camera"});
+  // A depth plane of the wrong size.
+  GBuffer short_depth = g;
+  short_depth.depth.pop_back();
+  expect_input_error([&] { validate_gbuffer(short_depth, cam, "d.exr"); }, {"d.exr"});
+  expect_input_error([&] { positions_from_depth(cam, short_depth); }, {"depth"});
+
+  // Half a position beside a depth is a broken P, not a depth file.
+  Channels partial = without(standard_channels(), {"P.Y"});
+  partial.add("Z", plane_of(kN, [](int) { return 3.0f; }));
+  write_exr(path("partial.exr"), kW, kH, partial.names, partial.planes);
+  expect_input_error([&] { read_gbuffer(path("partial.exr")); }, {"P.Y", "missing"});
+  // Neither position nor depth.
+  Channels none = without(standard_channels(), {"P.X", "P.Y", "P.Z"});
+  write_exr(path("none.exr"), kW, kH, none.names, none.planes);
+  expect_input_error([&] { read_gbuffer(path("none.exr")); }, {"P.X", "depth"});
+}
+
+TEST(GBuffer, ResizeEmptiesDepth) {
+  GBuffer g(2, 2);
+  EXPECT_TRUE(g.depth.empty());
+  g.depth.assign(4, 1.0f);
+  g.resize(3, 1);
+  EXPECT_TRUE(g.depth.empty());
+  EXPECT_EQ(g.px.size(), 3u);
+  EXPECT_FALSE(needs_positions(g));
 }
 
 TEST(GBuffer, BackgroundPixels) {

@@ -5,12 +5,14 @@
 // implementation's expected.exr.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <numbers>
 #include <string>
 
+#include "clshade/camera.hpp"
 #include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/image.hpp"
@@ -812,6 +814,107 @@ TEST(Raycast, ShadesThroughTheReference) {
   const std::size_t centre = 2 * 5 + 2;
   EXPECT_NEAR(img.rgba[centre * 4], 0.5, 1e-7);
   EXPECT_EQ(img.rgba[3], 0);  // the corner is background
+}
+
+// ================================================================================================
+// SPEC s.5: a G-buffer that gives depth. The reference rebuilds P from the depth in double.
+
+namespace {
+
+// A one-pixel depth G-buffer: the ray through the only pixel is the view axis, so P = E + Z f.
+GBuffer depth_pixel(float z, Vec3 n = {0, 0, 1}) {
+  GBuffer g = pixel({0, 0, 0}, n);
+  g.px.clear();
+  g.py.clear();
+  g.pz.clear();
+  g.depth = {z};
+  return g;
+}
+
+}  // namespace
+
+TEST(ReferenceDepth, RebuildsPositionInDouble) {
+  // 1e7 + 0.3 has no float: float positions would put the point 0.3 away from where the depth
+  // puts it. A light 1 above the exact point lights it at n.L = 1; from float P, at n.L = 0.958.
+  const double x = 1e7 + 0.3;
+  Scene s = scene_with(plain({0.5, 0.5, 0.5}), {point_light({x, 0, 1})}, {x, 0, 5});
+  s.camera = Camera{};
+  s.camera->target = {x, 0, 0};
+  const std::array<double, 4> c = shade1(s, depth_pixel(5));
+  expect_grey(c, 0.5);
+  EXPECT_EQ(c[3], 1);
+  // The float positions positions_from_depth() gives are not what the reference uses...
+  GBuffer g = depth_pixel(5);
+  positions_from_depth(s, g);
+  EXPECT_EQ(g.px[0], float(x));
+  EXPECT_NE(double(g.px[0]), x);
+  expect_grey(shade1(s, g), 0.5);
+  // ...and without the depth, the float P shades differently: the check is a real one.
+  GBuffer no_depth = g;
+  no_depth.depth.clear();
+  EXPECT_LT(shade1(s, no_depth)[0], 0.49);
+  // The positions are not read at all when depth and camera are there.
+  g.px[0] = g.py[0] = g.pz[0] = 1e6f;
+  expect_grey(shade1(s, g), 0.5);
+}
+
+TEST(ReferenceDepth, MatchesRayCastPositionsAndBackground) {
+  Scene s = geometry_scene({1.5, 1, 5}, {0, 0, 0}, {sphere({0, 0, 0}, 1), plane({0, -1, 0}, {0, 1, 0}, {1, 0, 0}, 1)},
+                           24, 16);
+  s.materials[0] = plain({0.6, 0.5, 0.4}, {0.3, 0.3, 0.3}, SpecularModel::BlinnPhong, 20);
+  s.materials[1] = plain({0.2, 0.4, 0.6});
+  s.lights = {point_light({2, 3, 2}, {1, 0.1, 0.01}), directional({0, -1, -0.5}, {0.3, 0.3, 0.3})};
+  s.background = {0.1, 0.2, 0.3};
+  const GBuffer ray = raycast(s);
+  const CameraFrame cam = camera_frame(s.eye, s.geometry->camera, ray.width, ray.height, "", "camera");
+  GBuffer d = ray;
+  d.px.clear();
+  d.py.clear();
+  d.pz.clear();
+  d.depth.resize(ray.pixels());
+  for (std::size_t i = 0; i < ray.pixels(); ++i) {
+    const Vec3 pe{ray.px[i] - s.eye[0], ray.py[i] - s.eye[1], ray.pz[i] - s.eye[2]};
+    d.depth[i] = is_background(ray, i) ? std::numeric_limits<float>::infinity()
+                                       : float(pe[0] * cam.forward[0] + pe[1] * cam.forward[1] + pe[2] * cam.forward[2]);
+  }
+  Scene ds = s;
+  ds.camera = s.geometry->camera;
+  ds.geometry.reset();
+  const ImageD from_ray = reference_shade(s, ray), from_depth = reference_shade(ds, d);
+  double worst = 0;
+  std::size_t background = 0;
+  for (std::size_t i = 0; i < ray.pixels(); ++i) {
+    EXPECT_EQ(from_depth.rgba[4 * i + 3], from_ray.rgba[4 * i + 3]) << i;
+    if (from_ray.rgba[4 * i + 3] == 0) {
+      ++background;
+      EXPECT_EQ(from_depth.rgba[4 * i], 0.1);
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, std::abs(from_depth.rgba[4 * i + c] - from_ray.rgba[4 * i + c]) /
+                                  std::max(from_ray.rgba[4 * i + c], 1e-3));
+  }
+  EXPECT_GT(background, 0u);
+  // The two differ by the float rounding of P and of the depth (about 1e-7 of the distances).
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_GT(worst, 0.0);  // not the same numbers: P came from the depth
+  std::printf("[ depth    ] reference from depth vs from ray-cast float P: max relative difference %.3g\n", worst);
+}
+
+TEST(ReferenceDepth, WithoutCameraIsAnError) {
+  Scene s = scene_with(plain({0.5, 0.5, 0.5}), {});
+  s.source = "nocam.json";
+  try {
+    shade1(s, depth_pixel(5));
+    ADD_FAILURE() << "a depth G-buffer without a camera was shaded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "camera");
+    EXPECT_EQ(e.file(), "nocam.json");
+  }
+  // A G-buffer with positions needs no camera; its depth (if any) is then not used.
+  GBuffer g = pixel({0, 0, 0});
+  g.depth = {1e20f};
+  EXPECT_EQ(shade1(s, g)[3], 1);
 }
 
 // ================================================================================================

@@ -195,6 +195,7 @@ GBuffer gbuffer_for(const Scene& scene, const Args& a) {
   if (auto path = a.value("gbuffer")) {
     GBuffer g = read_gbuffer(*path, layer);
     validate_gbuffer(g, scene, *path);
+    if (needs_positions(g)) positions_from_depth(scene, g);  // SPEC s.5: depth with the scene's camera
     return g;
   }
   return scene_gbuffer(scene, layer);

@@ -19,13 +19,23 @@ namespace clshade {
 
 namespace {
 
-// The ten float planes in file channel order, with the names write_gbuffer gives them.
-constexpr int kSlots = 11;  // P.X P.Y P.Z N.X N.Y N.Z uv0.U uv0.V uv1.U uv1.V mat
-const char* const kSlotNames[kSlots] = {"P.X",   "P.Y",   "P.Z",   "N.X",   "N.Y", "N.Z",
-                                         "uv0.U", "uv0.V", "uv1.U", "uv1.V", "mat"};
-enum Slot { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, MAT };
+// The planes in file channel order, with the names write_gbuffer gives them: ten float planes,
+// the material index, and SPEC s.5's depth.
+constexpr int kSlots = 12;  // P.X P.Y P.Z N.X N.Y N.Z uv0.U uv0.V uv1.U uv1.V mat Z
+const char* const kSlotNames[kSlots] = {"P.X",   "P.Y",   "P.Z",   "N.X", "N.Y", "N.Z",
+                                         "uv0.U", "uv0.V", "uv1.U", "uv1.V", "mat", "Z"};
+enum Slot { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, MAT, DEPTH };
+
+// The slots that mean one thing together (SPEC s.5's "channel of the same meaning"): a layer
+// that has any of a group's channels takes the whole group from itself, never half of it from
+// the unprefixed channels.
+struct Group {
+  int first, count;
+};
+constexpr Group kGroups[] = {{PX, 3}, {NX, 3}, {U0, 2}, {U1, 2}, {MAT, 1}, {DEPTH, 1}};
 
 std::vector<float>* slot_plane(GBuffer& g, int slot) {
+  if (slot == DEPTH) return &g.depth;
   std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
   return planes[slot];
 }
@@ -70,10 +80,11 @@ std::pair<int, int> classify(const ChannelName& c) {
       {{"P", "X"}, {PX, 0}},         {{"P", "Y"}, {PY, 0}},        {{"P", "Z"}, {PZ, 0}},
       {{"N", "X"}, {NX, 0}},         {{"N", "Y"}, {NY, 0}},        {{"N", "Z"}, {NZ, 0}},
       {{"uv0", "U"}, {U0, 0}},       {{"uv0", "V"}, {V0, 0}},      {{"uv1", "U"}, {U1, 0}},
-      {{"uv1", "V"}, {V1, 0}},       {{"mat", ""}, {MAT, 0}},      {{"Position", "X"}, {PX, 1}},
-      {{"Position", "Y"}, {PY, 1}},  {{"Position", "Z"}, {PZ, 1}}, {{"Normal", "X"}, {NX, 1}},
-      {{"Normal", "Y"}, {NY, 1}},    {{"Normal", "Z"}, {NZ, 1}},   {{"UV", "U"}, {U0, 1}},
-      {{"UV", "V"}, {V0, 1}},        {{"IndexMA", "X"}, {MAT, 1}},
+      {{"uv1", "V"}, {V1, 0}},       {{"mat", ""}, {MAT, 0}},      {{"Z", ""}, {DEPTH, 0}},
+      {{"Position", "X"}, {PX, 1}},  {{"Position", "Y"}, {PY, 1}}, {{"Position", "Z"}, {PZ, 1}},
+      {{"Normal", "X"}, {NX, 1}},    {{"Normal", "Y"}, {NY, 1}},   {{"Normal", "Z"}, {NZ, 1}},
+      {{"UV", "U"}, {U0, 1}},        {{"UV", "V"}, {V0, 1}},       {{"IndexMA", "X"}, {MAT, 1}},
+      {{"Depth", "Z"}, {DEPTH, 1}},
   };
   auto it = table.find({c.pass, c.component});
   return it == table.end() ? std::pair<int, int>{-1, 0} : it->second;
@@ -82,11 +93,36 @@ std::pair<int, int> classify(const ChannelName& c) {
 // The channels one layer provides: file channel index per slot (-1: absent), with the names
 // they had, for messages.
 struct LayerChannels {
-  int channel[kSlots] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+  int channel[kSlots] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
   int priority[kSlots] = {};
   std::string name[kSlots];
   bool blender = false;  // has Blender pass names: name missing channels the Blender way
+
+  bool has_group(const Group& gr) const {
+    for (int s = gr.first; s < gr.first + gr.count; ++s)
+      if (channel[s] >= 0) return true;
+    return false;
+  }
+  bool has_position_or_depth() const { return has_group(kGroups[0]) || channel[DEPTH] >= 0; }
 };
+
+// SPEC s.5: channels without a layer prefix belong to every layer, and where the layer has its
+// own channel of the same meaning, the layer's wins. Meaning is per group (kGroups): a layer with
+// its own Position takes no plain P.Y, one with its own IndexMA.X no plain mat (docs/DECISIONS.md
+// gives the two readings of SPEC there), one with its own UV (uv0) still takes a plain uv1.
+LayerChannels with_shared(const LayerChannels& own, const LayerChannels* shared) {
+  LayerChannels lc = own;
+  if (!shared) return lc;
+  for (const Group& gr : kGroups) {
+    if (own.has_group(gr) || !shared->has_group(gr)) continue;
+    for (int s = gr.first; s < gr.first + gr.count; ++s) {
+      lc.channel[s] = shared->channel[s];
+      lc.priority[s] = shared->priority[s];
+      lc.name[s] = shared->name[s];
+    }
+  }
+  return lc;
+}
 
 std::string join(const std::set<std::string>& names) {
   std::string s;
@@ -94,38 +130,59 @@ std::string join(const std::set<std::string>& names) {
   return s;
 }
 
-// The name a missing channel is reported under: the layer's own naming style.
+// The name a missing channel is reported under: its group's present sibling with the missing
+// component ("ViewLayer.001.Normal.X" -> "...Normal.Y"), else the layer's own naming style.
 std::string expected_name(const std::string& layer, const LayerChannels& lc, int slot) {
   static const char* const blender[kSlots] = {"Position.X", "Position.Y", "Position.Z", "Normal.X",
                                                "Normal.Y",   "Normal.Z",   "UV.U",       "UV.V",
-                                               "uv1.U",      "uv1.V",      "IndexMA.X"};
+                                               "uv1.U",      "uv1.V",      "IndexMA.X",  "Depth.Z"};
+  for (const Group& gr : kGroups) {
+    if (slot < gr.first || slot >= gr.first + gr.count || gr.count == 1) continue;
+    for (int s = gr.first; s < gr.first + gr.count; ++s) {
+      if (lc.channel[s] < 0) continue;
+      const std::string& sibling = lc.name[s];
+      const std::string base = kSlotNames[slot];
+      return sibling.substr(0, sibling.rfind('.') + 1) + base.substr(base.rfind('.') + 1);
+    }
+  }
   std::string base = lc.blender ? blender[slot] : kSlotNames[slot];
   return layer.empty() ? base : layer + "." + base;
 }
 
-// Picks the layer SPEC s.5 reads: the one named, or the only one that provides a position.
-const std::string& choose_layer(const std::map<std::string, LayerChannels>& layers, const std::string& path,
-                                const std::string& wanted) {
-  std::set<std::string> all, with_position;
+// Picks the layer SPEC s.5 reads: the one named, or the only one that provides a position or a
+// depth, with the unprefixed channels (layer "") shared by every named layer. A file without
+// named layers is read as its plain channels. Returns the chosen layer's channels, shared ones in.
+LayerChannels choose_layer(const std::map<std::string, LayerChannels>& layers, const std::string& path,
+                           const std::string& wanted, std::string& chosen) {
+  const auto shared_it = layers.find("");
+  const LayerChannels* shared = shared_it == layers.end() ? nullptr : &shared_it->second;
+  std::set<std::string> named, with_position;
   for (const auto& [name, lc] : layers) {
-    all.insert(name);
-    if (lc.channel[PX] >= 0 || lc.channel[PY] >= 0 || lc.channel[PZ] >= 0) with_position.insert(name);
+    if (name.empty()) continue;
+    named.insert(name);
+    if (with_shared(lc, shared).has_position_or_depth()) with_position.insert(name);
   }
   if (!wanted.empty()) {
     auto it = layers.find(wanted);
     if (it == layers.end())
       throw InputError(path, "layer",
                        "no view layer \"" + wanted + "\" in the file" +
-                           (all.empty() ? std::string(" (it has no G-buffer channels)")
-                                        : "; its layers: " + join(all)));
-    return it->first;
+                           (named.empty() ? std::string(" (it has no G-buffer channels with a layer prefix)")
+                                          : "; its layers: " + join(named)));
+    chosen = wanted;
+    return with_shared(it->second, shared);
   }
   if (with_position.size() > 1)
     throw InputError(path, "layer",
-                     "the file has several view layers with a position pass (" + join(with_position) +
+                     "the file has several view layers with a position or depth pass (" + join(with_position) +
                          "); choose one (--layer NAME)");
-  if (with_position.empty()) throw InputError(path, "P.X", "missing channel (the position is required)");
-  return layers.find(*with_position.begin())->first;
+  if (with_position.size() == 1) {
+    chosen = *with_position.begin();
+    return with_shared(layers.at(chosen), shared);
+  }
+  chosen.clear();
+  if (named.empty() && shared && shared->has_position_or_depth()) return *shared;
+  throw InputError(path, "P.X", "missing channel (the position, or a depth channel Z, is required)");
 }
 
 // Converts the file's float material value to an index; background pixels get 0 whatever
@@ -150,19 +207,28 @@ void fill_material(GBuffer& g, const std::vector<float>& values, const std::stri
   }
 }
 
+// Every plane holds width * height values; px, py, pz may instead be empty where depth stands
+// for them (SPEC s.5), and depth is empty or whole.
 void check_planes(const GBuffer& g, const std::string& name) {
   if (g.width < 0 || g.height < 0)
     throw InputError(name, "size", "negative size " + std::to_string(g.width) + "x" + std::to_string(g.height));
   std::size_t n = g.pixels();
-  for (int s = 0; s < MAT; ++s)
+  const bool depth_only = g.px.empty() && g.py.empty() && g.pz.empty() && g.depth.size() == n && n > 0;
+  for (int s = 0; s < MAT; ++s) {
+    if (s <= PZ && depth_only) continue;
     if (slot_plane(g, s)->size() != n)
       throw InputError(name, kSlotNames[s],
                        "plane has " + std::to_string(slot_plane(g, s)->size()) + " values; expected " +
                            std::to_string(n) + " (" + std::to_string(g.width) + "x" + std::to_string(g.height) +
                            ")");
+  }
   if (g.material.size() != n)
     throw InputError(name, "mat",
                      "plane has " + std::to_string(g.material.size()) + " values; expected " + std::to_string(n));
+  if (!g.depth.empty() && g.depth.size() != n)
+    throw InputError(name, "Z",
+                     "depth plane has " + std::to_string(g.depth.size()) + " values; expected " + std::to_string(n) +
+                         " (or none)");
 }
 
 }  // namespace
@@ -189,9 +255,22 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
     lc.priority[slot] = priority;
     lc.name[slot] = name;
   }
-  const std::string& chosen = choose_layer(layers, path, layer);
-  const LayerChannels& lc = layers.at(chosen);
-  for (int s = PX; s <= NZ; ++s)
+  std::string chosen;
+  LayerChannels lc = choose_layer(layers, path, layer, chosen);
+  // SPEC s.5: P when the file has it, else depth (positions_from_depth() rebuilds P).
+  const bool from_depth = !lc.has_group(kGroups[0]) && lc.channel[DEPTH] >= 0;
+  if (from_depth) {
+    for (int s = PX; s <= PZ; ++s) lc.channel[s] = -1;
+  } else {
+    lc.channel[DEPTH] = -1;  // a file with both uses P
+    for (int s = PX; s <= PZ; ++s)
+      if (lc.channel[s] < 0)
+        throw InputError(path, expected_name(chosen, lc, s),
+                         s == PX && !lc.has_group(kGroups[0])
+                             ? "missing channel (the position, or a depth channel Z, is required)"
+                             : "missing channel (required)");
+  }
+  for (int s = NX; s <= NZ; ++s)
     if (lc.channel[s] < 0) throw InputError(path, expected_name(chosen, lc, s), "missing channel (required)");
   // A coordinate pair is one thing: half of it is more likely a broken file than "absent".
   for (int s : {U0, U1}) {
@@ -214,10 +293,17 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   in->close();
 
   auto extract = [&](int channel, std::vector<float>& plane) {
+    plane.resize(g.pixels());
     for (std::size_t i = 0; i < g.pixels(); ++i) plane[i] = data[i * std::size_t(span) + std::size_t(channel - chbegin)];
   };
+  if (from_depth) {  // no positions until positions_from_depth()
+    g.px.clear();
+    g.py.clear();
+    g.pz.clear();
+  }
   for (int s = PX; s <= V1; ++s)
     if (lc.channel[s] >= 0) extract(lc.channel[s], *slot_plane(g, s));
+  if (lc.channel[DEPTH] >= 0) extract(lc.channel[DEPTH], g.depth);
   if (lc.channel[U1] < 0) {  // SPEC s.5: uv1 absent is uv0 (itself 0 when absent)
     g.u1 = g.u0;
     g.v1 = g.v0;
@@ -235,15 +321,25 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
   check_planes(g, path);
   if (g.width <= 0 || g.height <= 0) throw Error("cannot write " + path + ": the G-buffer is empty");
 
-  ImageSpec spec(g.width, g.height, kSlots, TypeDesc::FLOAT);
-  spec.channelnames.assign(kSlotNames, kSlotNames + kSlots);
+  // P when there are positions, Z when there is depth (SPEC s.5: a reader uses P if both).
+  std::vector<int> slots;
+  for (int s = 0; s < kSlots; ++s) {
+    if (s <= PZ && g.px.empty()) continue;
+    if (s == DEPTH && g.depth.empty()) continue;
+    slots.push_back(s);
+  }
+  const std::size_t nch = slots.size();
+  ImageSpec spec(g.width, g.height, int(nch), TypeDesc::FLOAT);
+  spec.channelnames.clear();
+  for (int s : slots) spec.channelnames.push_back(kSlotNames[s]);
   spec.alpha_channel = -1;
   spec.attribute("compression", "zip");
-  std::vector<float> data(g.pixels() * kSlots);
+  std::vector<float> data(g.pixels() * nch);
   for (std::size_t i = 0; i < g.pixels(); ++i) {
-    float* d = &data[i * kSlots];
-    for (int s = 0; s < MAT; ++s) d[s] = (*slot_plane(g, s))[i];
-    d[MAT] = float(g.material[i]);  // exact for |index| < 2^24
+    float* d = &data[i * nch];
+    for (std::size_t k = 0; k < nch; ++k)
+      d[k] = slots[k] == MAT ? float(g.material[i])  // exact for |index| < 2^24
+                             : (*slot_plane(g, slots[k]))[i];
   }
 
   detail::write_image_whole(path, "openexr", spec, data.data());
@@ -251,6 +347,11 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
 
 void validate_gbuffer(const GBuffer& g, const Scene& scene, const std::string& name) {
   check_planes(g, name);
+  if (needs_positions(g) && !scene.camera)
+    throw InputError(scene.source.empty() ? name : scene.source, "camera",
+                     "missing: the G-buffer " + name +
+                         " gives depth and no position (P.X P.Y P.Z); rebuilding P from its depth channel needs "
+                         "the scene's top-level \"camera\" (SPEC s.5)");
   std::size_t materials = scene.materials.size();
   for (std::size_t i = 0; i < g.pixels(); ++i) {
     if (is_background(g, i)) continue;

@@ -239,6 +239,7 @@ GBuffer scene_gbuffer(const Scene& scene, const std::string& layer) {
     throw InputError(scene.source, "gbuffer", "the scene has neither `geometry` nor `gbuffer`");
   GBuffer g = read_gbuffer(scene.gbuffer, layer);
   validate_gbuffer(g, scene, scene.gbuffer);
+  if (needs_positions(g)) positions_from_depth(scene, g);  // SPEC s.5: depth instead of P
   return g;
 }
 

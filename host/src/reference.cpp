@@ -18,6 +18,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "clshade/camera.hpp"
 #include "clshade/error.hpp"
 
 namespace clshade {
@@ -203,6 +204,9 @@ constexpr double kPi = std::numbers::pi;
 // SPEC s.1: background where N is zero or P or N holds a NaN or infinity. The reference checks
 // the rule itself (rather than calling is_background) so that it stays an independent oracle.
 bool background_pixel(V3 p, V3 n) { return !is_finite(p) || !is_finite(n) || (n.x == 0 && n.y == 0 && n.z == 0); }
+
+// SPEC s.5: a depth that is not finite or at least 1e10 (Blender's background) is background.
+bool background_depth(double z) { return !std::isfinite(z) || z >= 1e10; }
 
 // f_att = min(1 / (c1 + c2 d + c3 d^2), 1); a zero denominator gives 1. Terms with a zero
 // coefficient are left out so that 0 * inf (d^2 overflowing) cannot make a NaN; an infinite
@@ -412,11 +416,38 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
   const V3 E = v3(scene.eye);
   const V3 Ia = v3(scene.ambient);
 
+  // SPEC s.5: with a depth plane and the scene's camera, P is rebuilt here from the depth, in
+  // double, rather than read from the float px, py, pz that positions_from_depth() rounded: the
+  // kernels' error against the reference then includes that rounding (camera.cpp). The ray is
+  // the ray-caster's (camera.hpp): the one definition of a pixel's ray, not the kernels' code.
+  const bool from_depth = !g.depth.empty() && scene.camera.has_value();
+  if (g.px.empty() && !g.depth.empty() && !scene.camera)
+    throw InputError(scene.source, "camera",
+                     "missing: the G-buffer gives depth instead of position, and rebuilding P needs the scene's "
+                     "top-level \"camera\" (SPEC s.5)");
+  if (from_depth && g.depth.size() != count)
+    throw InputError(scene.source, "depth", "the depth plane does not hold width * height values");
+  CameraFrame camera;
+  if (from_depth && count > 0) camera = camera_frame(scene.eye, *scene.camera, g.width, g.height, scene.source, "camera");
+  const V3 forward = v3(camera.forward);
+
   for (std::size_t i = 0; i < count; ++i) {
     double* px = &out.rgba[i * 4];
-    const V3 P{g.px[i], g.py[i], g.pz[i]};
+    V3 P;
+    bool background = false;
+    if (from_depth) {
+      const double z = g.depth[i];
+      background = background_depth(z);
+      if (!background) {
+        const int x = int(i % std::size_t(g.width)), y = int(i / std::size_t(g.width));
+        const V3 r = v3(camera.ray(x, y));
+        P = E + (z / dot(r, forward)) * r;
+      }
+    } else {
+      P = V3{g.px[i], g.py[i], g.pz[i]};
+    }
     const V3 N{g.nx[i], g.ny[i], g.nz[i]};
-    if (background_pixel(P, N)) {
+    if (background || background_pixel(P, N)) {
       px[0] = scene.background[0], px[1] = scene.background[1], px[2] = scene.background[2], px[3] = 0;
       continue;
     }

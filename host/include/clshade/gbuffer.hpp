@@ -1,6 +1,10 @@
 #pragma once
 // The G-buffer of SPEC section 5 in host memory, structure of arrays: one plane per channel,
 // width * height values each, row 0 the top row of the image.
+//
+// Position or depth (SPEC s.5): a G-buffer read from a file with a depth channel and no P has the
+// `depth` plane and empty px, py, pz; positions_from_depth() fills them from the scene's camera.
+// Every other G-buffer has positions, and `depth` empty unless positions_from_depth() made them.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -13,30 +17,52 @@ struct Scene;
 struct GBuffer {
   int width = 0;
   int height = 0;
-  std::vector<float> px, py, pz;  // world-space position
+  std::vector<float> px, py, pz;  // world-space position; empty while only depth is known
   std::vector<float> nx, ny, nz;  // world-space normal; zero: no surface here
   std::vector<float> u0, v0;      // uv0
   std::vector<float> u1, v1;      // uv1
   std::vector<int32_t> material;  // material index
+  // Distance from the eye along the camera's forward axis (SPEC s.5); empty: absent.
+  std::vector<float> depth;
 
   GBuffer() = default;
   GBuffer(int w, int h) { resize(w, h); }
-  void resize(int w, int h);  // zero-filled planes
+  // Zero-filled position, normal, uv and material planes; `depth` emptied (absent).
+  void resize(int w, int h);
   std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
 };
 
-// SPEC s.1: a pixel whose N is zero or whose P or N holds a NaN or infinity is background.
+// SPEC s.1: a pixel whose N is zero or whose P or N holds a NaN or infinity is background. While
+// only depth is known (px empty), SPEC s.5's rule stands for P's: a depth that is not finite or
+// is at least 1e10 is background.
 bool is_background(const GBuffer& g, std::size_t i);
 
+// SPEC s.5: fills px, py, pz from `depth` with the scene's top-level camera and eye:
+// P = E + Z r / (r . f), r the ray-caster's ray through the pixel's centre (camera.hpp), f the
+// unit forward axis; computed in double and rounded to float once (camera.cpp explains the
+// precision that leaves). A background depth gives a NaN position (background). Keeps `depth`,
+// which the double reference then uses instead of the float positions. Throws InputError
+// naming the scene's file and `camera` if the scene has none, or `depth` if the plane does not
+// hold width * height values. Core library: no file I/O.
+void positions_from_depth(const Scene& scene, GBuffer& g);
+
 // Reads a G-buffer EXR (SPEC s.5), Blender's pass names included. `layer` chooses a view layer
-// when the file has several. Throws InputError naming the file and the channel.
+// when the file has several; channels without a layer prefix belong to every layer, the layer's
+// own channel of the same meaning winning. A file with a depth channel (`Z`, `<layer>.Depth.Z`)
+// and no P gives `depth` and empty px, py, pz; with both, P is read and depth is not. Throws
+// InputError naming the file and the channel.
 GBuffer read_gbuffer(const std::string& path, const std::string& layer = "");
 
-// Writes the G-buffer as a float EXR with the channel names of SPEC s.5 (whole or not at all).
+// Writes the G-buffer as a float EXR with the channel names of SPEC s.5 (whole or not at all):
+// P.X P.Y P.Z when there are positions, Z when there is depth (at least one of them).
 void write_gbuffer(const GBuffer& gbuffer, const std::string& path);
 
-// Checks that the planes have width * height values and that every surface pixel's material
+// Checks that the planes have width * height values (px, py, pz may be empty when `depth` is
+// there, if the scene has a camera to rebuild them) and that every surface pixel's material
 // index names a material of the scene; `name` is used in messages. Throws InputError.
 void validate_gbuffer(const GBuffer& gbuffer, const Scene& scene, const std::string& name);
+
+// True when the G-buffer gives depth and no positions yet: positions_from_depth() is due.
+inline bool needs_positions(const GBuffer& g) { return g.px.empty() && !g.depth.empty(); }
 
 }  // namespace clshade

@@ -18,6 +18,10 @@ struct ReferenceOptions {
   double margin = 1e-4;
 };
 
+// Shades every pixel of the G-buffer. Where the G-buffer has a depth plane and the scene a
+// top-level camera (SPEC s.5), P is rebuilt from the depth in double (px, py, pz are not read),
+// so that the float positions positions_from_depth() gives the kernels are checked too. A
+// depth-only G-buffer without a scene camera is an InputError naming `camera`.
 ImageD reference_shade(const Scene& scene, const GBuffer& gbuffer, const ReferenceOptions& options = {});
 
 // One texture's colour (RGBA) at (u, v) by SPEC s.3, in double except the nearest filter's texel
