@@ -65,13 +65,11 @@ TEST(ProgramCache, DiskEntryIsReusedAndGivesTheSameImage) {
   EXPECT_EQ(second.program_source, "disk cache");
   ASSERT_EQ(img1.rgba.size(), img2.rgba.size());
   for (size_t i = 0; i < img1.rgba.size(); ++i) ASSERT_EQ(img1.rgba[i], img2.rgba[i]) << "value " << i;
-  // Other options are another entry.
-  Scene other = s;
-  other.materials[0].specular = SpecularModel::CookTorrance;
-  other.materials[0].ks = {0.5, 0.5, 0.5};
-  FrameStats third;
-  shade_with(b, other, g, &third);
-  EXPECT_EQ(third.program_source, "built");
+  // Other options (another packet width) are another entry.
+  KernelConfig c = kernel_config(s, b);
+  c.lanes = c.lanes == 4 ? 8 : 4;
+  Renderer other(b, s, c);
+  EXPECT_EQ(other.stats().program_source, "built");
   EXPECT_EQ(dir.entries().size(), 2u);
 }
 
