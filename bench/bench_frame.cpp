@@ -1,0 +1,535 @@
+// The issue-6 frame in one run: clshade's specialised and general kernels, a float32 OpenMP
+// peer (omp_shade.cpp) and the device's ceilings (copy bandwidth, FMA throughput), with a
+// Markdown summary at the end.
+//
+// The frame: 1920x1080, ray-cast, spheres standing on a plane, about 20% background (the sky
+// above the horizon), 4 materials (Phong 16 with the stone, Phong 128 with stone and logo mixed,
+// Blinn-Phong 64 with the logo, Blinn-Phong 8 with the stone on the ground), the lecture's two
+// textures (nearest, repeat), N point lights with attenuation [1, 0.1, 0.01] at fixed-seed
+// random positions above the plane, N in {0, 1, 16, 128, 1024}.
+//
+// Times: clshade's from OpenCL profiling events (FrameStats::kernel_ms), the peer's from the
+// wall clock around its parallel loop, the ceilings' from profiling events; each the median of
+// the iterations, after one warm-up. Run: ./build/bench/bench_frame --benchmark_min_time=0.5
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "clshade/clshade.hpp"
+#include "omp_shade.hpp"
+
+namespace {
+
+using namespace clshade;
+
+constexpr int kWidth = 1920, kHeight = 1080;
+constexpr int kLightCounts[] = {0, 1, 16, 128, 1024};
+constexpr double kBytesPerPixel = 10 * 4 + 4 + 16;  // 10 float planes + int material in, RGBA float out
+
+// ---------------------------------------------------------------------------------------------
+// The frame
+
+Context& context() {
+  static Context c;
+  return c;
+}
+
+// The lecture's textures, decoded by clshade's loader (load_scene loads a scene's textures).
+const std::vector<Texture>& lecture_textures() {
+  static const std::vector<Texture> t = [] {
+    std::vector<Texture> textures =
+        load_scene(std::string(PROJECT_SOURCE_DIR) + "/examples/lecture/scene.json").textures;
+    for (Texture& x : textures) {
+      x.filter = Filter::Nearest;
+      x.wrap = Wrap::Repeat;
+      x.flip_y = true;
+    }
+    return textures;
+  }();
+  return t;
+}
+
+// The 1024 lights of the largest case; a case with N lights takes the first N.
+const std::vector<Light>& all_lights() {
+  static const std::vector<Light> lights = [] {
+    std::mt19937 rng(20240606);
+    std::uniform_real_distribution<double> xz(-7, 7), y(0.3, 4.0), ip(0.02, 0.1);
+    std::vector<Light> out;
+    for (int i = 0; i < 1024; ++i) {
+      Light l;
+      l.type = LightType::Point;
+      const double px = xz(rng), py = y(rng), pz = xz(rng);
+      l.position = {px, py, pz};
+      l.intensity = {ip(rng), ip(rng), ip(rng)};
+      l.attenuation = {1, 0.1, 0.01};
+      out.push_back(l);
+    }
+    return out;
+  }();
+  return lights;
+}
+
+Material material(SpecularModel model, double shininess, int tex0, int tex1, Vec3 kd, Vec3 ks) {
+  Material m;
+  m.ka = {1, 1, 1};
+  m.kd = kd;
+  m.ks = ks;
+  m.shininess = shininess;
+  m.specular = model;
+  m.texture0 = tex0;
+  m.texture1 = tex1;
+  m.mix = 0.5;
+  return m;
+}
+
+Scene frame_scene(int n_lights) {
+  Scene s;
+  s.eye = {0, 3.0, 9.5};
+  s.ambient = {0.08, 0.08, 0.08};
+  s.background = {0.02, 0.02, 0.03};
+  s.textures = lecture_textures();  // 0: stone 128 px, 1: WebGL logo 512 px
+  s.materials = {
+      material(SpecularModel::Phong, 16, 0, -1, {0.8, 0.8, 0.8}, {0.5, 0.5, 0.5}),
+      material(SpecularModel::Phong, 128, 0, 1, {0.8, 0.8, 0.8}, {0.6, 0.6, 0.6}),
+      material(SpecularModel::BlinnPhong, 64, 1, -1, {0.7, 0.7, 0.9}, {0.5, 0.5, 0.5}),
+      material(SpecularModel::BlinnPhong, 8, 0, -1, {0.6, 0.6, 0.6}, {0.2, 0.2, 0.2}),
+  };
+  s.lights.assign(all_lights().begin(), all_lights().begin() + n_lights);
+
+  Geometry g;
+  g.width = kWidth;
+  g.height = kHeight;
+  // A level camera (no roll) tilted down by theta: the horizon lies tan(theta) / tan(fov / 2)
+  // of the half-height above the centre, so the sky is (1 - that) / 2 of the image. 0.6 gives
+  // 20%; the spheres' tops stay below the eye, so none of them reaches into the sky.
+  g.camera.fov_deg = 50;
+  const double tan_theta = 0.6 * std::tan(25.0 * 3.14159265358979323846 / 180.0);
+  g.camera.target = {0, s.eye[1] - tan_theta * s.eye[2], 0};
+  g.camera.up = {0, 1, 0};
+  auto sphere = [](double x, double z, double r, int m) {
+    Object o;
+    o.type = ObjectType::Sphere;
+    o.center = {x, r, z};
+    o.radius = r;
+    o.material = m;
+    return o;
+  };
+  g.objects = {
+      sphere(-3.4, 0.0, 0.9, 0),  sphere(-1.1, 1.3, 0.75, 1), sphere(1.3, -0.4, 1.1, 2), sphere(3.6, 0.9, 0.85, 0),
+      sphere(-2.3, 3.2, 0.5, 2),  sphere(0.5, 3.4, 0.45, 1),  sphere(2.4, 3.0, 0.6, 3),  sphere(0.0, -4.0, 1.4, 1),
+      sphere(-5.0, -3.0, 1.0, 2), sphere(5.2, -2.5, 1.0, 1),
+  };
+  Object plane;
+  plane.type = ObjectType::Plane;
+  plane.point = {0, 0, 0};
+  plane.normal = {0, 1, 0};
+  plane.u_axis = {1, 0, 0};
+  plane.material = 3;
+  g.objects.push_back(plane);
+  s.geometry = g;
+  return s;
+}
+
+const GBuffer& frame_gbuffer() {
+  static const GBuffer g = raycast(frame_scene(0));
+  return g;
+}
+
+double background_share() {
+  const GBuffer& g = frame_gbuffer();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < g.pixels(); ++i) n += is_background(g, i);
+  return double(n) / double(g.pixels());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Results, gathered for the summary: the median time of each run (the last run of a benchmark,
+// the one Google Benchmark reports, overwrites earlier ones).
+
+std::map<std::string, std::map<int, double>> g_ms;  // "specialised", "general", "openmp" -> N -> ms
+std::map<int, double> g_max_rel, g_max_abs;         // OpenMP against clshade general, per N
+std::map<int, Image> g_general_image;               // kept for the OpenMP run of the same N
+double g_copy_gbs = 0, g_fma_gflops = 0;
+std::string g_config[2];  // build options of the specialised and general kernels (N = 16)
+
+// The share of the machine's cores this process had while a benchmark's loop ran: its CPU time
+// (all threads: PoCL's workers, OpenMP's team) over wall time * cores. Well below 1 means
+// another process took cores meanwhile, and the times are inflated.
+std::map<std::string, std::map<int, double>> g_cpu_share;
+
+class CpuMeter {
+ public:
+  CpuMeter() : wall0_(std::chrono::steady_clock::now()), cpu0_(cpu_s()) {}
+  double share() const {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    return (cpu_s() - cpu0_) / (wall * std::max(1u, std::thread::hardware_concurrency()));
+  }
+
+ private:
+  static double cpu_s() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  std::chrono::steady_clock::time_point wall0_;
+  double cpu0_;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double pixel_lights(int n_lights) { return double(kWidth) * kHeight * std::max(n_lights, 1); }
+
+void set_counters(benchmark::State& state, double ms, int n_lights) {
+  const double pl = pixel_lights(n_lights);
+  state.counters["ms"] = ms;
+  state.counters["ns_per_pixel_light"] = ms * 1e6 / pl;
+  state.counters["pixel_lights_per_s"] = pl / (ms * 1e-3);
+  state.counters["GB_per_s"] = double(kWidth) * kHeight * kBytesPerPixel / (ms * 1e-3) / 1e9;
+}
+
+// ---------------------------------------------------------------------------------------------
+// clshade
+
+void BM_Clshade(benchmark::State& state, Variant variant, int n_lights) {
+  const Scene scene = frame_scene(n_lights);
+  const GBuffer& g = frame_gbuffer();
+  Renderer renderer(context(), scene, kernel_config(scene, context(), variant));
+  Image image;
+  renderer.shade(g, image);  // warm-up
+  std::vector<double> times;
+  const CpuMeter meter;
+  for (auto _ : state) {
+    renderer.shade(g, image);
+    const double ms = renderer.stats().kernel_ms;
+    times.push_back(ms);
+    state.SetIterationTime(ms * 1e-3);
+  }
+  const double cpu_share = meter.share();
+  const double ms = median(times);
+  const bool general = variant == Variant::General;
+  g_ms[general ? "general" : "specialised"][n_lights] = ms;
+  g_cpu_share[general ? "general" : "specialised"][n_lights] = cpu_share;
+  state.counters["cpu_share"] = cpu_share;
+  if (n_lights == 16) g_config[general] = renderer.stats().build_options;
+  set_counters(state, ms, n_lights);
+  state.counters["lanes"] = renderer.stats().lanes;
+  state.SetLabel(general ? "general" : "specialised");
+  if (general) g_general_image[n_lights] = std::move(image);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The OpenMP peer
+
+void BM_OpenMP(benchmark::State& state, int n_lights) {
+  const Scene scene = frame_scene(n_lights);
+  const GBuffer& g = frame_gbuffer();
+  const omp_peer::OmpShader shader(scene);
+  Image image;
+  shader.shade(g, image);  // warm-up
+  std::vector<double> times;
+  const CpuMeter meter;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    shader.shade(g, image);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    times.push_back(ms);
+    state.SetIterationTime(ms * 1e-3);
+  }
+  const double cpu_share = meter.share();
+  const double ms = median(times);
+  g_ms["openmp"][n_lights] = ms;
+  g_cpu_share["openmp"][n_lights] = cpu_share;
+  state.counters["cpu_share"] = cpu_share;
+  set_counters(state, ms, n_lights);
+  state.counters["threads"] = omp_peer::OmpShader::threads();
+
+  // Does it compute the same thing? Against clshade's general image of the same frame.
+  auto it = g_general_image.find(n_lights);
+  if (it == g_general_image.end()) {
+    Renderer renderer(context(), scene, kernel_config(scene, context(), Variant::General));
+    it = g_general_image.emplace(n_lights, renderer.shade(g)).first;
+  }
+  const ErrorStats e = compare_images(to_double(it->second), to_double(image), 1e-3);
+  g_max_rel[n_lights] = e.max_rel;
+  g_max_abs[n_lights] = e.max_abs;
+  state.counters["max_rel_vs_general"] = e.max_rel;
+  g_general_image.erase(it);
+  state.SetLabel(e.max_rel > 1e-3 ? "MISMATCH vs clshade general" : "matches clshade general");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Ceilings: small kernels on clshade's own context, device and (profiling) queue.
+
+const char* kCeilingSource = R"CLC(
+__kernel void copy16(__global const float* restrict in, __global float* restrict out) {
+  const size_t i = get_global_id(0);
+  vstore16(vload16(i, in), i, out);
+}
+
+// 8 independent chains of float16 fma per work-item: 2 * 16 * 8 flops per iteration.
+__kernel void fma16(__global float16* restrict out, const float a, const float b, const int iters) {
+  const float16 x = (float16)((float)get_global_id(0) * 1e-7f);
+  float16 x0 = x, x1 = x + 0.1f, x2 = x + 0.2f, x3 = x + 0.3f, x4 = x + 0.4f, x5 = x + 0.5f, x6 = x + 0.6f,
+          x7 = x + 0.7f;
+  for (int i = 0; i < iters; ++i) {
+    x0 = fma(x0, a, b); x1 = fma(x1, a, b); x2 = fma(x2, a, b); x3 = fma(x3, a, b);
+    x4 = fma(x4, a, b); x5 = fma(x5, a, b); x6 = fma(x6, a, b); x7 = fma(x7, a, b);
+  }
+  out[get_global_id(0)] = ((x0 + x1) + (x2 + x3)) + ((x4 + x5) + (x6 + x7));
+}
+)CLC";
+
+cl::Program& ceiling_program() {
+  static cl::Program p = [] {
+    cl_int err = CL_SUCCESS;
+    cl::Program program(context().context(), std::string(kCeilingSource), false, &err);
+    check(err, "clCreateProgramWithSource(ceilings)");
+    err = program.build(std::vector<cl::Device>{context().device()}, "-cl-std=CL1.2");
+    if (err != CL_SUCCESS) {
+      std::string log;
+      program.getBuildInfo(context().device(), CL_PROGRAM_BUILD_LOG, &log);
+      throw BuildError(err, "-cl-std=CL1.2", log);
+    }
+    return program;
+  }();
+  return p;
+}
+
+double event_ms(const cl::Event& e) {
+  cl_ulong t0 = 0, t1 = 0;
+  check(e.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0), "clGetEventProfilingInfo(START)");
+  check(e.getProfilingInfo(CL_PROFILING_COMMAND_END, &t1), "clGetEventProfilingInfo(END)");
+  return double(t1 - t0) * 1e-6;
+}
+
+double launch(cl::Kernel& kernel, std::size_t global) {
+  cl::Event e;
+  check(context().queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(global), cl::NullRange, nullptr, &e),
+        "clEnqueueNDRangeKernel(ceiling)");
+  check(e.wait(), "clWaitForEvents(ceiling)");
+  return event_ms(e);
+}
+
+void BM_CopyCeiling(benchmark::State& state) {
+  constexpr std::size_t kBytes = std::size_t(256) << 20;  // each way
+  cl_int err = CL_SUCCESS;
+  cl::Buffer in(context().context(), CL_MEM_READ_ONLY, kBytes, nullptr, &err);
+  check(err, "clCreateBuffer(copy in)");
+  cl::Buffer out(context().context(), CL_MEM_WRITE_ONLY, kBytes, nullptr, &err);
+  check(err, "clCreateBuffer(copy out)");
+  const cl_float one = 1.0f;
+  check(context().queue().enqueueFillBuffer(in, one, 0, kBytes), "clEnqueueFillBuffer(copy in)");
+  check(context().queue().enqueueFillBuffer(out, one, 0, kBytes), "clEnqueueFillBuffer(copy out)");
+  check(context().queue().finish(), "clFinish");
+  cl::Kernel kernel(ceiling_program(), "copy16", &err);
+  check(err, "clCreateKernel(copy16)");
+  kernel.setArg(0, in);
+  kernel.setArg(1, out);
+  const std::size_t items = kBytes / (16 * sizeof(float));
+  launch(kernel, items);  // warm-up
+  std::vector<double> times;
+  const CpuMeter meter;
+  for (auto _ : state) {
+    const double ms = launch(kernel, items);
+    times.push_back(ms);
+    state.SetIterationTime(ms * 1e-3);
+  }
+  const double ms = median(times);
+  g_copy_gbs = 2.0 * double(kBytes) / (ms * 1e-3) / 1e9;
+  g_cpu_share["copy"][0] = meter.share();
+  state.counters["cpu_share"] = g_cpu_share["copy"][0];
+  state.counters["ms"] = ms;
+  state.counters["GB_per_s"] = g_copy_gbs;
+}
+
+void BM_FmaCeiling(benchmark::State& state) {
+  constexpr int kIters = 4096, kChains = 8;
+  constexpr std::size_t kItems = 4096;
+  cl_int err = CL_SUCCESS;
+  cl::Buffer out(context().context(), CL_MEM_WRITE_ONLY, kItems * 16 * sizeof(float), nullptr, &err);
+  check(err, "clCreateBuffer(fma out)");
+  cl::Kernel kernel(ceiling_program(), "fma16", &err);
+  check(err, "clCreateKernel(fma16)");
+  kernel.setArg(0, out);
+  kernel.setArg(1, cl_float(0.999999f));
+  kernel.setArg(2, cl_float(1e-6f));
+  kernel.setArg(3, cl_int(kIters));
+  launch(kernel, kItems);  // warm-up
+  std::vector<double> times;
+  const CpuMeter meter;
+  for (auto _ : state) {
+    const double ms = launch(kernel, kItems);
+    times.push_back(ms);
+    state.SetIterationTime(ms * 1e-3);
+  }
+  const double ms = median(times);
+  const double flops = 2.0 * 16 * kChains * double(kIters) * double(kItems);
+  g_fma_gflops = flops / (ms * 1e-3) / 1e9;
+  g_cpu_share["fma"][0] = meter.share();
+  state.counters["cpu_share"] = g_cpu_share["fma"][0];
+  state.counters["ms"] = ms;
+  state.counters["GFLOP_per_s"] = g_fma_gflops;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Summary
+
+std::string cpu_model() {
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
+    }
+  }
+  return "unknown";
+}
+
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  f >> a >> b >> c;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", a, b, c);
+  return buf;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+// The value, or "n/a" where that run was filtered out.
+std::string cell(const std::string& impl, int n, double scale, const char* f) {
+  auto a = g_ms.find(impl);
+  if (a == g_ms.end() || !a->second.count(n)) return "n/a";
+  return fmt(f, a->second.at(n) * scale);
+}
+std::string ratio(const std::string& num, const std::string& den, int n) {
+  if (!g_ms.count(num) || !g_ms.count(den) || !g_ms[num].count(n) || !g_ms[den].count(n)) return "n/a";
+  return fmt("%.2f", g_ms[num][n] / g_ms[den][n]);
+}
+
+// "0.99/0.98/1.00": the CPU share of the specialised, general and OpenMP runs of n lights.
+std::string shares(int n) {
+  std::string out;
+  for (const char* impl : {"specialised", "general", "openmp"}) {
+    if (!out.empty()) out += "/";
+    out += g_cpu_share.count(impl) && g_cpu_share[impl].count(n) ? fmt("%.2f", g_cpu_share[impl][n]) : "n/a";
+  }
+  return out;
+}
+
+void print_summary(double bg_share, const std::string& load_before) {
+  const DeviceInfo& d = context().info();
+  std::printf("\n## bench_frame summary\n\n");
+  std::printf("- CPU: %s (%u cores online); OpenMP threads: %d\n", cpu_model().c_str(),
+              std::thread::hardware_concurrency(), omp_peer::OmpShader::threads());
+  std::printf("- Load average (1, 5, 15 min) before the run: %s, after: %s (other processes share the cores)\n",
+              load_before.c_str(), load_average().c_str());
+  std::printf("- Device: %s: %s (%u compute units, preferred float width %u)\n", d.platform.c_str(), d.name.c_str(),
+              d.compute_units, d.preferred_float_width);
+  std::printf("- Frame: %dx%d, background %.1f%% of pixels, 4 materials, 2 textures (nearest, repeat)\n", kWidth,
+              kHeight, 100 * bg_share);
+  for (int k = 0; k < 2; ++k)
+    if (!g_config[k].empty()) std::printf("- %s kernel: `%s`\n", k ? "General" : "Specialised", g_config[k].c_str());
+  auto share_of = [](const char* k) {
+    return g_cpu_share.count(k) ? fmt("%.2f", g_cpu_share[k][0]) : std::string("n/a");
+  };
+  std::printf(
+      "- Ceilings (median of 5): copy float16, 256 MiB each way: %s GB/s (CPU share %s); FMA float16, 8 chains: %s "
+      "GFLOP/s (CPU share %s)\n",
+      g_copy_gbs > 0 ? fmt("%.1f", g_copy_gbs).c_str() : "n/a", share_of("copy").c_str(),
+      g_fma_gflops > 0 ? fmt("%.1f", g_fma_gflops).c_str() : "n/a", share_of("fma").c_str());
+  std::printf(
+      "\nns per pixel-light (kernel time / (pixels * lights)); ratios are OpenMP time / clshade time "
+      "(> 1: clshade is faster). CPU share: this process's CPU time over wall time * cores while the "
+      "run's loop ran; well below 1: other processes took cores and that time is inflated.\n\n");
+  std::printf(
+      "| lights | specialised | general | OpenMP | OpenMP/specialised | OpenMP/general "
+      "| OpenMP vs general: max rel, max abs | CPU share s/g/o |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (int n : {1, 16, 128, 1024}) {
+    const double scale = 1e6 / pixel_lights(n);
+    std::printf("| %d | %s | %s | %s | %s | %s | %s | %s |\n", n, cell("specialised", n, scale, "%.3f").c_str(),
+                cell("general", n, scale, "%.3f").c_str(), cell("openmp", n, scale, "%.3f").c_str(),
+                ratio("openmp", "specialised", n).c_str(), ratio("openmp", "general", n).c_str(),
+                g_max_rel.count(n) ? (fmt("%.1e", g_max_rel[n]) + ", " + fmt("%.1e", g_max_abs[n])).c_str() : "n/a",
+                shares(n).c_str());
+  }
+  const double bytes = double(kWidth) * kHeight * kBytesPerPixel;
+  const double floor_ms = g_copy_gbs > 0 ? bytes / (g_copy_gbs * 1e9) * 1e3 : 0;
+  std::printf(
+      "\nNo lights (N = 0): the frame is texturing and memory traffic, %.0f B per pixel (%.1f MB); "
+      "bandwidth floor at the copy ceiling: %s ms. Share = floor / time:\n\n",
+      kBytesPerPixel, bytes / 1e6, floor_ms > 0 ? fmt("%.2f", floor_ms).c_str() : "n/a");
+  std::printf(
+      "| N = 0 | ms | share of the bandwidth floor | OpenMP vs general max rel | CPU share |\n"
+      "|---|---:|---:|---:|---:|\n");
+  for (const char* impl : {"specialised", "general", "openmp"}) {
+    std::string share = "n/a";
+    if (floor_ms > 0 && g_ms.count(impl) && g_ms[impl].count(0)) share = fmt("%.0f%%", 100 * floor_ms / g_ms[impl][0]);
+    const bool has_share = g_cpu_share.count(impl) && g_cpu_share[impl].count(0);
+    std::printf("| %s | %s | %s | %s | %s |\n", impl, cell(impl, 0, 1, "%.2f").c_str(), share.c_str(),
+                std::string(impl) == "openmp" && g_max_rel.count(0) ? fmt("%.2e", g_max_rel[0]).c_str() : "",
+                has_share ? fmt("%.2f", g_cpu_share[impl][0]).c_str() : "n/a");
+  }
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+
+  const std::string load_before = load_average();
+  const double bg = background_share();
+  std::printf("frame: %dx%d, background pixels: %.1f%%\n", kWidth, kHeight, 100 * bg);
+
+  benchmark::RegisterBenchmark("Ceiling/copy_float16", BM_CopyCeiling)
+      ->Iterations(5)
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("Ceiling/fma_float16", BM_FmaCeiling)
+      ->Iterations(5)
+      ->UseManualTime()
+      ->Unit(benchmark::kMillisecond);
+  // The many-light cases first: each is a few long iterations, the most exposed to another
+  // process taking a core for a while; the short cases have many iterations and a median.
+  for (int k = int(std::size(kLightCounts)) - 1; k >= 0; --k) {
+    const int n = kLightCounts[k];
+    auto limit = [n](benchmark::internal::Benchmark* b) {
+      b->UseManualTime()->Unit(benchmark::kMillisecond);
+      if (n >= 128) b->Iterations(3);  // 0.25-0.5 s (128 lights) and 2-4 s (1024) a frame
+    };
+    const std::string lights = "/lights:" + std::to_string(n);
+    limit(benchmark::RegisterBenchmark(("Frame/clshade_specialised" + lights).c_str(), BM_Clshade, Variant::Specialised,
+                                       n));
+    limit(benchmark::RegisterBenchmark(("Frame/clshade_general" + lights).c_str(), BM_Clshade, Variant::General, n));
+    limit(benchmark::RegisterBenchmark(("Frame/openmp" + lights).c_str(), BM_OpenMP, n));
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  if (!g_ms.empty() || g_copy_gbs > 0 || g_fma_gflops > 0)
+    print_summary(bg, load_before);  // not for --benchmark_list_tests
+  return 0;
+}
