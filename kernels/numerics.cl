@@ -121,7 +121,8 @@ inline floatN pow_one_minus(floatN t, floatN s) {
   return select(exp2_neg(s * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
 }
 
-// (1 - t)^S for a compile-time integer S >= 0 (a material's shininess in a specialised kernel):
+// (1 - t)^S for an integer S >= 0, a compile-time constant (a material's shininess in a
+// specialised kernel) or a per-packet value (below):
 // repeated squaring, about log2(S) multiplies. Two errors need care.
 //  - 1 - t rounds: c = fl(1 - t) is off by up to 2^-25 relative, which S multiplies. Its error
 //    c_lo = (1 - c) - t is exact (Fast2Sum: 1 >= t), and the power is formed of c + c_lo.
@@ -129,16 +130,17 @@ inline floatN pow_one_minus(floatN t, floatN s) {
 //    S * 2^-24 (7.6e-6 at S = 128). So the product is carried as hi + lo (the error of hi * hi
 //    is fma(hi, hi, -hi * hi) exactly) through all but the last three squarings, whose rounding
 //    is amplified at most 4x. The bound: at most about 12 * 2^-24 (7e-7) relative, whatever S.
-inline floatN pow_one_minus_const(floatN t, const int S) {
+// S may also be a value known only at run time but the same for every lane (a packet's
+// material): the loop then runs over S's bits with branches that take the same way for every
+// light, and costs a few scalar instructions per squaring.
+inline ALWAYS_INLINE floatN pow_one_minus_int(floatN t, const int S) {
   if (S == 0) return (floatN)(1.0f);  // SPEC: 0^0 = 1
   const floatN c = 1.0f - t;
   const floatN c_lo = (1.0f - c) - t;
   const int top = 31 - clz(S);  // the highest set bit
   const int first_plain = min(top - 1, 2);
   floatN h = c, l = c_lo;
-#pragma unroll
-  for (int b = 30; b >= 0; --b) {
-    if (b >= top) continue;
+  for (int b = top - 1; b >= 0; --b) {
     if (b > first_plain) {
       floatN p = h * h;
       l = fma(h, l + l, fma(h, h, -p));

@@ -67,6 +67,7 @@ typedef struct {
   vec3N n, V;
   floatN nV, rcp_nV;
   floatN s;  // shininess
+  int s_int;  // the shininess where it is an integer in [0, 4096] (the same for every lane), else -1
   intN model;
   floatN inv_m2, ct_norm;
   vec3N f0;
@@ -104,8 +105,11 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
 }
 
 // (1 - t)^s: a compile-time constant S, or the material's s at run time.
-inline ALWAYS_INLINE floatN specular_power(floatN t, floatN s, const int S) {
-  return S >= 0 ? pow_one_minus_const(t, S) : pow_one_minus(t, s);
+// A shininess read at run time that is an integer takes the same repeated squaring, its loop
+// over the exponent's bits branching the same way for every lane and every light.
+inline ALWAYS_INLINE floatN specular_power(floatN t, floatN s, int s_int, const int S) {
+  if (S >= 0) return pow_one_minus_int(t, S);
+  return s_int >= 0 ? pow_one_minus_int(t, s_int) : pow_one_minus(t, s);
 }
 
 // Adds one light's terms: `scale` is f_att (times the spot factor), L the unit direction to it.
@@ -121,7 +125,7 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, vec3N L, floatN scale, fl
   floatN spec = 0.0f;
 #if HAS_PHONG
   if (MODEL == SPEC_PHONG || (MODEL == SPEC_MIXED && sf->any_phong)) {
-    const floatN p = specular_power(phong_t(sf->n, L, sf->V, nL), sf->s, S);
+    const floatN p = specular_power(phong_t(sf->n, L, sf->V, nL), sf->s, sf->s_int, S);
     spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_PHONG) : p;
   }
 #endif
@@ -137,7 +141,7 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, vec3N L, floatN scale, fl
     const floatN inv_h = rsqrt_fast(fmax(h2, 0x1p-100f));
     const vec3N H = v3_scale(Hv, inv_h);
     if (blinn) {
-      const floatN p = select((floatN)(0.0f), specular_power(blinn_phong_t(sf->n, H), sf->s, S), h_valid);
+      const floatN p = select((floatN)(0.0f), specular_power(blinn_phong_t(sf->n, H), sf->s, sf->s_int, S), h_valid);
       spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_BLINN_PHONG) : p;
     }
 #if HAS_COOK_TORRANCE
@@ -315,7 +319,9 @@ __kernel void shade(const int n_pixels,
             if (t[k]) mk = idx[k];
         }
         __global const float* mat_k = materials + mk * MAT_STRIDE;
-        sf.s = (floatN)(mat_k[M_S]);
+        const float shininess = mat_k[M_S];
+        sf.s = (floatN)(shininess);
+        sf.s_int = shininess == floor(shininess) && shininess >= 0.0f && shininess <= 4096.0f ? (int)(shininess) : -1;
         const int model = (int)(mat_k[M_MODEL]);
         sf.model = (intN)(model);
         sf.any_phong = model == SPEC_PHONG;
