@@ -15,7 +15,9 @@ constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
 
 // A double as hi + lo floats: hi = fl(x), lo = fl(x - hi). The kernel forms Q - P as
 // (hi - P) + lo, close to the double difference where P is near Q.
-void split(double x, float& hi, float& lo) {
+// Not inlined: GCC 12.2 at -O3 vectorised three inlined calls (the x, y, z of a position) and
+// computed lo as x - x = 0 for y and z, dropping their low parts (docs/DECISIONS.md).
+[[gnu::noinline]] void split(double x, float& hi, float& lo) {
   hi = float(x);
   lo = float(x - double(hi));
 }
