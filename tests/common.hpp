@@ -238,11 +238,14 @@ inline std::string describe(const Agreement& a, const ImageD& ref, const Image& 
   return buf;
 }
 
-// Shades with the kernel (into a NaN-poisoned image) and the reference, and checks the bound.
-inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const std::string& what,
-                                  const KernelConfig* config = nullptr) {
-  Renderer renderer = config ? Renderer(context(), scene, *config) : Renderer(context(), scene);
-  Image k(g.width, g.height);
+// Shades `scene` with an existing renderer into `k` (NaN-poisoned first) and the reference, and
+// checks the bound. The renderer must hold `scene` (constructor or update()); a caller that
+// shades many frames passes the same image each time, as a frame loop would.
+inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const GBuffer& g, Image& k,
+                                  const std::string& what) {
+  k.width = g.width;
+  k.height = g.height;
+  k.rgba.resize(g.pixels() * 4);
   std::fill(k.rgba.begin(), k.rgba.end(), NAN);  // poison: every pixel must be written
   renderer.shade(g, k);
   std::vector<uint8_t> near;
@@ -263,6 +266,14 @@ inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const st
   for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
   EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
   return a;
+}
+
+// The same with a renderer made for the scene (with `config` if given).
+inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const std::string& what,
+                                  const KernelConfig* config = nullptr) {
+  Renderer renderer = config ? Renderer(context(), scene, *config) : Renderer(context(), scene);
+  Image k;
+  return expect_agreement(renderer, scene, g, k, what);
 }
 
 }  // namespace clshade::test

@@ -1,10 +1,15 @@
 #include "clshade/renderer.hpp"
 
 #include <algorithm>
-#include <chrono>
+#include <bit>
 #include <cfloat>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <numbers>
+
+#include "scene_check.hpp"
 
 namespace clshade {
 namespace {
@@ -12,6 +17,9 @@ namespace {
 // The layouts kernels/shade.cl reads (POINT_STRIDE, ...); keep the two in step.
 constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 20, kMaterialStride = 24;
 constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
+// The first capacity of the scene's arrays, in elements: a scene may gain this many lights of a
+// type, or materials, before a buffer is made again (then capacities double).
+constexpr std::size_t kMinLights = 16, kMinMaterials = 8;
 
 // A double as hi + lo floats: hi = fl(x), lo = fl(x - hi). The kernel forms Q - P as
 // (hi - P) + lo, close to the double difference where P is near Q.
@@ -44,52 +52,195 @@ Vec3 unit(const Vec3& v) {
   return {s[0] / l, s[1] / l, s[2] / l};
 }
 
-template <class T>
-cl::Buffer upload(const cl::Context& ctx, const std::vector<T>& data, const char* what) {
-  // OpenCL has no zero-sized buffers; an empty array gets one unused element.
-  std::vector<T> copy;
-  const std::vector<T>* src = &data;
-  if (data.empty()) {
-    copy.resize(1);
-    src = &copy;
-  }
-  cl_int err = CL_SUCCESS;
-  cl::Buffer b(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, src->size() * sizeof(T),
-               const_cast<T*>(src->data()), &err);
-  check(err, what);
-  return b;
+cl_int4 texture_info(const Texture& t, int offset) {
+  const int flags = (t.filter == Filter::Linear ? kTexLinear : 0) |
+                    ((t.wrap == Wrap::Clamp ? 1 : t.wrap == Wrap::Mirror ? 2 : 0) << kTexWrapShift) |
+                    (t.flip_y ? kTexFlipY : 0);
+  return cl_int4{{t.width, t.height, offset, flags}};
 }
+
+// Waits for a command; one that failed on the device is a CLError naming `what`.
+void wait_for(const cl::Event& e, const char* what) {
+  if (e() == nullptr) return;
+  const cl_int err = e.wait();
+  cl_int status = CL_COMPLETE;
+  check(e.getInfo(CL_EVENT_COMMAND_EXECUTION_STATUS, &status), "clGetEventInfo(CL_EVENT_COMMAND_EXECUTION_STATUS)");
+  if (status < 0) throw CLError(what, status, "failed on the device");
+  check(err, "clWaitForEvents");
+}
+
+// Waits until an array's staging memory may change (its last write is done).
+template <class Array>
+void settle(Array& a, const char* what) {
+  const cl::Event e = std::move(a.written);
+  a.written = cl::Event();
+  wait_for(e, what);
+}
+
+bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
 
 }  // namespace
 
-Renderer::Renderer(Context& context, const Scene& scene) : Renderer(context, scene, kernel_config(scene, context)) {}
+Renderer::Renderer(Context& context, const Scene& scene) : Renderer(context, scene, Variant::Specialised) {}
+
+Renderer::Renderer(Context& context, const Scene& scene, Variant variant)
+    : Renderer(context, scene, kernel_config(scene, context, variant)) {}
 
 Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& config)
-    : context_(context), config_(config) {
+    : context_(context), config_(config), lanes_(config.lanes) {
+  cl_command_queue_properties props = 0;
+  check(context.queue().getInfo(CL_QUEUE_PROPERTIES, &props), "clGetCommandQueueInfo(CL_QUEUE_PROPERTIES)");
+  if (props & CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE)
+    throw Error(
+        "Renderer: the context's command queue has CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE set in its "
+        "CL_QUEUE_PROPERTIES; clshade orders its uploads, launches and read-backs by the queue and needs an "
+        "in-order queue (make the Context with a queue created without that property)");
   validate_scene(scene);
-  const cl::Context& ctx = context.context();
-
+  const char* host_buffers = std::getenv("CLSHADE_HOST_BUFFERS");
+  in_place_ = context.is_cpu() && !(host_buffers && std::string(host_buffers) == "copy");
   stats_.device = context.info().platform + ": " + context.info().name;
-  stats_.lanes = config_.lanes;
-  stats_.build_options = config_.build_options();
-  stats_.lights = scene.lights.size();
-  stats_.materials = scene.materials.size();
+  use_config(config_);
+
+  cl_int err = CL_SUCCESS;
+  slots_ = std::make_unique<std::array<Slot, kFramesInFlight>>();
+  for (Slot& s : *slots_) {
+    s.counters = cl::Buffer(context.context(), CL_MEM_READ_WRITE, 2 * sizeof(cl_int), nullptr, &err);
+    check(err, "clCreateBuffer(counters)");
+    ++stats_.buffers_created;
+  }
+  scene_.materials = scene.materials;
+  upload_lights(scene.lights);
+  upload_materials(scene.materials);
+  upload_textures(scene.textures, true);
+  set_frame_constants(scene);
+}
+
+Renderer::Renderer(Renderer&&) noexcept = default;
+
+Renderer::~Renderer() { wait_all(); }
+
+void Renderer::wait_all() noexcept {
+  // The reads into the slots and the writes from the staging memory must be done before that
+  // memory goes. Errors are dropped: nobody is left to hear them.
+  if (slots_)
+    for (Slot& s : *slots_)
+      if (s.pending && s.read() != nullptr) s.read.wait();
+  for (Array* a : {&point_lights_, &directional_lights_, &spot_lights_, &materials_, &texture_info_, &texels_})
+    if (a->written() != nullptr) a->written.wait();
+}
+
+// The program and kernel for `config`, and the statistics that describe them.
+void Renderer::use_config(const KernelConfig& config) {
+  const std::string options = config.build_options();
+  double build_ms = 0;
   Context::ProgramSource source = Context::ProgramSource::Built;
-  cl::Program program = context.program(stats_.build_options, &stats_.build_ms, &source);
+  cl::Program program = context_.program(options, &build_ms, &source);
+  cl_int err = CL_SUCCESS;
+  cl::Kernel kernel(program, "shade", &err);
+  check(err, "clCreateKernel(shade)");
+  size_t max_group = 0;
+  check(kernel.getWorkGroupInfo(context_.device(), CL_KERNEL_WORK_GROUP_SIZE, &max_group),
+        "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
+  // Nothing has changed yet: a failure above leaves the renderer as it was.
+  kernel_ = kernel;
+  config_ = config;
+  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 8 : 64, max_group));
+  launched_ = false;
+  stats_.lanes = config_.lanes;
+  stats_.build_options = options;
+  stats_.build_ms = build_ms;
   stats_.program_source = source == Context::ProgramSource::Built    ? "built"
                           : source == Context::ProgramSource::Memory ? "memory cache"
                                                                      : "disk cache";
-  cl_int err = CL_SUCCESS;
-  kernel_ = cl::Kernel(program, "shade", &err);
-  check(err, "clCreateKernel(shade)");
-  size_t max_group = 0;
-  check(kernel_.getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &max_group),
-        "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
-  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context.is_cpu() ? 8 : 64, max_group));
+}
 
-  // Lights, sorted by type so the kernel's loops have no branch on it.
-  std::vector<float> points, directionals, spots;
-  for (const Light& l : scene.lights) {
+KernelConfig Renderer::derive(const Scene& scene) const {
+  KernelConfig c = kernel_config(scene, context_, config_.variant);
+  c.lanes = lanes_;
+  return c;
+}
+
+void Renderer::adopt_config(const Scene& scene) {
+  KernelConfig c = derive(scene);
+  if (c.build_options() != stats_.build_options) {
+    use_config(c);  // a BuildError leaves the renderer as it was
+    stats_.rebuilt = true;
+    ++stats_.rebuilds;
+  } else {
+    // Same kernel; the materials' loop numbers (case_of) may still differ.
+    config_ = std::move(c);
+    stats_.rebuilt = false;
+  }
+}
+
+void Renderer::update(const Scene& scene) {
+  validate_scene(scene);
+  adopt_config(scene);
+  scene_.materials = scene.materials;
+  upload_lights(scene.lights);
+  upload_materials(scene.materials);
+  upload_textures(scene.textures, false);
+  set_frame_constants(scene);
+}
+
+void Renderer::set_eye(const Vec3& eye) {
+  for (double v : eye)
+    if (!std::isfinite(v)) throw InputError(scene_.source, "eye", "expected 3 finite numbers");
+  scene_.eye = eye;
+  for (int k = 0; k < 3; ++k) split(eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
+}
+
+void Renderer::set_lights(const std::vector<Light>& lights) {
+  // scene_ holds everything but the texels, which check_fields does not look at.
+  Scene s = scene_;
+  s.lights = lights;
+  detail::check_fields(s, s.source);
+  const std::vector<int> old_cases = config_.case_of;
+  adopt_config(s);
+  upload_lights(lights);
+  // A rebuild that replaced a hand-made config may number the materials' loops otherwise.
+  if (config_.case_of != old_cases) upload_materials(scene_.materials);
+}
+
+void Renderer::set_frame_constants(const Scene& scene) {
+  scene_.eye = scene.eye;
+  scene_.ambient = scene.ambient;
+  scene_.background = scene.background;
+  scene_.source = scene.source;
+  for (int k = 0; k < 3; ++k) {
+    split(scene.eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
+    ambient_[k] = to_float_clamped(scene.ambient[size_t(k)]);
+    background_[k] = to_float_clamped(scene.background[size_t(k)]);
+  }
+}
+
+// Writes `bytes` from `data` (staging memory that stays unchanged until array.written is done)
+// into the array's buffer, made again, twice as large or as needed, if it is too small.
+void Renderer::write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what) {
+  if (array.capacity < bytes || array.buffer() == nullptr) {
+    const std::size_t capacity = std::max({bytes, min_bytes, 2 * array.capacity});
+    cl_int err = CL_SUCCESS;
+    cl::Buffer b(context_.context(), CL_MEM_READ_ONLY, capacity, nullptr, &err);
+    check(err, what);
+    ++stats_.buffers_created;
+    array.buffer = b;
+    array.capacity = capacity;
+  }
+  if (bytes == 0) return;
+  check(context_.queue().enqueueWriteBuffer(array.buffer, CL_FALSE, 0, bytes, data, nullptr, &array.written),
+        "clEnqueueWriteBuffer(scene)");
+}
+
+void Renderer::upload_lights(const std::vector<Light>& lights) {
+  settle(point_lights_, "clEnqueueWriteBuffer(point lights)");
+  settle(directional_lights_, "clEnqueueWriteBuffer(directional lights)");
+  settle(spot_lights_, "clEnqueueWriteBuffer(spot lights)");
+  // Sorted by type so the kernel's loops have no branch on it.
+  std::vector<float>& points = point_staging_, &directionals = directional_staging_, &spots = spot_staging_;
+  points.clear();
+  directionals.clear();
+  spots.clear();
+  for (const Light& l : lights) {
     if (l.type == LightType::Directional) {
       const Vec3 L = unit(l.direction);  // L = -D / |D|
       directionals.insert(directionals.end(), {float(-L[0]), float(-L[1]), float(-L[2])});
@@ -113,10 +264,22 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   n_point_ = int(points.size() / kPointStride);
   n_directional_ = int(directionals.size() / kDirectionalStride);
   n_spot_ = int(spots.size() / kSpotStride);
+  write(point_lights_, points.data(), points.size() * sizeof(float), kMinLights * kPointStride * sizeof(float),
+        "clCreateBuffer(point lights)");
+  write(directional_lights_, directionals.data(), directionals.size() * sizeof(float),
+        kMinLights * kDirectionalStride * sizeof(float), "clCreateBuffer(directional lights)");
+  write(spot_lights_, spots.data(), spots.size() * sizeof(float), kMinLights * kSpotStride * sizeof(float),
+        "clCreateBuffer(spot lights)");
+  scene_.lights = lights;
+  stats_.lights = lights.size();
+}
 
-  std::vector<float> materials;
-  for (size_t k = 0; k < scene.materials.size(); ++k) {
-    const Material& m = scene.materials[k];
+void Renderer::upload_materials(const std::vector<Material>& list) {
+  settle(materials_, "clEnqueueWriteBuffer(materials)");
+  std::vector<float>& materials = material_staging_;
+  materials.clear();
+  for (size_t k = 0; k < list.size(); ++k) {
+    const Material& m = list[k];
     for (const Vec3* c : {&m.ka, &m.kd, &m.ks})
       for (double v : *c) materials.push_back(to_float_clamped(v));
     materials.push_back(to_float_clamped(m.shininess));
@@ -132,37 +295,61 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
     materials.push_back(to_float_clamped(1.0 / (std::numbers::pi * m2)));
     for (double v : m.f0) materials.push_back(float(v));
     // The loop compiled for this material's constant shininess (0: the run-time one).
-    materials.push_back(float(config_.case_of.empty() ? 0 : config_.case_of[k]));
+    materials.push_back(float(k < config_.case_of.size() ? config_.case_of[k] : 0));
     materials.resize(materials.size() + (kMaterialStride - 21), 0.0f);
   }
+  write(materials_, materials.data(), materials.size() * sizeof(float),
+        kMinMaterials * kMaterialStride * sizeof(float), "clCreateBuffer(materials)");
+  stats_.materials = list.size();
+}
 
-  // All textures in one buffer of float4 texels; tex_info[k] = (width, height, offset, flags).
-  std::vector<cl_int4> info;
-  std::vector<cl_float4> texels;
-  for (const Texture& t : scene.textures) {
-    const int flags = (t.filter == Filter::Linear ? kTexLinear : 0) |
-                      ((t.wrap == Wrap::Clamp ? 1 : t.wrap == Wrap::Mirror ? 2 : 0) << kTexWrapShift) |
-                      (t.flip_y ? kTexFlipY : 0);
-    info.push_back(cl_int4{{t.width, t.height, int(texels.size()), flags}});
+// All textures in one buffer of float4 texels; tex_info[k] = (width, height, offset, flags).
+// Written only if what would be written differs from what is there (or `force`).
+void Renderer::upload_textures(const std::vector<Texture>& textures, bool force) {
+  scene_.textures.resize(textures.size());
+  for (size_t k = 0; k < textures.size(); ++k) {
+    Texture& mine = scene_.textures[k];
+    const Texture& t = textures[k];
+    mine.path = t.path;
+    mine.filter = t.filter;
+    mine.wrap = t.wrap;
+    mine.flip_y = t.flip_y;
+    mine.color_space = t.color_space;
+    mine.width = t.width;
+    mine.height = t.height;  // texels not kept: texel_staging_ holds them as uploaded
+  }
+  if (!force) {
+    bool same = textures.size() == info_staging_.size();
+    size_t offset = 0;
+    for (size_t k = 0; same && k < textures.size(); ++k) {
+      const cl_int4 want = texture_info(textures[k], int(offset)), have = info_staging_[k];
+      same = std::memcmp(&want, &have, sizeof want) == 0;
+      offset += size_t(textures[k].width) * size_t(textures[k].height);
+    }
+    same = same && offset == texel_staging_.size();
+    offset = 0;
+    for (size_t k = 0; same && k < textures.size(); ++k) {
+      const std::vector<double>& v = textures[k].texels;
+      for (size_t i = 0; same && i < v.size(); i += 4, ++offset)
+        for (int c = 0; c < 4; ++c) same = same && same_bits(float(v[i + size_t(c)]), texel_staging_[offset].s[c]);
+    }
+    if (same) return;
+  }
+  settle(texture_info_, "clEnqueueWriteBuffer(texture info)");
+  settle(texels_, "clEnqueueWriteBuffer(texels)");
+  info_staging_.clear();
+  texel_staging_.clear();
+  for (const Texture& t : textures) {
+    info_staging_.push_back(texture_info(t, int(texel_staging_.size())));
     for (size_t i = 0; i < t.texels.size(); i += 4)
-      texels.push_back(cl_float4{{float(t.texels[i]), float(t.texels[i + 1]), float(t.texels[i + 2]),
-                                  float(t.texels[i + 3])}});
+      texel_staging_.push_back(cl_float4{{float(t.texels[i]), float(t.texels[i + 1]), float(t.texels[i + 2]),
+                                          float(t.texels[i + 3])}});
   }
-
-  point_lights_ = upload(ctx, points, "clCreateBuffer(point lights)");
-  directional_lights_ = upload(ctx, directionals, "clCreateBuffer(directional lights)");
-  spot_lights_ = upload(ctx, spots, "clCreateBuffer(spot lights)");
-  materials_ = upload(ctx, materials, "clCreateBuffer(materials)");
-  texture_info_ = upload(ctx, info, "clCreateBuffer(texture info)");
-  texels_ = upload(ctx, texels, "clCreateBuffer(texels)");
-  counters_ = cl::Buffer(ctx, CL_MEM_READ_WRITE, 2 * sizeof(cl_int), nullptr, &err);
-  check(err, "clCreateBuffer(counters)");
-
-  for (int k = 0; k < 3; ++k) {
-    split(scene.eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
-    ambient_[k] = to_float_clamped(scene.ambient[size_t(k)]);
-    background_[k] = to_float_clamped(scene.background[size_t(k)]);
-  }
+  write(texture_info_, info_staging_.data(), info_staging_.size() * sizeof(cl_int4), sizeof(cl_int4),
+        "clCreateBuffer(texture info)");
+  write(texels_, texel_staging_.data(), texel_staging_.size() * sizeof(cl_float4), sizeof(cl_float4),
+        "clCreateBuffer(texels)");
+  ++stats_.texture_uploads;
 }
 
 Image Renderer::shade(const GBuffer& gbuffer) {
@@ -171,100 +358,146 @@ Image Renderer::shade(const GBuffer& gbuffer) {
   return image;
 }
 
+// Plane k of a host G-buffer (10: material, 11: the image) as a device buffer. In place: a
+// CL_MEM_USE_HOST_PTR buffer over the caller's memory, made again when its address or size
+// changes. Otherwise a device buffer, made again when a larger one is needed.
+const cl::Buffer& Renderer::host_plane(int k, const void* ptr, std::size_t bytes, cl_mem_flags access) {
+  HostPlane& p = host_planes_[size_t(k)];
+  const bool keep = in_place_ ? p.ptr == ptr && p.bytes == bytes : p.bytes >= bytes;
+  if (keep && p.buffer() != nullptr) return p.buffer;
+  cl_int err = CL_SUCCESS;
+  cl::Buffer b = in_place_ ? cl::Buffer(context_.context(), access | CL_MEM_USE_HOST_PTR, bytes,
+                                        const_cast<void*>(ptr), &err)
+                           : cl::Buffer(context_.context(), access, bytes, nullptr, &err);
+  check(err, k == 11 ? "clCreateBuffer(image)" : "clCreateBuffer(G-buffer plane)");
+  ++stats_.buffers_created;
+  p.buffer = b;
+  p.ptr = ptr;
+  p.bytes = bytes;
+  return p.buffer;
+}
+
 void Renderer::shade(const GBuffer& g, Image& image) {
+  collect();
   const size_t n = g.pixels();
   const std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
   for (auto* p : planes)
     if (p->size() != n) throw InputError("", "gbuffer", "a plane does not hold width * height values");
   if (g.material.size() != n) throw InputError("", "gbuffer", "the material plane does not hold width * height values");
   if (n == 0) throw InputError("", "gbuffer", "an empty G-buffer (width and height must be at least 1)");
+  if (n > size_t(INT32_MAX) - 64) throw InputError("", "gbuffer", "more than 2^31 pixels");
   if (image.width != g.width || image.height != g.height || image.rgba.size() != n * 4) {
     image.width = g.width;
     image.height = g.height;
     image.rgba.assign(n * 4, 0.0f);
   }
 
-  // On a CPU device the device reads and writes host memory in place; elsewhere it is copied.
-  const bool in_place = context_.is_cpu();
-  const cl::Context& ctx = context_.context();
-  cl_int err = CL_SUCCESS;
-  auto wrap = [&](const void* data, size_t bytes, cl_mem_flags access, const char* what) {
-    const cl_mem_flags flags = access | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR);
-    cl::Buffer b(ctx, flags, bytes, const_cast<void*>(data), &err);
-    check(err, what);
-    return b;
-  };
+  const cl::CommandQueue& q = context_.queue();
   cl::Buffer in[11];
-  for (int k = 0; k < 10; ++k)
-    in[k] = wrap(planes[k]->data(), n * sizeof(float), CL_MEM_READ_ONLY, "clCreateBuffer(G-buffer plane)");
-  in[10] = wrap(g.material.data(), n * sizeof(int32_t), CL_MEM_READ_ONLY, "clCreateBuffer(G-buffer material)");
-  cl::Buffer out = wrap(image.rgba.data(), n * 4 * sizeof(float), CL_MEM_WRITE_ONLY, "clCreateBuffer(image)");
-
-  launch(g.width, g.height, in, out);
-
-  if (in_place) {
-    // Mapping a CL_MEM_USE_HOST_PTR buffer makes the host memory current: no copy on PoCL.
-    void* p = context_.queue().enqueueMapBuffer(out, CL_TRUE, CL_MAP_READ, 0, n * 4 * sizeof(float), nullptr,
-                                                nullptr, &err);
-    check(err, "clEnqueueMapBuffer(image)");
-    check(context_.queue().enqueueUnmapMemObject(out, p), "clEnqueueUnmapMemObject(image)");
-    check(context_.queue().finish(), "clFinish");
-  } else {
-    check(context_.queue().enqueueReadBuffer(out, CL_TRUE, 0, n * 4 * sizeof(float), image.rgba.data()),
-          "clEnqueueReadBuffer(image)");
+  for (int k = 0; k < 11; ++k) {
+    const void* data =
+        k < 10 ? static_cast<const void*>(planes[k]->data()) : static_cast<const void*>(g.material.data());
+    const size_t bytes = n * (k < 10 ? sizeof(float) : sizeof(int32_t));
+    in[k] = host_plane(k, data, bytes, CL_MEM_READ_ONLY);
+    // The caller's memory may hold a new frame. In place this write's source is the buffer's own
+    // host memory: OpenCL's way to say the host changed it (a no-op on PoCL's CPU device, which
+    // uses that memory itself). Otherwise it is the copy to the device.
+    check(q.enqueueWriteBuffer(in[k], CL_FALSE, 0, bytes, data), "clEnqueueWriteBuffer(G-buffer plane)");
   }
+  const size_t out_bytes = n * 4 * sizeof(float);
+  const cl::Buffer& out = host_plane(11, image.rgba.data(), out_bytes, CL_MEM_WRITE_ONLY);
+
+  try {
+    Slot& slot = launch(g.width, g.height, in, out, nullptr, true);
+    wait_read(slot);
+  } catch (...) {
+    // The writes above may still read the caller's memory: not after this returns.
+    context_.queue().finish();
+    throw;
+  }
+  if (in_place_) {
+    // Mapping a CL_MEM_USE_HOST_PTR buffer makes the host memory current: no copy on PoCL.
+    cl_int err = CL_SUCCESS;
+    cl::Event unmapped;
+    void* p = q.enqueueMapBuffer(out, CL_TRUE, CL_MAP_READ, 0, out_bytes, nullptr, nullptr, &err);
+    check(err, "clEnqueueMapBuffer(image)");
+    check(q.enqueueUnmapMemObject(out, p, nullptr, &unmapped), "clEnqueueUnmapMemObject(image)");
+    wait_for(unmapped, "clEnqueueUnmapMemObject(image)");
+  } else {
+    check(q.enqueueReadBuffer(out, CL_TRUE, 0, out_bytes, image.rgba.data()), "clEnqueueReadBuffer(image)");
+  }
+  collect();
 }
 
-void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba) {
+void Renderer::check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const {
   if (g.width <= 0 || g.height <= 0) throw InputError("", "gbuffer", "width and height must be at least 1");
-  const bool own_uv1 = g.u1() != nullptr && g.v1() != nullptr;
-  const cl::Buffer planes[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
-                                 own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
-  // The kernel trusts these sizes: a short buffer would be read or written out of bounds.
   const size_t n = size_t(g.width) * size_t(g.height);
+  if (n > size_t(INT32_MAX) - 64) throw InputError("", "gbuffer", "more than 2^31 pixels");
+  const bool own_uv1 = g.u1() != nullptr && g.v1() != nullptr;
+  const cl::Buffer list[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
+                               own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
+  // The kernel trusts these sizes: a short buffer would be read or written out of bounds.
   auto bytes = [](const cl::Buffer& b, const char* what) {
     size_t size = 0;
     check(b.getInfo(CL_MEM_SIZE, &size), what);
     return size;
   };
-  for (const auto& b : planes) {
+  for (int k = 0; k < 11; ++k) {
+    const cl::Buffer& b = list[k];
     if (b() == nullptr) throw InputError("", "gbuffer", "a device G-buffer plane is null (only uv1 may be)");
     if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * 4)
       throw InputError("", "gbuffer", "a device G-buffer plane holds fewer than width * height values");
+    planes[k] = b;
   }
   if (rgba() == nullptr || bytes(rgba, "clGetMemObjectInfo(image)") < n * 16)
     throw InputError("", "rgba", "the output buffer holds fewer than width * height float4 pixels");
-  launch(g.width, g.height, planes, rgba);
-  check(context_.queue().finish(), "clFinish");
 }
 
-void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba) {
+void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba) {
+  collect();
+  cl::Buffer planes[11];
+  check_device_gbuffer(g, rgba, planes);
+  wait_read(launch(g.width, g.height, planes, rgba, nullptr, true));
+  collect();
+}
+
+cl::Event Renderer::enqueue(const DeviceGBuffer& g, const cl::Buffer& rgba, const std::vector<cl::Event>& wait) {
+  cl::Buffer planes[11];
+  check_device_gbuffer(g, rgba, planes);
+  return launch(g.width, g.height, planes, rgba, &wait, false).kernel;
+}
+
+Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba,
+                                 const std::vector<cl::Event>* wait, bool sync) {
   const size_t n = size_t(width) * size_t(height);
-  if (n > size_t(INT32_MAX) - 64) throw InputError("", "gbuffer", "more than 2^31 pixels");
+  // A full ring: the oldest frame's counters are read (and kept for collect()) first.
+  Slot& slot = (*slots_)[launched_frames_ % kFramesInFlight];
+  if (launched_frames_ - collected_frames_ == kFramesInFlight) fold(slot);
+
   const cl::CommandQueue& q = context_.queue();
   const cl_int zero = 0;
-  check(q.enqueueFillBuffer(counters_, zero, 0, 2 * sizeof(cl_int)), "clEnqueueFillBuffer(counters)");
+  check(q.enqueueFillBuffer(slot.counters, zero, 0, 2 * sizeof(cl_int)), "clEnqueueFillBuffer(counters)");
 
   cl_uint a = 0;
   auto arg = [&](const auto& value) { check(kernel_.setArg(a++, value), "clSetKernelArg"); };
   arg(cl_int(n));
   for (int k = 0; k < 11; ++k) arg(planes[k]);
   arg(rgba);
-  arg(point_lights_);
+  arg(point_lights_.buffer);
   arg(cl_int(n_point_));
-  arg(directional_lights_);
+  arg(directional_lights_.buffer);
   arg(cl_int(n_directional_));
-  arg(spot_lights_);
+  arg(spot_lights_.buffer);
   arg(cl_int(n_spot_));
-  arg(materials_);
+  arg(materials_.buffer);
   arg(cl_int(stats_.materials));
-  arg(texture_info_);
-  arg(texels_);
+  arg(texture_info_.buffer);
+  arg(texels_.buffer);
   arg(cl_float4{{eye_hi_[0], eye_hi_[1], eye_hi_[2], 0}});
   arg(cl_float4{{eye_lo_[0], eye_lo_[1], eye_lo_[2], 0}});
   arg(cl_float4{{ambient_[0], ambient_[1], ambient_[2], 0}});
   arg(cl_float4{{background_[0], background_[1], background_[2], 0}});
-  arg(counters_);
+  arg(slot.counters);
 
   // The work-group size is set, not left to the runtime: PoCL's CPU device otherwise picks up to
   // thousands of work-items per group and keeps their private arrays (the packet's lane
@@ -274,28 +507,96 @@ void Renderer::launch(int width, int height, const cl::Buffer* planes, const cl:
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
   const size_t local = std::min(work_group_size_, packets);
   const size_t global = (packets + local - 1) / local * local;
-  const auto start = std::chrono::steady_clock::now();
-  cl::Event done;
-  check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local), nullptr, &done),
+  slot.start = std::chrono::steady_clock::now();
+  cl::Event kernel, read;
+  check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local),
+                               wait && !wait->empty() ? wait : nullptr, &kernel),
         "clEnqueueNDRangeKernel(shade)");
-  cl_int counts[2] = {0, 0};
-  check(q.enqueueReadBuffer(counters_, CL_TRUE, 0, sizeof(counts), counts), "clEnqueueReadBuffer(counters)");
-
-  if (!launched_) {
-    stats_.first_launch_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    launched_ = true;
+  // Non-blocking: the counts land in the slot, which lives on the heap until the destructor has
+  // waited for this read.
+  const cl_int read_err =
+      q.enqueueReadBuffer(slot.counters, CL_FALSE, 0, sizeof(slot.counts), slot.counts, nullptr, &read);
+  slot.kernel = kernel;
+  slot.read = read;
+  slot.frame = size_t(++launched_frames_);
+  slot.pixels = n;
+  slot.materials = stats_.materials;
+  slot.first = !launched_;
+  slot.sync = sync;
+  slot.pending = true;
+  slot.waited = false;
+  launched_ = true;
+  stats_.frames = slot.frame;
+  if (read_err != CL_SUCCESS) {
+    // The kernel was enqueued: wait for it so that the slot can be taken again.
+    kernel.wait();
+    slot.pending = false;
+    ++collected_frames_;
+    check(read_err, "clEnqueueReadBuffer(counters)");
   }
-  cl_ulong t0 = 0, t1 = 0;
+  return slot;
+}
+
+// Waits for a frame's kernel and counters. A frame that failed on the device is collected (it
+// will give nothing more) and its CLError thrown.
+void Renderer::wait_read(Slot& slot) {
+  if (slot.waited) return;
+  try {
+    wait_for(slot.kernel, "clEnqueueNDRangeKernel(shade)");
+    wait_for(slot.read, "clEnqueueReadBuffer(counters)");
+  } catch (...) {
+    slot.pending = false;
+    ++collected_frames_;
+    throw;
+  }
+  slot.waited = true;
+  slot.done = std::chrono::steady_clock::now();
+}
+
+// Reads the oldest outstanding frame's counters into the statistics; a bad material count is
+// kept for collect() to report.
+void Renderer::fold(Slot& slot) {
+  wait_read(slot);
+  slot.pending = false;
+  ++collected_frames_;
+  stats_.pixels = slot.pixels;
+  stats_.background_pixels = size_t(slot.counts[0]);
+  cl_ulong queued = 0, t0 = 0, t1 = 0;
   stats_.kernel_ms = 0;
-  if (done.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0) == CL_SUCCESS &&
-      done.getProfilingInfo(CL_PROFILING_COMMAND_END, &t1) == CL_SUCCESS)
-    stats_.kernel_ms = double(t1 - t0) * 1e-6;
-  stats_.pixels = n;
-  stats_.background_pixels = size_t(counts[0]);
-  if (counts[1] > 0)
-    throw InputError("", "mat",
-                     std::to_string(counts[1]) + " surface pixels have a material index outside [0, " +
-                         std::to_string(stats_.materials) + ")");
+  const cl::Event& k = slot.kernel;
+  const bool profiled = k.getProfilingInfo(CL_PROFILING_COMMAND_QUEUED, &queued) == CL_SUCCESS &&
+                        k.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0) == CL_SUCCESS &&
+                        k.getProfilingInfo(CL_PROFILING_COMMAND_END, &t1) == CL_SUCCESS;
+  if (profiled) stats_.kernel_ms = double(t1 - t0) * 1e-6;
+  if (slot.first)
+    stats_.first_launch_ms = slot.sync ? std::chrono::duration<double, std::milli>(slot.done - slot.start).count()
+                             : profiled ? double(t1 - queued) * 1e-6
+                                        : 0;
+  if (slot.counts[1] > 0) {
+    if (bad_.frames == 0) {
+      bad_.first_frame = slot.frame;
+      bad_.first_pixels = size_t(slot.counts[1]);
+      bad_.first_materials = slot.materials;
+      bad_.first_sync = slot.sync;
+    }
+    ++bad_.frames;
+    bad_.pixels += size_t(slot.counts[1]);
+  }
+}
+
+const FrameStats& Renderer::collect() {
+  while (collected_frames_ < launched_frames_) fold((*slots_)[collected_frames_ % kFramesInFlight]);
+  if (bad_.frames > 0) {
+    const Bad b = bad_;
+    bad_ = {};
+    std::string what = std::to_string(b.first_pixels) + " surface pixels have a material index outside [0, " +
+                       std::to_string(b.first_materials) + ")";
+    if (!b.first_sync || b.frames > 1) what = "frame " + std::to_string(b.first_frame) + ": " + what;
+    if (b.frames > 1)
+      what += " (" + std::to_string(b.frames) + " frames had such pixels, " + std::to_string(b.pixels) + " in all)";
+    throw InputError("", "mat", what);
+  }
+  return stats_;
 }
 
 }  // namespace clshade

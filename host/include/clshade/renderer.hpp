@@ -1,7 +1,15 @@
 #pragma once
-// The deferred lighting pass: a scene uploaded to a device, shading G-buffers into images.
+// The deferred lighting pass: a scene uploaded to a device, shading G-buffers into images, frame
+// after frame. The scene's frame state (eye, lights, ambient, background, material colours,
+// textures) can change between frames without a rebuild; only a change of what the kernel
+// variant depends on (KernelConfig::build_options()) builds, or takes from the cache, another
+// kernel.
+#include <array>
+#include <chrono>
 #include <cstddef>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "clshade/context.hpp"
 #include "clshade/gbuffer.hpp"
@@ -21,32 +29,108 @@ struct DeviceGBuffer {
 };
 
 struct FrameStats {
+  // The last frame collected: by shade(), or by collect() (or a later shade()) after enqueue().
   std::size_t pixels = 0;
   std::size_t background_pixels = 0;  // counted by the kernel
+  double kernel_ms = 0;  // from OpenCL profiling events (0 if the queue has no profiling)
+
+  // The scene as last given (constructor, update(), set_lights()).
   std::size_t lights = 0;
   std::size_t materials = 0;
+
+  // The kernel in use.
   std::string device;
   int lanes = 0;
   std::string build_options;
-  double build_ms = 0;   // getting the program when the renderer was made (0: from memory)
+  double build_ms = 0;   // getting the program when the renderer was made or last rebuilt (0: from memory)
   std::string program_source;  // "built", "memory cache" or "disk cache"
-  // The first launch's wall time: PoCL compiles a kernel's work-group function at its first
-  // launch (and caches that itself), so this is part of the cost of a new variant.
+  // The first launch of the kernel in use: PoCL compiles a kernel's work-group function at its
+  // first launch (and caches that itself), so this is part of the cost of a new variant. Wall
+  // time from enqueueing to the counters' read-back when shade() made that launch; from the
+  // profiling events (queued to end) when enqueue() did.
   double first_launch_ms = 0;
-  double kernel_ms = 0;  // the last launch, from OpenCL profiling events
+
+  // The per-frame API.
+  bool rebuilt = false;      // the last update() or set_lights() changed the kernel variant
+  std::size_t rebuilds = 0;  // how many changes of the scene did, since the renderer was made
+  std::size_t frames = 0;    // frames launched (shade() and enqueue()), since the renderer was made
+  // OpenCL buffers this renderer created, since it was made: its scene arrays and counters at
+  // construction, a scene array grown past its capacity, host G-buffer planes and images whose
+  // address or size changed. A steady frame loop leaves it unchanged.
+  std::size_t buffers_created = 0;
+  std::size_t texture_uploads = 0;  // writes of the textures to the device (1 at construction)
 };
 
-// Holds a reference to its Context, which must outlive it.
+// Thread safety: a Renderer is used by one thread at a time (no call of it may overlap another,
+// const ones included). Renderers on one Context may run on different threads: the context's
+// program cache is locked, every renderer has its own kernel object and buffers, and each waits
+// only for its own commands' events. They share the context's command queue (OpenCL makes
+// enqueueing thread-safe), so their commands run one after another in the order enqueued; a
+// Context per thread, over the same cl::Context, gives each its own queue.
+// Context::set_disk_cache() is not locked: call it before the context is shared.
+//
+// The context's queue must be in order: the renderer relies on it to order its uploads, its
+// launches and their read-backs without events between them. A queue with
+// CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE in its CL_QUEUE_PROPERTIES is refused at construction.
+//
+// Holds a reference to its Context, which must outlive it. Movable (not while another thread
+// uses it), not copyable. The destructor waits for the renderer's outstanding frames.
 class Renderer {
  public:
-  // Builds (or takes from the context's cache) the kernel for the scene and uploads its
-  // lights, materials and textures. Throws InputError on an invalid scene.
+  // Builds (or takes from the context's cache) the kernel for the scene, in `variant`
+  // (Specialised by default), and uploads its lights, materials and textures. Throws InputError
+  // on an invalid scene, Error if the context's queue is out of order.
   Renderer(Context& context, const Scene& scene);
+  Renderer(Context& context, const Scene& scene, Variant variant);
+  // With an explicit configuration, used as given until the first change of the scene. The
+  // configuration pins the lanes and the variant: update() and set_lights() derive the features
+  // from the new scene as kernel_config(scene, context, config.variant) with config.lanes, and
+  // rebuild if that gives other build options than the kernel in use. So an explicit config that
+  // kernel_config() made (other lanes allowed) is kept through changes of the frame state; a
+  // hand-edited feature set is replaced, with a rebuild reported in FrameStats, by the first
+  // update() or set_lights().
   Renderer(Context& context, const Scene& scene, const KernelConfig& config);
+  ~Renderer();
+  Renderer(Renderer&&) noexcept;
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+  Renderer& operator=(Renderer&&) = delete;
 
+  // --- Changing the scene between frames -------------------------------------------------------
+  // Takes the new scene's frame state: eye, ambient, background, lights (any count and fields),
+  // materials (any count and fields) and textures. Validates it first (validate_scene: throws
+  // InputError and changes nothing). Rebuilds only if the variant's build options for the new
+  // scene differ from the current ones (a light type or specular model appearing or going, a
+  // constant shininess changing, the attenuation becoming per light, one material becoming
+  // several, ...); stats().rebuilt says whether it did. The light count is never part of the
+  // variant. Lights and materials are written into the existing device buffers
+  // (enqueueWriteBuffer), which grow geometrically when they are too small. Textures are written
+  // only if they differ from the ones on the device, compared by value: what would be uploaded
+  // (size, filter, wrap, flip_y and every texel as a float, bit for bit); the path and colour
+  // space are not looked at. A scene's geometry and gbuffer path are not used (only validated).
+  //
+  // A CLError part-way (an upload or a build that OpenCL refuses) may leave part of the new
+  // state taken; a BuildError leaves the old kernel in use.
+  //
+  // Frames enqueued before an update() shade with the scene as it was when they were enqueued.
+  // The renderer keeps its own copy of the scene (textures as the float texels uploaded): the
+  // caller's scene may change or go away after the call.
+  void update(const Scene& scene);
+  // Cheaper changes: no texture comparison, no material upload (but for a rebuild that
+  // renumbers the materials' constant loops). set_eye() never rebuilds; set_lights() rebuilds
+  // when update() with those lights would. Both validate first (InputError, nothing changed).
+  void set_eye(const Vec3& eye);
+  void set_lights(const std::vector<Light>& lights);
+
+  // --- Synchronous frames ----------------------------------------------------------------------
   // Host memory in, host memory out. On a CPU device the G-buffer's planes and the image are
-  // used in place by the device (CL_MEM_USE_HOST_PTR): no copy. Throws InputError if a surface
-  // pixel's material index is out of range.
+  // used in place by the device (CL_MEM_USE_HOST_PTR): no copy. The buffer objects over them are
+  // kept from frame to frame and made again only when a plane's address or size changes (so
+  // keep the same GBuffer and Image from frame to frame). Elsewhere, and on a CPU device with
+  // CLSHADE_HOST_BUFFERS=copy in the environment when the renderer was made, device buffers are
+  // made once (again only when a larger G-buffer comes) and written each frame. Throws
+  // InputError if a surface pixel's material index is out of range. First collects the frames
+  // that enqueue() left outstanding, so it throws their errors (collect()) before shading.
   Image shade(const GBuffer& gbuffer);
   // The same into `image` (resized if its size differs): a caller that shades many frames
   // keeps one image, and tests poison it before the launch.
@@ -54,24 +138,113 @@ class Renderer {
 
   // Device buffers in and out, no copy: `rgba` must hold width * height float4 (RGBA). Waits
   // for the kernel to finish. Throws InputError if a surface pixel's material index is out of
-  // range (the pixel is shaded with material 0 meanwhile).
+  // range (the pixel is shaded with material 0 meanwhile). Collects outstanding frames first.
   void shade(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba);
+
+  // --- Asynchronous frames ---------------------------------------------------------------------
+  // Enqueues the frame on the context's queue and returns without waiting: the kernel runs after
+  // the events in `wait` and after everything enqueued on the queue before (it is in order). The
+  // returned event completes when `rgba` is written; until then the caller must not write the
+  // G-buffer's buffers nor use `rgba` otherwise (OpenCL keeps the buffers alive meanwhile). The
+  // frame's counters (background pixels, bad material indices) are read back by a non-blocking
+  // read into a ring of slots: up to kFramesInFlight frames are outstanding; enqueueing one more
+  // waits for the oldest's read-back.
+  //
+  // How errors reach the caller:
+  //  - Wrong arguments (a null plane, a buffer shorter than width * height values, an empty or
+  //    too large G-buffer) throw InputError from enqueue() itself; nothing is enqueued.
+  //  - An OpenCL call that fails while enqueueing throws CLError from enqueue().
+  //  - A surface pixel whose material index is out of range in the caller's buffers is found on
+  //    the device: the kernel shades it with material 0 and counts it. collect() (or the next
+  //    shade(), which calls it) throws InputError (key "mat") once it has waited for every
+  //    outstanding frame: the message names the first such frame by its number (frames are
+  //    numbered from 1 in launch order; FrameStats::frames is the latest) and its count of
+  //    pixels, and how many frames and pixels were bad in all. The frames are collected all the
+  //    same: the renderer stays usable and the next collect() reports only newer frames.
+  //  - A command that fails on the device (a negative execution status) throws CLError from the
+  //    call that waits for it: collect(), shade(), enqueue() reusing its slot, or update() /
+  //    set_lights() waiting for an upload's staging memory.
+  // Returns the event of the kernel; waiting for it does not collect the statistics.
+  cl::Event enqueue(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, const std::vector<cl::Event>& wait = {});
+  // Waits for every outstanding frame, folds their counters into stats() (pixels, background,
+  // kernel time: the latest frame's) and throws as said above. Returns stats().
+  const FrameStats& collect();
+  std::size_t outstanding() const { return std::size_t(launched_frames_ - collected_frames_); }
+  static constexpr std::size_t kFramesInFlight = 4;
 
   const FrameStats& stats() const { return stats_; }
   const KernelConfig& config() const { return config_; }
+  Variant variant() const { return config_.variant; }
 
  private:
-  void launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba);
+  // A device array of the scene (lights of one type, materials, texture info, texels): a buffer
+  // of `capacity` bytes, and the event of the last write from its host staging memory, which
+  // must stay unchanged until that write is done.
+  struct Array {
+    cl::Buffer buffer;
+    std::size_t capacity = 0;
+    cl::Event written;
+  };
+  // One frame's counters on the device and their host copy, in flight or collected.
+  struct Slot {
+    cl::Buffer counters;
+    cl_int counts[2] = {0, 0};  // background pixels, bad material indices
+    cl::Event kernel, read;
+    std::size_t frame = 0, pixels = 0, materials = 0;
+    bool pending = false;  // launched, not yet collected
+    bool waited = false;   // its kernel and read are done
+    bool first = false, sync = false;
+    std::chrono::steady_clock::time_point start, done;
+  };
+  // A host G-buffer plane or image as the device sees it.
+  struct HostPlane {
+    const void* ptr = nullptr;
+    std::size_t bytes = 0;
+    cl::Buffer buffer;
+  };
+  struct Bad {
+    std::size_t frames = 0, pixels = 0, first_frame = 0, first_pixels = 0, first_materials = 0;
+    bool first_sync = false;
+  };
+
+  void use_config(const KernelConfig& config);
+  KernelConfig derive(const Scene& scene) const;
+  void adopt_config(const Scene& scene);  // the rebuild decision
+  void upload_lights(const std::vector<Light>& lights);
+  void upload_materials(const std::vector<Material>& materials);
+  void upload_textures(const std::vector<Texture>& textures, bool force);
+  void set_frame_constants(const Scene& scene);
+  void write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what);
+  const cl::Buffer& host_plane(int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
+  void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const;
+  Slot& launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba,
+               const std::vector<cl::Event>* wait, bool sync);
+  void wait_read(Slot& slot);
+  void fold(Slot& slot);
+  void wait_all() noexcept;
 
   Context& context_;
   KernelConfig config_;
+  int lanes_ = 16;        // pinned for the renderer's life
+  bool in_place_ = true;  // host planes used in place (CL_MEM_USE_HOST_PTR)
   cl::Kernel kernel_;
-  cl::Buffer point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_, counters_;
   size_t work_group_size_ = 1;
-  bool launched_ = false;
+  bool launched_ = false;  // the kernel in use has been launched
+
+  // The scene as last given, without the texels (for set_lights()' checks and the variant).
+  Scene scene_;
+  Array point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_;
+  std::vector<float> point_staging_, directional_staging_, spot_staging_, material_staging_;
+  std::vector<cl_int4> info_staging_;     // also what is on the device: compared by update()
+  std::vector<cl_float4> texel_staging_;  // likewise
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
+
+  std::array<HostPlane, 12> host_planes_;  // 10 float planes, material, image
+  std::unique_ptr<std::array<Slot, kFramesInFlight>> slots_;  // on the heap: reads land there
+  unsigned long long launched_frames_ = 0, collected_frames_ = 0;
+  Bad bad_;
   FrameStats stats_;
 };
 
