@@ -1,6 +1,7 @@
 // clshade inside another program: the program makes its own G-buffer in memory (an analytic
 // sphere over a plane, ray-cast per pixel below), builds the scene in code, shades a few frames
-// with a moving light and eye, and writes the last frame as a PNG.
+// with a moving light and eye through one Renderer (update() per frame: no rebuild, no new
+// buffer), and writes the last frame as a PNG.
 //
 //   embed [OUT.png]     (default embed.png; the device: CLSHADE_DEVICE, else PoCL's CPU device)
 #include <clshade/context.hpp>   // clshade::clshade (core)
@@ -80,6 +81,10 @@ int main(int argc, char** argv) {
     light.attenuation = {1, 0, 0.01};
     scene.lights = {light};
 
+    // One renderer for every frame: its kernel is built (or taken from the cache) once. The
+    // G-buffer and image are kept from frame to frame, so on a CPU device the buffers over them
+    // are made once too.
+    clshade::Renderer renderer(context, scene);
     clshade::GBuffer g(320, 240);
     clshade::Image image;
     const int frames = 4;
@@ -91,11 +96,10 @@ int main(int argc, char** argv) {
       scene.eye = {6 * std::sin(b), 4.5, 6 * std::cos(b)};
       fill_gbuffer(g, scene.eye, {0, 0.5, 0});
 
-      // TODO(per-frame API): one Renderer for all frames, updating the eye and the lights.
-      // A new Renderer per frame re-uploads the scene; its kernel comes from the context's cache.
-      clshade::Renderer renderer(context, scene);
+      renderer.update(scene);  // new eye and light: uploaded, nothing rebuilt
       renderer.shade(g, image);
-      std::printf("frame %d: %.3f ms kernel\n", k, renderer.stats().kernel_ms);
+      const clshade::FrameStats& s = renderer.stats();
+      std::printf("frame %d: %.3f ms kernel%s\n", k, s.kernel_ms, s.rebuilt ? " (rebuilt)" : "");
     }
 
     clshade::write_image(image, out);  // 8-bit sRGB PNG (clshade::io)
