@@ -136,16 +136,34 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, vec3N L, floatN scale, fl
     const vec3N Hv = v3_add(L, sf->V);
     const floatN h2 = v3_dot(Hv, Hv);
     const intN h_valid = h2 > 0.0f;  // L + V = 0: no halfway vector
-    // |L + V| below 2^-50 gives H no meaningful direction in float; the clamp keeps rsqrt_fast
-    // in its range (the reference marks such pixels as ill-conditioned).
-    const floatN inv_h = rsqrt_fast(fmax(h2, 0x1p-100f));
-    const vec3N H = v3_scale(Hv, inv_h);
     if (blinn) {
-      const floatN p = select((floatN)(0.0f), specular_power(blinn_phong_t(sf->n, H), sf->s, sf->s_int, S), h_valid);
+      // max(n.H, 0)^s = (c^2)^(s/2) with c = n.W / |W|, W = L + V, H = W / |W|: no square root.
+      // 1 - c^2 = |W_t|^2 / |W|^2, W_t = W - n (n.W) the part of W across n, is formed without
+      // cancellation where the highlight peaks, so the power takes it in "one minus" form
+      // (pow_one_minus_int, pow_one_minus). An odd integer s takes one more factor c.
+      const floatN nW = nL + sf->nV;
+      const vec3N Wt = v3_fma(sf->n, -nW, Hv);
+      const floatN u2 = fmin(v3_dot(Wt, Wt) / h2, 1.0f);
+      floatN p;
+      const int si = S >= 0 ? S : sf->s_int;
+      if (si >= 0) {
+        p = pow_one_minus_int(u2, si >> 1);
+        // The odd factor as n.W / |W|, accurate where c is small (sqrt(1 - u2) is not).
+        if (si & 1) p = p * (nW * rsqrt_fast(fmax(h2, 0x1p-100f)));
+      } else {
+        p = pow_one_minus(u2, 0.5f * sf->s);
+      }
+      // SPEC: max(n.H, 0)^s is 0 where n.H <= 0, except 0^0 = 1.
+      const intN zero_power = si == 0 || (si < 0 && sf->s == 0.0f) ? (intN)(-1) : (intN)(0);
+      p = select((floatN)(0.0f), p, h_valid & ((nW > 0.0f) | zero_power));
       spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_BLINN_PHONG) : p;
     }
 #if HAS_COOK_TORRANCE
     if (ct) {
+      // |L + V| below 2^-50 gives H no meaningful direction in float; the clamp keeps rsqrt_fast
+      // in its range (the reference marks such pixels as ill-conditioned).
+      const floatN inv_h = rsqrt_fast(fmax(h2, 0x1p-100f));
+      const vec3N H = v3_scale(Hv, inv_h);
       const vec3N F = cook_torrance(sf->n, H, 0.5f * h2 * inv_h, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2,
                                     sf->ct_norm, sf->f0);
       intN on = front;
