@@ -36,10 +36,23 @@ inline floatN rsqrt_fast(floatN x) {
 // rounding where the squared length lies in [2^-100, 2^100] (lengths in about [1e-15, 1e15]).
 // Lanes outside that range are flagged in *bad (their result is meaningless) for the caller to
 // redo with direction_to: a light loop tests the flags once, after all its lights.
+//
+// Which reciprocal square root is a schedule choice (RSQRT_NEWTON, kernel_config.cpp): PoCL's
+// rsqrt() is a square root and a division, which run on the divider while the light loop's other
+// work keeps the FMA pipes busy; on the AMD EPYC of docs/PERFORMANCE.md that measured 10% faster
+// than rsqrt_fast's twelve FMA-pipe operations. Where the divider is slow (Skylake-class Xeons)
+// CLSHADE_RSQRT=newton selects rsqrt_fast. Both are within float rounding.
+#ifndef RSQRT_NEWTON
+#define RSQRT_NEWTON 0
+#endif
 inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
   const floatN d2 = v3_dot(d, d);
   *bad = *bad | (d2 < 0x1p-100f) | (d2 > 0x1p100f);
+#if RSQRT_NEWTON
   const floatN inv = rsqrt_fast(d2);
+#else
+  const floatN inv = rsqrt(d2);
+#endif
   *length = d2 * inv;
   return v3_scale(d, inv);
 }

@@ -48,6 +48,13 @@ constexpr int kMaxCases = 8;  // kernels/shade.cl's switch has this many constan
 
 int kernel_model_id(const Material& m) { return model_id(m); }
 
+static bool rsqrt_newton_from_environment() {
+  const char* env = std::getenv("CLSHADE_RSQRT");
+  if (!env || !*env || std::string(env) == "hardware") return false;
+  if (std::string(env) == "newton") return true;
+  throw Error(std::string("CLSHADE_RSQRT=") + env + ": expected hardware or newton");
+}
+
 std::string KernelConfig::build_options() const {
   std::ostringstream o;
   o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DHAS_PHONG=" << phong << " -DHAS_BLINN_PHONG=" << blinn_phong
@@ -56,7 +63,7 @@ std::string KernelConfig::build_options() const {
     << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights
     << " -DHAS_DIRECTIONAL=" << directional_lights << " -DHAS_SPOT=" << spot_lights
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DONE_MATERIAL=" << one_material
-    << " -DN_CASES=" << cases.size();
+    << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton;
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
   return o.str();
@@ -67,6 +74,7 @@ std::string KernelConfig::describe() const {
   auto yes = [](bool b) { return b ? "yes" : "no"; };
   o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
   o << "pixels per item    " << lanes << "\n";
+  o << "light rsqrt        " << (rsqrt_newton ? "newton (CLSHADE_RSQRT)" : "hardware") << "\n";
   o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
     << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
   o << "light types        " << (point_lights ? "point " : "") << (directional_lights ? "directional " : "")
@@ -89,6 +97,7 @@ std::string KernelConfig::describe() const {
 KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant) {
   KernelConfig c;
   c.lanes = lanes_for(context);
+  c.rsqrt_newton = rsqrt_newton_from_environment();
   c.variant = variant;
   if (variant == Variant::General) return c;  // every feature, shininess at run time
 

@@ -26,6 +26,9 @@ constexpr int kMaxConstantShininess = 4096;
 struct KernelConfig {
   int lanes = 16;  // pixels per work-item, in OpenCL vector types: 1 (GPU), 2, 4, 8 or 16
   Variant variant = Variant::General;
+  // How light directions take 1/sqrt: PoCL's rsqrt() (a square root and a division, on the
+  // divider) or Newton-Raphson on the FMA pipes; CLSHADE_RSQRT=newton|hardware (default).
+  bool rsqrt_newton = false;
 
   // Features the scene uses; a kernel leaves out what is false. Nearest filtering and repeat
   // wrapping are the base that the others select from.
