@@ -62,7 +62,11 @@ inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
 inline vec3N direction_to(vec3N d, vec3N fallback, floatN* length) {
   const floatN d2 = v3_dot(d, d);
   if (ANY((d2 < 0x1p-100f) | (d2 > 0x1p100f))) return normalize_scaled(d, fallback, length);
+#if RSQRT_NEWTON
   const floatN inv = rsqrt_fast(d2);
+#else
+  const floatN inv = rsqrt(d2);
+#endif
   *length = d2 * inv;
   return v3_scale(d, inv);
 }

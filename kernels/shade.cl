@@ -246,19 +246,21 @@ __kernel void shade(const int n_pixels,
   // Background lanes (and the error lanes) take the material of the packet's first surface lane,
   // so that a packet at a silhouette against the sky still has one material: their result is
   // replaced at the end anyway.
-  {
-    int mm[LANES], skip[LANES];
+  const intN skip = bg | bad_material;
+  const bool any_skip = ANY(skip);
+  if (any_skip) {
+    int mm[LANES], sk[LANES];
     VSTOREI(m, 0, mm);
-    VSTOREI(bg | bad_material, 0, skip);
+    VSTOREI(skip, 0, sk);
     int first = 0;
     for (int k = LANES - 1; k >= 0; --k)
-      if (!skip[k]) first = mm[k];
-    m = select(m, (intN)(first), bg | bad_material);
+      if (!sk[k]) first = mm[k];
+    m = select(m, (intN)(first), skip);
   }
 
   // Statistics the host reports: background pixels, and surface pixels whose material index is
   // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
-  {
+  if (any_skip) {
     const int count = min(LANES, n_pixels - base);
     const int count_bg = count_lanes(bg, count), count_bad = count_lanes(bad_material, count);
     if (count_bg) atomic_add(&counters[0], count_bg);

@@ -144,7 +144,7 @@ void Renderer::use_config(const KernelConfig& config) {
   // Nothing has changed yet: a failure above leaves the renderer as it was.
   kernel_ = kernel;
   config_ = config;
-  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 8 : 64, max_group));
+  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 32 : 64, max_group));
   launched_ = false;
   stats_.lanes = config_.lanes;
   stats_.build_options = options;
@@ -503,7 +503,9 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   // thousands of work-items per group and keeps their private arrays (the packet's lane
   // buffers, about 2 KiB) on one thread's stack, which overflowed at 641 x 479 pixels. On a CPU
   // a group is the unit one thread takes, and each work-item is already a packet of LANES
-  // pixels, so small groups lose nothing. The global size is padded; extra work-items return.
+  // pixels: 32 per group (64 KiB of stack at most) measured 5-10% faster than 8 on frames where
+  // the per-pixel work dominates (docs/PERFORMANCE.md). The global size is padded; extra
+  // work-items return.
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
   const size_t local = std::min(work_group_size_, packets);
   const size_t global = (packets + local - 1) / local * local;
