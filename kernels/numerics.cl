@@ -45,9 +45,7 @@ inline floatN rsqrt_fast(floatN x) {
 #ifndef RSQRT_NEWTON
 #define RSQRT_NEWTON 0
 #endif
-inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
-  const floatN d2 = v3_dot(d, d);
-  *bad = *bad | (d2 < 0x1p-100f) | (d2 > 0x1p100f);
+inline vec3N scale_by_rsqrt(vec3N d, floatN d2, floatN* length) {
 #if RSQRT_NEWTON
   const floatN inv = rsqrt_fast(d2);
 #else
@@ -56,19 +54,18 @@ inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
   *length = d2 * inv;
   return v3_scale(d, inv);
 }
+inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
+  const floatN d2 = v3_dot(d, d);
+  *bad = *bad | (d2 < 0x1p-100f) | (d2 > 0x1p100f);
+  return scale_by_rsqrt(d, d2, length);
+}
 
 // The same, exact for every finite d: packets where some lane is outside the fast range take
 // normalize_scaled; a zero d gives `fallback`.
 inline vec3N direction_to(vec3N d, vec3N fallback, floatN* length) {
   const floatN d2 = v3_dot(d, d);
   if (ANY((d2 < 0x1p-100f) | (d2 > 0x1p100f))) return normalize_scaled(d, fallback, length);
-#if RSQRT_NEWTON
-  const floatN inv = rsqrt_fast(d2);
-#else
-  const floatN inv = rsqrt(d2);
-#endif
-  *length = d2 * inv;
-  return v3_scale(d, inv);
+  return scale_by_rsqrt(d, d2, length);
 }
 
 // log2(1 - t) for t in [0, 1], a few ulp of the result, vectorized and without a division
