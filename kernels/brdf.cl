@@ -20,10 +20,6 @@ inline floatN phong_t(vec3N n, vec3N L, vec3N V, floatN nL) {
   return one_minus_cos(R, V);
 }
 
-// Blinn-Phong: S = max(n.H, 0)^s = (1 - t)^s, t = 1 - n.H; 0 where L + V = 0 (the caller masks
-// with h_valid).
-inline floatN blinn_phong_t(vec3N n, vec3N H) { return one_minus_cos(n, H); }
-
 // Cook-Torrance with Beckmann D, Schlick F and the V-cavity G, S = D F G / (4 n.V); RGB because
 // F is. inv_m2 = 1 / m^2 and norm = 1 / (pi m^2) come from the host in double.
 //  - c = n.H is taken as 1 - |n - H|^2 / 2 and 1 - c^2 as t (2 - t): the Beckmann exponent

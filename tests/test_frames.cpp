@@ -72,20 +72,7 @@ void next_frame(Random& r, Scene& s, size_t lights) {
 struct DeviceCopy {
   DeviceGBuffer d;
   explicit DeviceCopy(const GBuffer& g) {
-    const cl::Context& ctx = context().context();
-    auto buffer = [&](const auto& v) {
-      cl_int err = CL_SUCCESS;
-      cl::Buffer b(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]),
-                   const_cast<void*>(static_cast<const void*>(v.data())), &err);
-      EXPECT_EQ(err, CL_SUCCESS);
-      return b;
-    };
-    d.width = g.width;
-    d.height = g.height;
-    d.px = buffer(g.px), d.py = buffer(g.py), d.pz = buffer(g.pz);
-    d.nx = buffer(g.nx), d.ny = buffer(g.ny), d.nz = buffer(g.nz);
-    d.u0 = buffer(g.u0), d.v0 = buffer(g.v0), d.u1 = buffer(g.u1), d.v1 = buffer(g.v1);
-    d.material = buffer(g.material);
+    d = upload_gbuffer(g);
   }
 };
 

@@ -398,18 +398,7 @@ TEST(KernelDeviceBuffers, SameAsHostPath) {
 
   const cl::Context& ctx = context().context();
   cl_int err = CL_SUCCESS;
-  auto buffer = [&](const auto& v) {
-    cl::Buffer b(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(v[0]), const_cast<void*>(static_cast<const void*>(v.data())), &err);
-    EXPECT_EQ(err, CL_SUCCESS);
-    return b;
-  };
-  DeviceGBuffer d;
-  d.width = g.width;
-  d.height = g.height;
-  d.px = buffer(g.px), d.py = buffer(g.py), d.pz = buffer(g.pz);
-  d.nx = buffer(g.nx), d.ny = buffer(g.ny), d.nz = buffer(g.nz);
-  d.u0 = buffer(g.u0), d.v0 = buffer(g.v0), d.u1 = buffer(g.u1), d.v1 = buffer(g.v1);
-  d.material = buffer(g.material);
+  DeviceGBuffer d = upload_gbuffer(g);
   cl::Buffer out(ctx, CL_MEM_READ_WRITE, g.pixels() * 16, nullptr, &err);
   ASSERT_EQ(err, CL_SUCCESS);
   const cl_float nan = NAN;
