@@ -147,6 +147,25 @@ inline floatN pow_one_minus(floatN t, floatN s) {
 // S may also be a value known only at run time but the same for every lane (a packet's
 // material): the loop then runs over S's bits with branches that take the same way for every
 // light, and costs a few scalar instructions per squaring.
+// One step of the power at exponent bit b: squaring (compensated while b > first_plain), then one
+// more factor c where S's bit b is set.
+#define POW_STEP(b)                                                    \
+  if ((b) < top) {                                                     \
+    if ((b) > first_plain) {                                           \
+      floatN p = h * h;                                                \
+      l = fma(h, l + l, fma(h, h, -p));                                \
+      h = p;                                                           \
+      if ((S >> (b)) & 1) {                                            \
+        p = h * c;                                                     \
+        l = fma(h, c_lo, fma(l, c, fma(h, c, -p)));                    \
+        h = p;                                                         \
+      }                                                                \
+    } else {                                                           \
+      if ((b) == first_plain && top > 2) h = h + l;                    \
+      h = h * h;                                                       \
+      if ((S >> (b)) & 1) h = h * c;                                   \
+    }                                                                  \
+  }
 inline ALWAYS_INLINE floatN pow_one_minus_int(floatN t, const int S) {
   if (S == 0) return (floatN)(1.0f);  // SPEC: 0^0 = 1
   const floatN c = 1.0f - t;
@@ -154,24 +173,19 @@ inline ALWAYS_INLINE floatN pow_one_minus_int(floatN t, const int S) {
   const int top = 31 - clz(S);  // the highest set bit
   const int first_plain = min(top - 1, 2);
   floatN h = c, l = c_lo;
-  for (int b = top - 1; b >= 0; --b) {
-    if (b > first_plain) {
-      floatN p = h * h;
-      l = fma(h, l + l, fma(h, h, -p));
-      h = p;
-      if ((S >> b) & 1) {
-        p = h * c;
-        l = fma(h, c_lo, fma(l, c, fma(h, c, -p)));
-        h = p;
-      }
-    } else {
-      if (b == first_plain && top > 2) h = h + l;
-      h = h * h;
-      if ((S >> b) & 1) h = h * c;
+  if (__builtin_constant_p(S)) {
+    // A compile-time S: written out (S <= 4096, bit 12), so that every test folds away. LLVM
+    // did not unroll the loop below for a constant S, and its counter cost a tenth of a frame.
+    POW_STEP(11) POW_STEP(10) POW_STEP(9) POW_STEP(8) POW_STEP(7) POW_STEP(6)
+    POW_STEP(5) POW_STEP(4) POW_STEP(3) POW_STEP(2) POW_STEP(1) POW_STEP(0)
+  } else {
+    for (int b = top - 1; b >= 0; --b) {
+      POW_STEP(b)
     }
   }
   return h;
 }
+#undef POW_STEP
 
 // SPEC's attenuation min(1 / (c1 + c2 d + c3 d^2), 1), in Horner form so that c3 = 0 with a huge
 // d gives 0, not 0 * inf. A zero denominator gives 1 / 0 = inf and then 1, as SPEC asks.
