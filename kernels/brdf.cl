@@ -13,13 +13,6 @@ inline floatN one_minus_cos(vec3N a, vec3N b) {
   return fmin(0.5f * v3_dot(d, d), 1.0f);
 }
 
-// Phong 1975: R = 2 (n.L) n - L, S = max(R.V, 0)^s = (1 - t)^s with t = 1 - R.V from
-// one_minus_cos. The caller raises it to s (at run time or as a compile-time constant).
-inline floatN phong_t(vec3N n, vec3N L, vec3N V, floatN nL) {
-  const vec3N R = v3_sub(v3_scale(n, 2.0f * nL), L);
-  return one_minus_cos(R, V);
-}
-
 // Cook-Torrance with Beckmann D, Schlick F and the V-cavity G, S = D F G / (4 n.V); RGB because
 // F is. inv_m2 = 1 / m^2 and norm = 1 / (pi m^2) come from the host in double.
 //  - c = n.H is taken as 1 - |n - H|^2 / 2 and 1 - c^2 as t (2 - t): the Beckmann exponent

@@ -65,6 +65,7 @@ enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 
 // What the light loops need to know of the surface at each lane.
 typedef struct {
   vec3N n, V;
+  vec3N R_V;  // V mirrored about n, 2 (n.V) n - V: Phong's R.V is L.R_V
   floatN nV, rcp_nV;
   floatN s;  // shininess
   int s_int;  // the shininess where it is an integer in [0, 4096] (the same for every lane), else -1
@@ -87,16 +88,43 @@ inline vec3N material_rgb(__global const float* restrict materials, const int* i
             material_param(materials, idx, uniform, p + 2));
 }
 
-// A point or spot light's L (into *L) and f_att (returned), from the first 14 floats of its
-// record: Q - P as (hi - P) + lo; a light at the point has L = n; constant attenuation is one
-// number the host computed.
-// ROBUST (a compile-time constant) 0: the fast direction, lanes outside its range flagged in
-// *bad; 1: exact for every input (a light at the point, or 1e30 away).
-inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N n, vec3N* L, const int ROBUST,
-                                         intN* bad) {
+// The way to a light from the lanes' points: D = Q - P, not normalised, its length d and 1 / d.
+// The terms below take what they need of these: the diffuse term n.D / d, Phong and Blinn-Phong
+// scale-free forms of D (no unit L, so the division 1 / d runs beside them, not before them);
+// only Cook-Torrance and a spot's cone form L = D / d. Directional lights and the exact path
+// pass a unit D with d = 1.
+typedef struct {
+  vec3N D;
+  floatN d, inv;
+} Toward;
+
+// A point or spot light's D and f_att (returned), from the first 14 floats of its record: Q - P
+// as (hi - P) + lo; constant attenuation is one number the host computed.
+// ROBUST (a compile-time constant) 0: the fast path, exact to float rounding where d^2 lies in
+// [2^-100, 2^100]; the range of d^2 over the lights is kept in *lo and *hi, and a packet where
+// it leaves that range is shaded again with 1: exact for every input (a light at the point has
+// L = n, a light 1e30 away is scaled before its length is taken).
+inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N n, Toward* w, const int ROBUST,
+                                         floatN* lo, floatN* hi) {
   const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
   floatN d;
-  *L = ROBUST ? direction_to(D, n, &d) : direction_fast(D, &d, bad);
+  if (ROBUST) {
+    w->D = direction_to(D, n, &d);
+    w->d = w->inv = (floatN)(1.0f);
+  } else {
+    const floatN d2 = v3_dot(D, D);
+    *lo = fmin(*lo, d2);
+    *hi = fmax(*hi, d2);
+    w->D = D;
+#if RSQRT_NEWTON
+    w->inv = rsqrt_fast(d2);
+    d = d2 * w->inv;
+#else
+    d = sqrt(d2);
+    w->inv = 1.0f / d;
+#endif
+    w->d = d;
+  }
 #if CONST_ATTENUATION
   return (floatN)(l[12]);
 #else
@@ -112,66 +140,74 @@ inline ALWAYS_INLINE floatN specular_power(floatN t, floatN s, int s_int, const 
   return s_int >= 0 ? pow_one_minus_int(t, s_int) : pow_one_minus(t, s);
 }
 
-// Adds one light's terms: `scale` is f_att (times the spot factor), L the unit direction to it.
+// Adds one light's terms: `scale` is f_att (times the spot factor), w the way to the light.
 // MODEL and S are compile-time constants (see SPEC_MIXED): the branches on them fold away.
-inline ALWAYS_INLINE void add_light(const Surface* sf, vec3N L, floatN scale, float ir, float ig, float ib,
+inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN scale, float ir, float ig, float ib,
                                     vec3N* diffuse, vec3N* specular, const int MODEL, const int S) {
-  const floatN nL = v3_dot(sf->n, L);
-  const intN front = nL > 0.0f;  // SPEC: no highlight from a light behind the surface
+  const floatN nD = v3_dot(sf->n, w->D);  // d n.L
+  const intN front = nD > 0.0f;  // SPEC: no highlight from a light behind the surface
   const vec3N Ip = v3s(ir, ig, ib);
-  *diffuse = v3_fma(Ip, scale * fmax(nL, 0.0f), *diffuse);
+  *diffuse = v3_fma(Ip, fmax(nD, 0.0f) * (scale * w->inv), *diffuse);
   if (MODEL == SPEC_NONE) return;
 
   floatN spec = 0.0f;
 #if HAS_PHONG
   if (MODEL == SPEC_PHONG || (MODEL == SPEC_MIXED && sf->any_phong)) {
-    const floatN p = specular_power(phong_t(sf->n, L, sf->V, nL), sf->s, sf->s_int, S);
+    // t = 1 - R.V = |R - V|^2 / 2 (one_minus_cos). Mirroring about n keeps lengths, so
+    // |R - V| = |L - R_V| = |D - d R_V| / d: the per-light reflection is the per-pixel R_V.
+    const vec3N Y = v3_fma(sf->R_V, -w->d, w->D);
+    const floatN t = fmin(v3_dot(Y, Y) * (0.5f * w->inv * w->inv), 1.0f);
+    const floatN p = specular_power(t, sf->s, sf->s_int, S);
     spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_PHONG) : p;
   }
 #endif
 #if HAS_BLINN_PHONG || HAS_COOK_TORRANCE
   const bool blinn = HAS_BLINN_PHONG && (MODEL == SPEC_BLINN_PHONG || (MODEL == SPEC_MIXED && sf->any_blinn));
   const bool ct = HAS_COOK_TORRANCE && (MODEL == SPEC_COOK_TORRANCE || (MODEL == SPEC_MIXED && sf->any_ct));
-  if (blinn || ct) {
+  if (blinn) {
+    // max(n.H, 0)^s = (c^2)^(s/2) with c = n.W / |W|, W = L + V, H = W / |W|: no square root.
+    // 1 - c^2 = |W_t|^2 / |W|^2, W_t = W - n (n.W) the part of W across n, is formed without
+    // cancellation where the highlight peaks, so the power takes it in "one minus" form
+    // (pow_one_minus_int, pow_one_minus). An odd integer s takes one more factor c.
+    // All of it is free of W's scale, so W is taken as d (L + V) = D + d V.
+    const vec3N Hv = v3_fma(sf->V, w->d, w->D);
+    const floatN h2 = v3_dot(Hv, Hv);
+    const floatN nW = fma(sf->nV, w->d, nD);
+    const vec3N Wt = v3_fma(sf->n, -nW, Hv);
+    const floatN u2 = fmin(v3_dot(Wt, Wt) / h2, 1.0f);
+    floatN p;
+    const int si = S >= 0 ? S : sf->s_int;
+    if (si >= 0) {
+      p = pow_one_minus_int(u2, si >> 1);
+      // The odd factor as n.W / |W|, accurate where c is small (sqrt(1 - u2) is not).
+      if (si & 1) p = p * (nW * rsqrt_fast(fmax(h2, 0x1p-126f)));
+    } else {
+      p = pow_one_minus(u2, 0.5f * sf->s);
+    }
+    // SPEC: max(n.H, 0)^s is 0 where n.H <= 0, except 0^0 = 1; L + V = 0 has no halfway
+    // vector (n.W = 0 there too).
+    const intN zero_power = si == 0 || (si < 0 && sf->s == 0.0f) ? (intN)(-1) : (intN)(0);
+    p = select((floatN)(0.0f), p, (h2 > 0.0f) & ((nW > 0.0f) | zero_power));
+    spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_BLINN_PHONG) : p;
+  }
+#if HAS_COOK_TORRANCE
+  if (ct) {
+    const vec3N L = v3_scale(w->D, w->inv);
+    const floatN nL = nD * w->inv;
     const vec3N Hv = v3_add(L, sf->V);
     const floatN h2 = v3_dot(Hv, Hv);
     const intN h_valid = h2 > 0.0f;  // L + V = 0: no halfway vector
-    if (blinn) {
-      // max(n.H, 0)^s = (c^2)^(s/2) with c = n.W / |W|, W = L + V, H = W / |W|: no square root.
-      // 1 - c^2 = |W_t|^2 / |W|^2, W_t = W - n (n.W) the part of W across n, is formed without
-      // cancellation where the highlight peaks, so the power takes it in "one minus" form
-      // (pow_one_minus_int, pow_one_minus). An odd integer s takes one more factor c.
-      const floatN nW = nL + sf->nV;
-      const vec3N Wt = v3_fma(sf->n, -nW, Hv);
-      const floatN u2 = fmin(v3_dot(Wt, Wt) / h2, 1.0f);
-      floatN p;
-      const int si = S >= 0 ? S : sf->s_int;
-      if (si >= 0) {
-        p = pow_one_minus_int(u2, si >> 1);
-        // The odd factor as n.W / |W|, accurate where c is small (sqrt(1 - u2) is not).
-        if (si & 1) p = p * (nW * rsqrt_fast(fmax(h2, 0x1p-100f)));
-      } else {
-        p = pow_one_minus(u2, 0.5f * sf->s);
-      }
-      // SPEC: max(n.H, 0)^s is 0 where n.H <= 0, except 0^0 = 1.
-      const intN zero_power = si == 0 || (si < 0 && sf->s == 0.0f) ? (intN)(-1) : (intN)(0);
-      p = select((floatN)(0.0f), p, h_valid & ((nW > 0.0f) | zero_power));
-      spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_BLINN_PHONG) : p;
-    }
-#if HAS_COOK_TORRANCE
-    if (ct) {
-      // |L + V| below 2^-50 gives H no meaningful direction in float; the clamp keeps rsqrt_fast
-      // in its range (the reference marks such pixels as ill-conditioned).
-      const floatN inv_h = rsqrt_fast(fmax(h2, 0x1p-100f));
-      const vec3N H = v3_scale(Hv, inv_h);
-      const vec3N F = cook_torrance(sf->n, H, 0.5f * h2 * inv_h, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2,
-                                    sf->ct_norm, sf->f0);
-      intN on = front;
-      if (MODEL == SPEC_MIXED) on = on & (sf->model == SPEC_COOK_TORRANCE);
-      *specular = v3_fma(v3_mul(Ip, F), select((floatN)(0.0f), scale, on), *specular);
-    }
-#endif
+    // |L + V| below 2^-50 gives H no meaningful direction in float; the clamp keeps rsqrt_fast
+    // in its range (the reference marks such pixels as ill-conditioned).
+    const floatN inv_h = rsqrt_fast(fmax(h2, 0x1p-100f));
+    const vec3N H = v3_scale(Hv, inv_h);
+    const vec3N F = cook_torrance(sf->n, H, 0.5f * h2 * inv_h, h_valid, nL, sf->nV, sf->rcp_nV, sf->inv_m2,
+                                  sf->ct_norm, sf->f0);
+    intN on = front;
+    if (MODEL == SPEC_MIXED) on = on & (sf->model == SPEC_COOK_TORRANCE);
+    *specular = v3_fma(v3_mul(Ip, F), select((floatN)(0.0f), scale, on), *specular);
   }
+#endif
 #endif
   if (MODEL == SPEC_COOK_TORRANCE) return;
   spec = select((floatN)(0.0f), spec, front);
@@ -184,32 +220,36 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
                                        int n_point, __global const float* restrict directional_lights,
                                        int n_directional, __global const float* restrict spot_lights, int n_spot,
                                        vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
-                                       const int ROBUST, intN* bad) {
+                                       const int ROBUST, floatN* lo, floatN* hi) {
 #if HAS_POINT
   for (int i = 0; i < n_point; ++i) {
     __global const float* l = point_lights + i * POINT_STRIDE;
-    vec3N L;
-    const floatN f = toward_light(l, P, sf->n, &L, ROBUST, bad);
-    add_light(sf, L, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+    Toward w;
+    const floatN f = toward_light(l, P, sf->n, &w, ROBUST, lo, hi);
+    add_light(sf, &w, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
   }
 #endif
 #if HAS_DIRECTIONAL
   for (int i = 0; i < n_directional; ++i) {
     __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
-    add_light(sf, v3s(l[0], l[1], l[2]), (floatN)(1.0f), l[3], l[4], l[5], diffuse, specular, MODEL, S);
+    Toward w;
+    w.D = v3s(l[0], l[1], l[2]);
+    w.d = w.inv = (floatN)(1.0f);
+    add_light(sf, &w, (floatN)(1.0f), l[3], l[4], l[5], diffuse, specular, MODEL, S);
   }
 #endif
 #if HAS_SPOT
   for (int i = 0; i < n_spot; ++i) {
     __global const float* l = spot_lights + i * SPOT_STRIDE;
-    vec3N L;
-    const floatN f = toward_light(l, P, sf->n, &L, ROBUST, bad);
+    Toward w;
+    const floatN f = toward_light(l, P, sf->n, &w, ROBUST, lo, hi);
+    const vec3N L = v3_scale(w.D, w.inv);
     // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
     // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
     const vec3N LD = v3_add(L, v3s(l[14], l[15], l[16]));
     const floatN t = 0.5f * v3_dot(LD, LD);
     const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[18])), t <= l[17]);
-    add_light(sf, L, f * cone, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+    add_light(sf, &w, f * cone, l[6], l[7], l[8], diffuse, specular, MODEL, S);
   }
 #endif
 }
@@ -308,6 +348,7 @@ __kernel void shade(const int n_pixels,
       const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
       sf.V = direction_to(toE, sf.n, &length);
       sf.nV = v3_dot(sf.n, sf.V);
+      sf.R_V = v3_fma(sf.n, 2.0f * sf.nV, v3_scale(sf.V, -1.0f));
 #if HAS_COOK_TORRANCE
       sf.rcp_nV = 1.0f / sf.nV;
 #endif
@@ -315,15 +356,15 @@ __kernel void shade(const int n_pixels,
       // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
 #define LIGHTS_(MODEL, S, ROBUST)                                                                       \
   shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
-               &d, &sp, MODEL, S, ROBUST, &bad)
-#define LIGHTS(MODEL, S)                         \
-  do {                                           \
-    intN bad = 0;                                \
-    LIGHTS_(MODEL, S, 0);                        \
-    if (ANY(bad)) {                              \
-      d = sp = v3s(0.0f, 0.0f, 0.0f);            \
-      LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);         \
-    }                                            \
+               &d, &sp, MODEL, S, ROBUST, &lo, &hi)
+#define LIGHTS(MODEL, S)                                      \
+  do {                                                        \
+    floatN lo = INFINITY, hi = 0.0f;                          \
+    LIGHTS_(MODEL, S, 0);                                     \
+    if (ANY((lo < 0x1p-100f) | (hi > 0x1p100f))) {            \
+      d = sp = v3s(0.0f, 0.0f, 0.0f);                         \
+      LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);                      \
+    }                                                         \
   } while (0)
       // The lights, once per material of the packet (most packets have one): each material takes
       // the loop compiled for it, its shininess a constant where the host made it one (case >= 1),
