@@ -93,6 +93,7 @@ clshade_library(clshade_io io
   host/src/texture_io.cpp
   host/src/gbuffer_io.cpp
   host/src/image_io.cpp
+  host/src/input_file.cpp
   host/src/write_whole.cpp)
 target_link_libraries(clshade_io PUBLIC clshade PRIVATE nlohmann_json::nlohmann_json PkgConfig::OIIO)
 

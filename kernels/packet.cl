@@ -83,14 +83,14 @@ inline vec3N v3_select(vec3N a, vec3N b, intN m) {
 // compute a valid value that is never stored.
 inline floatN load_plane(__global const float* restrict p, int packet, int n) {
   const int base = packet * LANES;
-  if (base + LANES <= n) return VLOADF(packet, p);
+  if (base <= n - LANES) return VLOADF(packet, p);  // not base + LANES <= n, which can overflow
   float a[LANES];
   for (int k = 0; k < LANES; ++k) a[k] = p[min(base + k, n - 1)];
   return VLOADF(0, a);
 }
 inline intN load_plane_int(__global const int* restrict p, int packet, int n) {
   const int base = packet * LANES;
-  if (base + LANES <= n) return VLOADI(packet, p);
+  if (base <= n - LANES) return VLOADI(packet, p);
   int a[LANES];
   for (int k = 0; k < LANES; ++k) a[k] = p[min(base + k, n - 1)];
   return VLOADI(0, a);

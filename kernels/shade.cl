@@ -40,6 +40,9 @@
 #ifndef CONST_ATTENUATION  // every point and spot light has c2 = c3 = 0: f_att is one number
 #define CONST_ATTENUATION 0
 #endif
+#ifndef HAS_RANGE  // some point or spot light has a range (SPEC s.1's window)
+#define HAS_RANGE 1
+#endif
 #ifndef ONE_MATERIAL  // the scene has one material: every lane reads the same record
 #define ONE_MATERIAL 0
 #endif
@@ -48,9 +51,9 @@
 #endif
 
 // Layouts of the host's arrays (renderer.cpp writes them).
-#define POINT_STRIDE 16  // pos_hi[3] pos_lo[3] Ip[3] c1 c2 c3 f_const is_const
+#define POINT_STRIDE 16  // pos_hi[3] pos_lo[3] Ip[3] c1 c2 c3 f_const is_const 1/range 1/range^2
 #define DIRECTIONAL_STRIDE 8  // L[3] Ip[3]
-#define SPOT_STRIDE 20   // point's 14, then D[3] (unit, travel direction), t_cut, exponent
+#define SPOT_STRIDE 24   // point's 16, then D[3] (unit, travel direction), t_cut, exponent
 #define MAT_STRIDE 24    // ka[3] kd[3] ks[3] s model tex0 tex1 w lit inv_m2 ct_norm f0[3] case
 
 enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 = 12, M_MIX = 13,
@@ -107,14 +110,16 @@ typedef struct {
 inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N n, Toward* w, const int ROBUST,
                                          floatN* lo, floatN* hi) {
   const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
-  floatN d;
+  floatN d, d2 = 0.0f;
   if (ROBUST) {
     w->D = direction_to(D, n, &d);
     w->d = w->inv = (floatN)(1.0f);
   } else {
-    const floatN d2 = v3_dot(D, D);
-    *lo = fmin(*lo, d2);
-    *hi = fmax(*hi, d2);
+    d2 = v3_dot(D, D);
+    // Selects, not fmin/fmax: those keep IEEE NaN rules that cost a compare and a blend each,
+    // and d2 is never NaN here (finite P, finite lights).
+    *lo = select(*lo, d2, d2 < *lo);
+    *hi = select(*hi, d2, d2 > *hi);
     w->D = D;
 #if RSQRT_NEWTON
     w->inv = rsqrt_fast(d2);
@@ -126,10 +131,19 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
     w->d = d;
   }
 #if CONST_ATTENUATION
-  return (floatN)(l[12]);
+  floatN f = (floatN)(l[12]);
 #else
-  return l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+  floatN f = l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
 #endif
+#if HAS_RANGE
+  // SPEC s.1's window max(0, 1 - (d/r)^4)^2 with q = (d/r)^2; l[14] = 1/r and l[15] = 1/r^2 are 0
+  // without a range, which gives q = 0 and a window of exactly 1. The exact path forms q from d
+  // (d^2 may overflow there).
+  const floatN q = ROBUST ? (d * l[14]) * (d * l[14]) : d2 * l[15];
+  const floatN t = fmax(fma(-q, q, 1.0f), 0.0f);
+  f = f * (t * t);
+#endif
+  return f;
 }
 
 // (1 - t)^s: a compile-time constant S, or the material's s at run time.
@@ -174,7 +188,9 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
     const floatN h2 = v3_dot(Hv, Hv);
     const floatN nW = fma(sf->nV, w->d, nD);
     const vec3N Wt = v3_fma(sf->n, -nW, Hv);
-    const floatN u2 = fmin(v3_dot(Wt, Wt) / h2, 1.0f);
+    // 1 / |W|^2 is ready long before |W_t|^2: a multiply at the end of the chain, not a
+    // division (one more rounding, 2^-24 of u2).
+    const floatN u2 = fmin(v3_dot(Wt, Wt) * (1.0f / h2), 1.0f);
     floatN p;
     const int si = S >= 0 ? S : sf->s_int;
     if (si >= 0) {
@@ -222,11 +238,20 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
                                        vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
                                        const int ROBUST, floatN* lo, floatN* hi) {
 #if HAS_POINT
-  for (int i = 0; i < n_point; ++i) {
-    __global const float* l = point_lights + i * POINT_STRIDE;
-    Toward w;
-    const floatN f = toward_light(l, P, sf->n, &w, ROBUST, lo, hi);
-    add_light(sf, &w, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+  // Software-pipelined: each iteration takes the way to light i + 1 (a square root and a
+  // division deep) beside light i's terms, so that the two chains overlap in the core's window
+  // (the loop is bound by their latency, not by its operation count: docs/PERFORMANCE.md). The
+  // last iteration recomputes light n - 1 instead of branching.
+  if (n_point > 0) {
+    Toward w_next;
+    floatN f_next = toward_light(point_lights, P, sf->n, &w_next, ROBUST, lo, hi);
+    for (int i = 0; i < n_point; ++i) {
+      __global const float* l = point_lights + i * POINT_STRIDE;
+      const Toward w = w_next;
+      const floatN f = f_next;
+      f_next = toward_light(point_lights + min(i + 1, n_point - 1) * POINT_STRIDE, P, sf->n, &w_next, ROBUST, lo, hi);
+      add_light(sf, &w, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+    }
   }
 #endif
 #if HAS_DIRECTIONAL
@@ -246,9 +271,9 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
     const vec3N L = v3_scale(w.D, w.inv);
     // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
     // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
-    const vec3N LD = v3_add(L, v3s(l[14], l[15], l[16]));
+    const vec3N LD = v3_add(L, v3s(l[16], l[17], l[18]));
     const floatN t = 0.5f * v3_dot(LD, LD);
-    const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[18])), t <= l[17]);
+    const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[20])), t <= l[19]);
     add_light(sf, &w, f * cone, l[6], l[7], l[8], diffuse, specular, MODEL, S);
   }
 #endif
@@ -268,9 +293,13 @@ __kernel void shade(const int n_pixels,
                     __global const int4* restrict tex_info, __global const float4* restrict texels,
                     const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
                     __global int* restrict counters) {
-  const int packet = get_global_id(0);
+  // The work-item is tested against the packet count before anything is multiplied: the last
+  // work-group is padded, and a padded item's packet * LANES could pass 2^31 on a frame near
+  // the host's limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
+  const size_t item = get_global_id(0);
+  if (n_pixels <= 0 || item >= (size_t)((n_pixels - 1) / LANES + 1)) return;
+  const int packet = (int)item;
   const int base = packet * LANES;
-  if (base >= n_pixels) return;
 
   vec3N P = v3(load_plane(px, packet, n_pixels), load_plane(py, packet, n_pixels), load_plane(pz, packet, n_pixels));
   vec3N N = v3(load_plane(nx, packet, n_pixels), load_plane(ny, packet, n_pixels), load_plane(nz, packet, n_pixels));

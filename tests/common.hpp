@@ -106,6 +106,9 @@ inline Light random_light(Random& r) {
                      r.chance(0.7) ? r.uniform(0, 0.1) : 0.0};
   }
   if (l.type != LightType::Point) l.direction = r.unit();
+  // A third of point and spot lights reach only so far (SPEC s.1's window): ranges from inside
+  // the scene's extent to beyond it.
+  if (l.type != LightType::Directional && r.chance(0.33)) l.range = r.uniform(1.0, 10.0);
   if (l.type == LightType::Spot) {
     l.cutoff_deg = r.chance(0.2) ? 180 : r.uniform(5, 90);
     l.exponent = r.chance(0.2) ? 0 : r.uniform(0, 40);

@@ -534,6 +534,17 @@ TEST_F(Cli, BadInputWritesNothing) {
   const std::string nonexistent = path("no-such-scene.json");
   const std::string unknown_material_key =
       lecture_variant("material-key.json", [](json& j) { j["materials"][2]["shine"] = 3; });
+  // A PNG cut short: libpng prints its own "libpng error: ..." to fd 2, which the CLI silences,
+  // and OpenImageIO's message runs to several lines, of which the CLI keeps the first.
+  const std::string truncated_png = path("truncated.png");
+  {
+    const std::string whole = slurp(std::string(CLSHADE_SOURCE_DIR) + "/examples/lecture/textures/webgl-logo-512px.png");
+    std::ofstream(truncated_png, std::ios::binary) << whole.substr(0, whole.size() / 2);
+  }
+  const std::string truncated_texture =
+      lecture_variant("truncated-texture.json", [&](json& j) { j["textures"][1]["path"] = truncated_png; });
+  const std::string negative_intensity =
+      lecture_variant("negative.json", [](json& j) { j["lights"][0]["intensity"] = {-1, 0, 0}; });
 
   std::vector<BadCase> cases;
   auto add = [&](const std::string& name, std::vector<std::string> args, std::vector<std::string> mentions, int code) {
@@ -550,6 +561,14 @@ TEST_F(Cli, BadInputWritesNothing) {
       1);
   add("malformed", {"render", malformed, "-o", "OUTa.png"}, {"malformed.json"}, 1);
   add("nonexistent", {"render", nonexistent, "-o", "OUTa.png"}, {"no-such-scene.json"}, 1);
+  // Not regular files: refused before reading (/dev/zero hung the CLI before).
+  add("scene-dev-zero", {"render", "/dev/zero", "-o", "OUTa.png"}, {"/dev/zero", "not a regular file"}, 1);
+  add("scene-directory", {"render", dir_.string(), "-o", "OUTa.png"}, {"not a regular file"}, 1);
+  add("gbuffer-dev-zero", {"render", kLecture, "--gbuffer", "/dev/zero", "-o", "OUTa.exr"},
+      {"/dev/zero", "not a regular file"}, 1);
+  add("compare-dev-zero", {"compare", "/dev/zero", "/dev/zero"}, {"/dev/zero", "not a regular file"}, 1);
+  add("truncated-png", {"render", truncated_texture, "-o", "OUTa.png"}, {"truncated-texture.json", "textures[1]"}, 1);
+  add("negative-intensity", {"render", negative_intensity, "-o", "OUTa.png"}, {"lights[0].intensity", ">= 0"}, 1);
   add("bmp", {"render", kLecture, "-o", "OUTa.bmp"}, {"a.bmp"}, 2);
   add("repeat-0", {"render", kLecture, "-o", "OUTa.png", "--repeat", "0"}, {"--repeat"}, 2);
   add("repeat-junk", {"render", kLecture, "-o", "OUTa.png", "--repeat=3x"}, {"--repeat"}, 2);

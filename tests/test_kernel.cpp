@@ -86,6 +86,32 @@ std::vector<FeatureCase> feature_cases() {
     add("attenuation_edge_cases", s);
   }
   {
+    // SPEC s.1's range window: the light at z = 3 reaches the nearest points of the random
+    // G-buffer (|z| <= 1 or so) only partly, so some pixels lie inside, some on the window's
+    // slope and some beyond (exactly unlit); a spot with a range and a constant attenuation.
+    Scene s = one_material_scene(shiny(SpecularModel::BlinnPhong));
+    Light a = point({0.5, 0.2, 2.5});
+    a.range = 3.0;
+    s.lights.push_back(a);
+    Light b = point({-1, 1, 2}, {0.8, 0, 0});
+    b.type = LightType::Spot;
+    b.direction = {0.3, -0.2, -1};
+    b.cutoff_deg = 40;
+    b.exponent = 2;
+    b.range = 3.5;
+    s.lights.push_back(b);
+    add("range_window", s);
+  }
+  for (auto [name, model] : {std::pair{"tiny_shininess_phong", SpecularModel::Phong},
+                             {"tiny_shininess_blinn_phong", SpecularModel::BlinnPhong}}) {
+    // A shininess below float's smallest normal: x^s is 1 where x > 0 and 0 where x = 0 (SPEC:
+    // 0^s = 0 for s > 0); flushed to 0 on upload it would give 1 everywhere (0^0 = 1).
+    Scene s = one_material_scene(shiny(model, 1e-39));
+    s.lights.push_back(point({1, 2, 3}));
+    s.lights.push_back(point({-2, -1, 1}));
+    add(name, s);
+  }
+  {
     Material m = shiny(SpecularModel::Phong);
     m.lit = false;
     Scene s = one_material_scene(m);

@@ -101,6 +101,7 @@ void expect_same(const Light& a, const Light& b, const std::string& where) {
   if (a.type != LightType::Directional) {
     EXPECT_EQ(a.position, b.position);
     EXPECT_EQ(a.attenuation, b.attenuation);
+    EXPECT_EQ(a.range, b.range);
   }
   if (a.type != LightType::Point) {
     EXPECT_EQ(a.direction, b.direction);
@@ -212,9 +213,11 @@ Scene rich_scene() {
   spot.direction = {0, -1, 1e-30};
   spot.cutoff_deg = 30;
   spot.exponent = 8;
+  spot.range = 7.25;
   Light spot180 = spot;
   spot180.cutoff_deg = 180;
   spot180.exponent = 0;
+  spot180.range = INFINITY;  // no range: nothing written, infinite on reading
   s.lights = {point, dir, spot, spot180};
   Geometry g;
   g.width = 1920;
@@ -472,6 +475,9 @@ TEST(SceneErrors, UnknownAndInapplicableKeys) {
                        "not a key of a directional light");
   expect_edit_rejected(b, [](json& j) { j["lights"][1]["attenuation"] = {1, 0, 0}; }, "lights[1].attenuation",
                        "not a key of a directional light");
+  expect_edit_rejected(b, [](json& j) { j["lights"][1]["range"] = 5; }, "lights[1].range",
+                       "not a key of a directional light");
+  expect_edit_rejected(b, [](json& j) { j["lights"][0]["range"] = "far"; }, "lights[0].range", "expected a number");
   expect_edit_rejected(b, [](json& j) { j["lights"][2]["colour"] = 1; }, "lights[2].colour", "not a key of a spot light");
   expect_edit_rejected(b, [](json& j) { j["materials"][1]["shine"] = 1; }, "materials[1].shine", "not a key of a material");
   expect_edit_rejected(b, [](json& j) { j["textures"][1]["mipmap"] = true; }, "textures[1].mipmap", "not a key of a texture");
@@ -556,6 +562,8 @@ TEST(SceneErrors, OutOfRange) {
   expect_edit_rejected(b, [](json& j) { j["materials"][0]["shininess"] = -1; }, "materials[0].shininess",
                        ">= 0, got -1");
   expect_edit_rejected(b, [](json& j) { j["lights"][2]["exponent"] = -2; }, "lights[2].exponent", ">= 0");
+  for (double r : {0.0, -1.0})
+    expect_edit_rejected(b, [&](json& j) { j["lights"][0]["range"] = r; }, "lights[0].range", "expected a number > 0");
   for (double cutoff : {-1.0, 90.5, 179.0, 181.0})
     expect_edit_rejected(b, [&](json& j) { j["lights"][2]["cutoff_deg"] = cutoff; }, "lights[2].cutoff_deg",
                          "[0, 90] or exactly 180");
@@ -651,6 +659,25 @@ TEST(SceneErrors, UnreadableSceneFile) {
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("nope.json"), std::string::npos);
+  }
+}
+
+// A device, a directory or an empty file is refused before it is read: /dev/zero would never
+// end (issue: it hung the CLI for a minute).
+TEST(SceneErrors, NotARegularFileIsRefusedBeforeReading) {
+  TempDir dir;
+  const std::string empty = dir.file("empty.json");
+  { std::ofstream(empty).flush(); }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"/dev/zero", "not a regular file"}, {dir.path().string(), "not a regular file"}, {empty, "at least 2 bytes"}};
+  for (const auto& [path, why] : cases) {
+    try {
+      load_scene(path);
+      ADD_FAILURE() << path;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -13,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include "clshade/clshade.hpp"
 #include "clshade/version.hpp"
 
@@ -24,6 +27,41 @@ using json = nlohmann::json;
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// Libraries print on their own while they read and write files (libpng writes "libpng error:
+// ..." to fd 2), and clshade's rule is one line on stderr. So fd 2 goes to /dev/null around
+// each file operation, here in the CLI only: the library itself never prints, and a program
+// that embeds it keeps its own stderr. What went wrong still arrives, as the exception.
+template <class F>
+auto quietly(F&& f) {
+  std::fflush(stderr);
+  struct Restore {
+    int saved;
+    ~Restore() {
+      if (saved < 0) return;
+      std::fflush(stderr);
+      dup2(saved, 2);
+      close(saved);
+    }
+  } restore{dup(2)};
+  if (restore.saved >= 0) {
+    const int null = open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null >= 0) {
+      dup2(null, 2);
+      close(null);
+    }
+  }
+  return f();
+}
+
+// The first line of a message: OpenImageIO's errors run to several.
+std::string first_line(const char* what) {
+  std::string s(what);
+  const auto nl = s.find('\n');
+  if (nl != std::string::npos) s.erase(nl);
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == ':')) s.pop_back();
+  return s;
+}
 
 const char* kTopHelp =
     "usage: clshade COMMAND [ARGS]\n"
@@ -193,12 +231,12 @@ GBuffer gbuffer_for(const Scene& scene, const Args& a) {
   if (!layer.empty() && !a.value("gbuffer") && scene.gbuffer.empty())
     throw UsageError("--layer " + layer + ": the scene's G-buffer is ray-cast from its geometry, not read from a file");
   if (auto path = a.value("gbuffer")) {
-    GBuffer g = read_gbuffer(*path, layer);
+    GBuffer g = quietly([&] { return read_gbuffer(*path, layer); });
     validate_gbuffer(g, scene, *path);
     if (needs_positions(g)) positions_from_depth(scene, g);  // SPEC s.5: depth with the scene's camera
     return g;
   }
-  return scene_gbuffer(scene, layer);
+  return quietly([&] { return scene_gbuffer(scene, layer); });
 }
 
 const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif", "tiff"};
@@ -215,7 +253,7 @@ int cmd_render(int argc, char** argv) {
     throw UsageError("render: --variant " + variant_name + ": expected specialised or general");
   const Variant variant = variant_name == "general" ? Variant::General : Variant::Specialised;
 
-  const Scene scene = load_scene(a.positional[0]);
+  const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);
   Context context(a.value("device").value_or(""));
   Renderer renderer(context, scene, kernel_config(scene, context, variant));
@@ -231,7 +269,7 @@ int cmd_render(int argc, char** argv) {
   std::sort(times.begin(), times.end());
   const size_t m = times.size() / 2;
   const double median = times.size() % 2 ? times[m] : (times[m - 1] + times[m]) / 2;
-  write_image(image, out, encode == "raw" ? Encoding::Raw : Encoding::SRGB);
+  quietly([&] { write_image(image, out, encode == "raw" ? Encoding::Raw : Encoding::SRGB); });
 
   const FrameStats& s = renderer.stats();
   if (a.flag("json")) {
@@ -275,18 +313,20 @@ int cmd_render(int argc, char** argv) {
 int cmd_gbuffer(int argc, char** argv) {
   const Args a = parse("gbuffer", argc, argv, {"output"}, {}, 1);
   const std::string out = output_path(a, "gbuffer", {"exr"});
-  const Scene scene = load_scene(a.positional[0]);
+  const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   if (!scene.geometry) throw InputError(a.positional[0], "geometry", "the scene has no geometry to ray-cast");
-  write_gbuffer(raycast(scene), out);
+  const GBuffer g = raycast(scene);
+  quietly([&] { write_gbuffer(g, out); });
   return 0;
 }
 
 int cmd_reference(int argc, char** argv) {
   const Args a = parse("reference", argc, argv, {"output", "gbuffer", "layer"}, {}, 1);
   const std::string out = output_path(a, "reference", kImageTypes);
-  const Scene scene = load_scene(a.positional[0]);
+  const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);
-  write_image(to_float(reference_shade(scene, g)), out);
+  const Image image = to_float(reference_shade(scene, g));
+  quietly([&] { write_image(image, out); });
   return 0;
 }
 
@@ -294,8 +334,8 @@ int cmd_compare(int argc, char** argv) {
   const Args a = parse("compare", argc, argv, {"floor", "max-abs", "max-rel"}, {"json"}, 2);
   const double floor = number(a, "compare", "floor", 1e-3);
   const double max_abs = number(a, "compare", "max-abs", INFINITY), max_rel = number(a, "compare", "max-rel", INFINITY);
-  const ImageD ref = read_image(a.positional[0]);
-  const ImageD test = read_image(a.positional[1]);
+  const ImageD ref = quietly([&] { return read_image(a.positional[0]); });
+  const ImageD test = quietly([&] { return read_image(a.positional[1]); });
   const ErrorStats e = compare_images(ref, test, floor);
   std::string report = a.flag("json") ? e.to_json() : e.to_text();
   if (report.empty() || report.back() != '\n') report += '\n';
@@ -364,7 +404,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "clshade: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "clshade: error: %s\n", e.what());
+    std::fprintf(stderr, "clshade: error: %s\n", first_line(e.what()).c_str());
     return 1;
   }
 }

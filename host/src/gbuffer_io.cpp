@@ -13,6 +13,7 @@
 #include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/scene.hpp"
+#include "input_file.hpp"
 #include "write_whole.hpp"
 
 namespace clshade {
@@ -235,6 +236,9 @@ void check_planes(const GBuffer& g, const std::string& name) {
 
 GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   using namespace OIIO;
+  // An EXR's magic number and header take more than 8 bytes; 64 GiB is 16 float planes of a
+  // 32768 x 32768 frame.
+  detail::check_input_file(path, "G-buffer", 8, 65536 * detail::kMiB);
   auto in = ImageInput::open(path);
   if (!in) throw InputError(path, "", "cannot read the G-buffer: " + OIIO::geterror());
   const ImageSpec& spec = in->spec();

@@ -13,6 +13,7 @@
 
 #include "clshade/compare.hpp"
 #include "clshade/error.hpp"
+#include "input_file.hpp"
 #include "write_whole.hpp"
 
 namespace clshade {
@@ -103,6 +104,7 @@ void write_image(const Image& image, const std::string& path, Encoding encoding)
 
 ImageD read_image(const std::string& path) {
   // Values as stored: OIIO would otherwise premultiply unassociated alpha (PNG, some TIFFs).
+  detail::check_input_file(path, "image", 8, 65536 * detail::kMiB);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(path, &config);

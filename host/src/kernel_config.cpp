@@ -62,7 +62,7 @@ std::string KernelConfig::build_options() const {
     << " -DHAS_TWO_TEXTURES=" << two_textures << " -DHAS_LINEAR=" << linear << " -DHAS_CLAMP=" << clamp
     << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights
     << " -DHAS_DIRECTIONAL=" << directional_lights << " -DHAS_SPOT=" << spot_lights
-    << " -DCONST_ATTENUATION=" << constant_attenuation << " -DONE_MATERIAL=" << one_material
+    << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
     << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton;
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -80,6 +80,7 @@ std::string KernelConfig::describe() const {
   o << "light types        " << (point_lights ? "point " : "") << (directional_lights ? "directional " : "")
     << (spot_lights ? "spot" : "") << (point_lights || directional_lights || spot_lights ? "" : "none") << "\n";
   o << "attenuation        " << (constant_attenuation ? "constant (c2 = c3 = 0)" : "per light") << "\n";
+  o << "range window       " << (range ? "yes (some light has a range)" : "no") << "\n";
   o << "materials          " << (one_material ? "one (no gathers)" : "several") << "\n";
   o << "textures           " << (textures ? (two_textures ? "two" : "one") : "none")
     << (textures ? std::string(", filters nearest") + (linear ? "+linear" : "") + ", wraps repeat" +
@@ -106,6 +107,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   c.linear = c.clamp = c.mirror = false;
   c.point_lights = c.directional_lights = c.spot_lights = false;
   c.constant_attenuation = true;
+  c.range = false;
   for (const Light& l : scene.lights) {
     if (l.type == LightType::Directional) {
       c.directional_lights = true;
@@ -114,6 +116,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
     // A spot with cutoff 180 is shaded as a point light (renderer.cpp).
     (l.type == LightType::Point || l.cutoff_deg == 180 ? c.point_lights : c.spot_lights) = true;
     c.constant_attenuation &= l.attenuation[1] == 0 && l.attenuation[2] == 0;
+    c.range |= std::isfinite(l.range);
   }
   c.one_material = scene.materials.size() == 1;
   c.case_of.assign(scene.materials.size(), 0);

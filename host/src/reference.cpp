@@ -219,6 +219,16 @@ double attenuation(const Vec3& c, double d) {
   return std::min(1 / denom, 1.0);
 }
 
+// SPEC s.1's range window w(d) = max(0, 1 - (d/r)^4)^2: 1 without a range (r infinite), exactly
+// 0 from d = r on.
+double range_window(double d, double r) {
+  if (!std::isfinite(r)) return 1;
+  if (!(d < r)) return 0;
+  const double q = (d / r) * (d / r);
+  const double t = 1 - q * q;
+  return t * t;
+}
+
 // cos(cutoff): exact at 90 degrees (the half-space cos_a >= 0), where std::cos(pi / 2) would be
 // 6e-17 and exclude cos_a = 0.
 double cos_cutoff(double cutoff_deg) {
@@ -341,7 +351,7 @@ Incidence incidence(const Light& light, V3 P, V3 n) {
   const V3 toward = v3(light.position) - P;
   in.distance = length(toward);
   in.L = normalize_or(toward, n);  // d = 0: L = n
-  in.factor = attenuation(light.attenuation, in.distance);
+  in.factor = attenuation(light.attenuation, in.distance) * range_window(in.distance, light.range);
   if (light.type == LightType::Spot) in.factor *= spot_factor(light, in.L);
   return in;
 }
@@ -368,7 +378,7 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
     const double cos_a = dot(-in.L, D);
     if (std::fabs(cos_a - cos_cutoff(light.cutoff_deg)) < margin) {
       const double cone = light.exponent == 0 ? 1.0 : std::pow(std::max(cos_a, 0.0), light.exponent);
-      return attenuation(light.attenuation, in.distance) * cone * whole;
+      return attenuation(light.attenuation, in.distance) * range_window(in.distance, light.range) * cone * whole;
     }
   }
   if (in.factor == 0) return 0;  // unlit by this light (outside its cone: checked above)

@@ -15,7 +15,7 @@ namespace clshade {
 namespace {
 
 // The layouts kernels/shade.cl reads (POINT_STRIDE, ...); keep the two in step.
-constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 20, kMaterialStride = 24;
+constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 24, kMaterialStride = 24;
 constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
 // The first capacity of the scene's arrays, in elements: a scene may gain this many lights of a
 // type, or materials, before a buffer is made again (then capacities double).
@@ -32,6 +32,14 @@ constexpr std::size_t kMinLights = 16, kMinMaterials = 8;
 
 float to_float_clamped(double x) { return float(std::clamp(x, -double(FLT_MAX), double(FLT_MAX))); }
 
+// An exponent in (0, 2 FLT_MIN) would become 0 or a subnormal that the device flushes to 0 (or
+// whose half, Blinn-Phong's s / 2, is one), and the kernel would then take 0^0 = 1 where SPEC
+// gives 0^s = 0. 2 FLT_MIN changes x^s by less than float's rounding for any x the kernel can
+// hold (|ln x| < 104, so |s ln x| < 3e-36).
+float exponent_to_float(double s) {
+  return s > 0 && s < 2 * double(FLT_MIN) ? 2 * FLT_MIN : to_float_clamped(s);
+}
+
 void push_position_and_attenuation(std::vector<float>& out, const Light& l) {
   float hi[3], lo[3];
   for (int k = 0; k < 3; ++k) split(l.position[size_t(k)], hi[k], lo[k]);
@@ -43,6 +51,11 @@ void push_position_and_attenuation(std::vector<float>& out, const Light& l) {
   const double c1 = l.attenuation[0];
   out.push_back(float(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0)));
   out.push_back(constant ? 1.0f : 0.0f);
+  // The range window's 1 / r and 1 / r^2 (0 without a range: the window is then exactly 1).
+  // Clamped to float's largest: a range below 3e-39 then still reaches d = 0 and nothing beyond.
+  const double inv_r = std::isfinite(l.range) ? 1.0 / l.range : 0.0;
+  out.push_back(to_float_clamped(inv_r));
+  out.push_back(to_float_clamped(inv_r * inv_r));
 }
 
 Vec3 unit(const Vec3& v) {
@@ -249,7 +262,7 @@ void Renderer::upload_lights(const std::vector<Light>& lights) {
     } else if (l.type == LightType::Point || l.cutoff_deg == 180) {
       // SPEC: a spot with cutoff 180 has factor 1 whatever its exponent: a point light.
       push_position_and_attenuation(points, l);
-      points.resize(points.size() + (kPointStride - 14), 0.0f);
+      points.resize(points.size() + (kPointStride - 16), 0.0f);
     } else {
       push_position_and_attenuation(spots, l);
       const Vec3 D = unit(l.direction);
@@ -257,8 +270,8 @@ void Renderer::upload_lights(const std::vector<Light>& lights) {
       // 1 - cos(cutoff) as 2 sin^2(cutoff / 2): no cancellation for narrow cones.
       const double half = l.cutoff_deg * std::numbers::pi / 360.0;
       spots.push_back(float(2.0 * std::sin(half) * std::sin(half)));
-      spots.push_back(to_float_clamped(l.exponent));
-      spots.resize(spots.size() + (kSpotStride - 19), 0.0f);
+      spots.push_back(exponent_to_float(l.exponent));
+      spots.resize(spots.size() + (kSpotStride - 21), 0.0f);
     }
   }
   n_point_ = int(points.size() / kPointStride);
@@ -282,7 +295,7 @@ void Renderer::upload_materials(const std::vector<Material>& list) {
     const Material& m = list[k];
     for (const Vec3* c : {&m.ka, &m.kd, &m.ks})
       for (double v : *c) materials.push_back(to_float_clamped(v));
-    materials.push_back(to_float_clamped(m.shininess));
+    materials.push_back(exponent_to_float(m.shininess));
     materials.push_back(float(kernel_model_id(m)));
     materials.push_back(float(m.texture0));
     materials.push_back(float(m.texture1));

@@ -116,9 +116,10 @@ void check_texture(const FieldCheck& c, const Texture& t, const std::string& key
 }
 
 void check_material(const FieldCheck& c, const Material& m, const std::string& key, std::size_t textures) {
-  c.finite(child_key(key, "ka"), m.ka);
-  c.finite(child_key(key, "kd"), m.kd);
-  c.finite(child_key(key, "ks"), m.ks);
+  // Non-negative: the error bound sums the terms' magnitudes (docs/DECISIONS.md).
+  c.non_negative(child_key(key, "ka"), m.ka);
+  c.non_negative(child_key(key, "kd"), m.kd);
+  c.non_negative(child_key(key, "ks"), m.ks);
   c.at_least(child_key(key, "shininess"), m.shininess, 0);
   if (m.texture0 != -1) c.index(child_key(key, "texture0"), m.texture0, textures, "texture");
   if (m.texture1 != -1) c.index(child_key(key, "texture1"), m.texture1, textures, "texture");
@@ -128,10 +129,13 @@ void check_material(const FieldCheck& c, const Material& m, const std::string& k
 }
 
 void check_light(const FieldCheck& c, const Light& l, const std::string& key) {
-  c.finite(child_key(key, "intensity"), l.intensity);
+  c.non_negative(child_key(key, "intensity"), l.intensity);
   if (l.type != LightType::Directional) {
     c.finite(child_key(key, "position"), l.position);
     c.non_negative(child_key(key, "attenuation"), l.attenuation);
+    // No "range" is an infinite one; a given range must be a number > 0.
+    if (!(l.range > 0))
+      c.fail(child_key(key, "range"), "expected a number > 0 (the light's reach), got " + format_number(l.range));
   }
   if (l.type != LightType::Point) c.non_zero(child_key(key, "direction"), l.direction);
   if (l.type == LightType::Spot) {
@@ -215,7 +219,7 @@ void check_texels(const Scene& s, const std::string& file) {
 void detail::check_fields(const Scene& s, const std::string& file) {
   const FieldCheck c(file);
   c.finite("eye", s.eye);
-  c.finite("ambient", s.ambient);
+  c.non_negative("ambient", s.ambient);
   c.finite("background", s.background);
   for (std::size_t i = 0; i < s.textures.size(); ++i) check_texture(c, s.textures[i], element_key("textures", i));
   if (s.materials.empty()) c.fail("materials", "expected at least one material");

@@ -27,6 +27,7 @@
 
 #include "clshade/error.hpp"
 #include "clshade/scene.hpp"
+#include "input_file.hpp"
 #include "scene_check.hpp"
 #include "write_whole.hpp"
 
@@ -302,10 +303,10 @@ Light read_light(const json& j, const std::string& file, const std::string& path
   l.type = untyped.choice("type", kLightTypes, l.type);
   ObjectReader r(j, file, path, std::string("a ") + name_of(kLightTypes, l.type) + " light");
   switch (l.type) {
-    case LightType::Point: r.allow({"type", "position", "intensity", "attenuation"}); break;
+    case LightType::Point: r.allow({"type", "position", "intensity", "attenuation", "range"}); break;
     case LightType::Directional: r.allow({"type", "direction", "intensity"}); break;
     case LightType::Spot:
-      r.allow({"type", "position", "direction", "intensity", "attenuation", "cutoff_deg", "exponent"});
+      r.allow({"type", "position", "direction", "intensity", "attenuation", "cutoff_deg", "exponent", "range"});
       break;
   }
   if (l.type != LightType::Directional) l.position = r.required_vec3("position");
@@ -314,6 +315,7 @@ Light read_light(const json& j, const std::string& file, const std::string& path
   l.attenuation = r.vec3("attenuation", l.attenuation);
   l.cutoff_deg = r.number("cutoff_deg", l.cutoff_deg);
   l.exponent = r.number("exponent", l.exponent);
+  l.range = r.number("range", l.range);  // validated (> 0) with the other fields
   return l;
 }
 
@@ -466,6 +468,7 @@ ordered_json light_json(const Light& l) {
     j["cutoff_deg"] = l.cutoff_deg;
     j["exponent"] = l.exponent;
   }
+  if (l.type != LightType::Directional && std::isfinite(l.range)) j["range"] = l.range;
   return j;
 }
 
@@ -523,6 +526,8 @@ Scene parse_scene(const std::string& json_text, const std::string& name, const s
 }
 
 Scene load_scene(const std::string& path) {
+  // "{}" is the smallest scene text; 256 MiB is far beyond any scene of lights and materials.
+  detail::check_input_file(path, "scene file", 2, 256 * detail::kMiB);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "cannot open scene file: " + std::generic_category().message(errno));
   std::ostringstream text;

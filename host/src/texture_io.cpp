@@ -10,6 +10,7 @@
 
 #include "clshade/error.hpp"
 #include "clshade/scene.hpp"
+#include "input_file.hpp"
 
 namespace clshade {
 
@@ -74,6 +75,9 @@ void expand_to_rgba(const std::vector<double>& values, int nc, std::size_t pixel
 void load_texture(Texture& texture, const std::string& resolved_path) {
   // PNG, TIFF and TGA store alpha unassociated, and OIIO would premultiply it on reading; SPEC
   // carries alpha alongside the colour (as WebGL does without UNPACK_PREMULTIPLY_ALPHA_WEBGL).
+  // No image format's header fits in 8 bytes; 4 GiB is a 16k x 16k RGBA texture of 16-bit
+  // channels, more than a texture buffer of float texels can hold anyway.
+  detail::check_input_file(resolved_path, "texture", 8, 4096 * detail::kMiB);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(resolved_path, &config);

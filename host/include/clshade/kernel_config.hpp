@@ -40,6 +40,7 @@ struct KernelConfig {
   bool unlit = true;          // any material has lit = false
   bool point_lights = true, directional_lights = true, spot_lights = true;  // light types present
   bool constant_attenuation = false;  // every point and spot light has c2 = c3 = 0
+  bool range = true;                  // some point or spot light has a range (SPEC s.1's window)
   bool one_material = false;          // the scene has one material: no per-lane gathers
   // Specialised (model, shininess) pairs: material k of the scene takes loop `case_of[k]`
   // (0: the run-time loop), case i >= 1 being cases[i - 1]. Phong and Blinn-Phong only.

@@ -3,6 +3,7 @@
 // analytic geometry to ray-cast or the path of a G-buffer EXR. Plain data in double precision;
 // the kernels get a float copy, the reference uses it as it is.
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ struct Light {
   Vec3 attenuation{1, 0, 0};  // c1, c2, c3 of min(1 / (c1 + c2 d + c3 d^2), 1); point, spot
   double cutoff_deg = 180;    // spot: [0, 90] or exactly 180 (no cone)
   double exponent = 0;        // spot: e >= 0
+  // point, spot: the reach r > 0 of SPEC s.1's window max(0, 1 - (d/r)^4)^2, exactly 0 from
+  // d = r on; infinite: no range (the file has no "range"), the window is 1.
+  double range = INFINITY;
 };
 
 enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance };
