@@ -329,11 +329,15 @@ __kernel void shade(const int n_pixels,
 
   // Statistics the host reports: background pixels, and surface pixels whose material index is
   // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
+  // The counts go to one of 64 cache lines by work-group (renderer.hpp, kCounterLines): with
+  // one shared line, the threads' atomic adds bounced it between cores and cost a tenth of a
+  // frame without lights.
   if (any_skip) {
     const int count = min(LANES, n_pixels - base);
     const int count_bg = count_lanes(bg, count), count_bad = count_lanes(bad_material, count);
-    if (count_bg) atomic_add(&counters[0], count_bg);
-    if (count_bad) atomic_add(&counters[1], count_bad);
+    __global int* line = counters + 16 * (int)(get_group_id(0) & 63);
+    if (count_bg) atomic_add(&line[0], count_bg);
+    if (count_bad) atomic_add(&line[1], count_bad);
   }
 
   int idx[LANES];
@@ -347,12 +351,10 @@ __kernel void shade(const int n_pixels,
   {
     const intN tex0 = TO_INTN(material_param(materials, idx, uniform, M_TEX0));
     const floatN w = material_param(materials, idx, uniform, M_MIX);
-    const vec3N A = sample_texture(tex0, load_plane(u0, packet, n_pixels), load_plane(v0, packet, n_pixels),
-                                   tex_info, texels);
+    const vec3N A = sample_texture(tex0, u0, v0, packet, n_pixels, tex_info, texels);
 #if HAS_TWO_TEXTURES
     const intN tex1 = TO_INTN(material_param(materials, idx, uniform, M_TEX1));
-    const vec3N B = sample_texture(tex1, load_plane(u1, packet, n_pixels), load_plane(v1, packet, n_pixels),
-                                   tex_info, texels);
+    const vec3N B = sample_texture(tex1, u1, v1, packet, n_pixels, tex_info, texels);
     const vec3N mixed = v3_add(v3_scale(A, 1.0f - w), v3_scale(B, w));
     T = v3_select(v3_select(mixed, A, w == 0.0f), B, w == 1.0f);
 #else

@@ -90,8 +90,13 @@ inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
 // One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
 // Packets whose lanes all sample one texture (most of an image) read its description once and
 // branch on its filter; mixed packets gather the descriptions lane by lane.
-inline ALWAYS_INLINE vec3N sample_texture(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
-                            __global const float4* restrict texels) {
+// The coordinates are read from their planes here, after the test for a packet without the
+// texture: most pixels of a scene sample one texture, and their second slot's two planes are
+// then never read.
+inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const float* restrict u_plane,
+                                          __global const float* restrict v_plane, int packet, int n_pixels,
+                                          __global const int4* restrict tex_info,
+                                          __global const float4* restrict texels) {
   int id[LANES], off[LANES], fl[LANES];
   VSTOREI(tex, 0, id);
   const bool uniform = ALL(tex == id[0]);
@@ -119,6 +124,7 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, floatN u, floatN v, __global
     H = VLOADI(0, h);
     flags = VLOADI(0, fl);
   }
+  floatN u = load_plane(u_plane, packet, n_pixels), v = load_plane(v_plane, packet, n_pixels);
   const intN wrap = (flags >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
   const intN flip = (flags & TEX_FLIP_Y) != 0;
   const floatN Wf = TO_FLOATN(W), Hf = TO_FLOATN(H);

@@ -117,7 +117,7 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   cl_int err = CL_SUCCESS;
   slots_ = std::make_unique<std::array<Slot, kFramesInFlight>>();
   for (Slot& s : *slots_) {
-    s.counters = cl::Buffer(context.context(), CL_MEM_READ_WRITE, 2 * sizeof(cl_int), nullptr, &err);
+    s.counters = cl::Buffer(context.context(), CL_MEM_READ_WRITE, sizeof(s.lines), nullptr, &err);
     check(err, "clCreateBuffer(counters)");
     ++stats_.buffers_created;
   }
@@ -489,7 +489,7 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
 
   const cl::CommandQueue& q = context_.queue();
   const cl_int zero = 0;
-  check(q.enqueueFillBuffer(slot.counters, zero, 0, 2 * sizeof(cl_int)), "clEnqueueFillBuffer(counters)");
+  check(q.enqueueFillBuffer(slot.counters, zero, 0, sizeof(slot.lines)), "clEnqueueFillBuffer(counters)");
 
   cl_uint a = 0;
   auto arg = [&](const auto& value) { check(kernel_.setArg(a++, value), "clSetKernelArg"); };
@@ -530,7 +530,7 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   // Non-blocking: the counts land in the slot, which lives on the heap until the destructor has
   // waited for this read.
   const cl_int read_err =
-      q.enqueueReadBuffer(slot.counters, CL_FALSE, 0, sizeof(slot.counts), slot.counts, nullptr, &read);
+      q.enqueueReadBuffer(slot.counters, CL_FALSE, 0, sizeof(slot.lines), slot.lines, nullptr, &read);
   slot.kernel = kernel;
   slot.read = read;
   slot.frame = size_t(++launched_frames_);
@@ -572,6 +572,11 @@ void Renderer::wait_read(Slot& slot) {
 // kept for collect() to report.
 void Renderer::fold(Slot& slot) {
   wait_read(slot);
+  slot.counts[0] = slot.counts[1] = 0;
+  for (int k = 0; k < kCounterLines; ++k) {
+    slot.counts[0] += slot.lines[k * kCounterStride];
+    slot.counts[1] += slot.lines[k * kCounterStride + 1];
+  }
   slot.pending = false;
   ++collected_frames_;
   stats_.pixels = slot.pixels;

@@ -186,9 +186,14 @@ class Renderer {
     cl::Event written;
   };
   // One frame's counters on the device and their host copy, in flight or collected.
+  // The kernel's two counts (background pixels, bad material indices) are spread over
+  // kCounterLines cache lines of kCounterStride ints, one per group of work-groups, so that
+  // the device's threads do not fight over one line with atomic adds (kernels/shade.cl).
+  static constexpr int kCounterLines = 64, kCounterStride = 16;
   struct Slot {
     cl::Buffer counters;
-    cl_int counts[2] = {0, 0};  // background pixels, bad material indices
+    cl_int lines[kCounterLines * kCounterStride] = {};
+    cl_int counts[2] = {0, 0};  // background pixels, bad material indices: the lines summed
     cl::Event kernel, read;
     std::size_t frame = 0, pixels = 0, materials = 0;
     bool pending = false;  // launched, not yet collected
