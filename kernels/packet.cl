@@ -46,8 +46,20 @@ typedef CLS_CAT(int, LANES) intN;
 #define VSTOREI(v, i, p) CLS_CAT(vstore, LANES)(v, i, p)
 #define TO_INTN(x) CLS_CAT(convert_int, LANES)(x)
 #define TO_FLOATN(x) CLS_CAT(convert_float, LANES)(x)
+// any() and all() test each lane's top bit. PoCL's any() on 16 lanes branched lane by lane
+// (some 40 instructions, and ten tests per packet); clang's vector reductions of the same bits
+// are a few branch-free instructions. The masks here are 0 or -1 per lane, so the top bit of
+// the OR (AND) over the lanes is any (all).
+#if defined(__clang__) && defined(__has_builtin)
+#if __has_builtin(__builtin_reduce_or) && __has_builtin(__builtin_reduce_and)
+#define ANY(m) (__builtin_reduce_or(m) < 0)
+#define ALL(m) (__builtin_reduce_and(m) < 0)
+#endif
+#endif
+#ifndef ANY
 #define ANY(m) any(m)
 #define ALL(m) all(m)
+#endif
 #endif
 
 // A 3-vector of packets: x, y and z of LANES pixels.
