@@ -44,7 +44,8 @@ set(CLSHADE_KERNELS
   kernels/numerics.cl
   kernels/texture.cl
   kernels/brdf.cl
-  kernels/shade.cl)
+  kernels/shade.cl
+  kernels/cull.cl)
 set(EMBEDDED_CPP ${PROJECT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${EMBEDDED_CPP}

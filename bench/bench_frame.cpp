@@ -204,6 +204,48 @@ void set_counters(benchmark::State& state, double ms, int n_lights) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Light culling by range (issue 7's frame): the same geometry and materials, n point lights
+// spread just above the visible surfaces, attenuation [1, 0.2, 0.05], range 1.5, intensities
+// 1 / sqrt(n); the specialised kernel with culling on and off.
+
+constexpr int kCullingCounts[] = {16, 256, 1024, 4096};
+std::map<int, double> g_cull_ms[2];  // [on] -> N -> ms
+
+Scene culling_scene(int n_lights) {
+  Scene s = frame_scene(0);
+  std::mt19937 rng(20261215);
+  std::uniform_real_distribution<double> x(-7, 7), y(0.05, 1.2), z(-10, 6);
+  const double ip = 1 / std::sqrt(double(n_lights));
+  for (int i = 0; i < n_lights; ++i) {
+    Light l;
+    l.position = {x(rng), y(rng), z(rng)};
+    l.intensity = {ip, ip, ip};
+    l.attenuation = {1, 0.2, 0.05};
+    l.range = 1.5;
+    s.lights.push_back(l);
+  }
+  return s;
+}
+
+void BM_Culling(benchmark::State& state, int n_lights, bool on) {
+  const Scene scene = culling_scene(n_lights);
+  const GBuffer& g = frame_gbuffer();
+  Renderer renderer(context(), scene, kernel_config(scene, context()));
+  renderer.set_culling(on);
+  Image image;
+  renderer.shade(g, image);  // warm-up
+  std::vector<double> times;
+  for (auto _ : state) {
+    renderer.shade(g, image);
+    times.push_back(renderer.stats().kernel_ms);  // with culling: from its first kernel to the shading's end
+    state.SetIterationTime(times.back() * 1e-3);
+  }
+  g_cull_ms[on][n_lights] = median(times);
+  set_counters(state, median(times), n_lights);
+  state.SetLabel(on ? "culled" : "culling off");
+}
+
+// ---------------------------------------------------------------------------------------------
 // clshade
 
 void BM_Clshade(benchmark::State& state, Variant variant, int n_lights) {
@@ -493,6 +535,19 @@ void print_summary(double bg_share, const std::string& load_before) {
                 has_share ? fmt("%.2f", g_cpu_share[impl][0]).c_str() : "n/a");
   }
   std::printf("\n");
+  if (!g_cull_ms[0].empty() || !g_cull_ms[1].empty()) {
+    std::printf(
+        "Light culling by range (16 x 16 tiles; lights with range 1.5 just above the surfaces, the "
+        "specialised kernel; culled time includes the two culling kernels):\n\n"
+        "| lights | culled ms | culling off ms | speed-up |\n|---:|---:|---:|---:|\n");
+    for (int n : kCullingCounts) {
+      const bool a = g_cull_ms[1].count(n), b = g_cull_ms[0].count(n);
+      std::printf("| %d | %s | %s | %s |\n", n, a ? fmt("%.1f", g_cull_ms[1][n]).c_str() : "n/a",
+                  b ? fmt("%.1f", g_cull_ms[0][n]).c_str() : "n/a",
+                  a && b ? fmt("%.1fx", g_cull_ms[0][n] / g_cull_ms[1][n]).c_str() : "n/a");
+    }
+    std::printf("\n");
+  }
 }
 
 }  // namespace
@@ -527,9 +582,16 @@ int main(int argc, char** argv) {
     limit(benchmark::RegisterBenchmark(("Frame/clshade_general" + lights).c_str(), BM_Clshade, Variant::General, n));
     limit(benchmark::RegisterBenchmark(("Frame/openmp" + lights).c_str(), BM_OpenMP, n));
   }
+  for (int n : kCullingCounts)
+    for (bool on : {true, false}) {
+      auto* b = benchmark::RegisterBenchmark(
+          ("Culling/" + std::string(on ? "on" : "off") + "/lights:" + std::to_string(n)).c_str(), BM_Culling, n, on);
+      b->UseManualTime()->Unit(benchmark::kMillisecond);
+      if (n >= 1024) b->Iterations(on ? 5 : 2);
+    }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  if (!g_ms.empty() || g_copy_gbs > 0 || g_fma_gflops > 0)
+  if (!g_ms.empty() || g_copy_gbs > 0 || g_fma_gflops > 0 || !g_cull_ms[0].empty() || !g_cull_ms[1].empty())
     print_summary(bg, load_before);  // not for --benchmark_list_tests
   return 0;
 }

@@ -54,6 +54,7 @@
 #define POINT_STRIDE 16  // pos_hi[3] pos_lo[3] Ip[3] c1 c2 c3 f_const is_const 1/range 1/range^2
 #define DIRECTIONAL_STRIDE 8  // L[3] Ip[3]
 #define SPOT_STRIDE 24   // point's 16, then D[3] (unit, travel direction), t_cut, exponent
+#define CULL_TILE 16     // light-culling tiles of CULL_TILE x CULL_TILE pixels (cull.cl)
 #define MAT_STRIDE 24    // ka[3] kd[3] ks[3] s model tex0 tex1 w lit inv_m2 ct_norm f0[3] case
 
 enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 = 12, M_MIX = 13,
@@ -232,8 +233,11 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
 
 // Every light's terms at the packet, summed into diffuse and specular. Lights come sorted by
 // type, so no loop branches on it; a type the scene lacks is compiled out.
+// The point lights are all n_point of the array, or, where `indexed`, the n_point listed in
+// point_index (a tile's list, cull.cl), in the same order.
 inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
-                                       int n_point, __global const float* restrict directional_lights,
+                                       int n_point, __global const int* restrict point_index, bool indexed,
+                                       __global const float* restrict directional_lights,
                                        int n_directional, __global const float* restrict spot_lights, int n_spot,
                                        vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
                                        const int ROBUST, floatN* lo, floatN* hi) {
@@ -242,17 +246,19 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
   // division deep) beside light i's terms, so that the two chains overlap in the core's window
   // (the loop is bound by their latency, not by its operation count: docs/PERFORMANCE.md). The
   // last iteration recomputes light n - 1 instead of branching.
+#define POINT_AT(i) (point_lights + (indexed ? point_index[i] : (i)) * POINT_STRIDE)
   if (n_point > 0) {
     Toward w_next;
-    floatN f_next = toward_light(point_lights, P, sf->n, &w_next, ROBUST, lo, hi);
+    floatN f_next = toward_light(POINT_AT(0), P, sf->n, &w_next, ROBUST, lo, hi);
     for (int i = 0; i < n_point; ++i) {
-      __global const float* l = point_lights + i * POINT_STRIDE;
+      __global const float* l = POINT_AT(i);
       const Toward w = w_next;
       const floatN f = f_next;
-      f_next = toward_light(point_lights + min(i + 1, n_point - 1) * POINT_STRIDE, P, sf->n, &w_next, ROBUST, lo, hi);
+      f_next = toward_light(POINT_AT(min(i + 1, n_point - 1)), P, sf->n, &w_next, ROBUST, lo, hi);
       add_light(sf, &w, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
     }
   }
+#undef POINT_AT
 #endif
 #if HAS_DIRECTIONAL
   for (int i = 0; i < n_directional; ++i) {
@@ -286,13 +292,15 @@ __kernel void shade(const int n_pixels,
                     __global const float* restrict u0, __global const float* restrict v0,
                     __global const float* restrict u1, __global const float* restrict v1,
                     __global const int* restrict mat, __global float4* restrict out,
-                    __global const float* restrict point_lights, const int n_point,
+                    __global const float* restrict point_lights, const int n_point_all,
                     __global const float* restrict directional_lights, const int n_directional,
                     __global const float* restrict spot_lights, const int n_spot,
                     __global const float* restrict materials, const int n_materials,
                     __global const int4* restrict tex_info, __global const float4* restrict texels,
                     const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
-                    __global int* restrict counters) {
+                    __global int* restrict counters, const int width, const int culled,
+                    __global const int* restrict tile_counts, __global const int* restrict tile_lists,
+                    const int tile_capacity) {
   // The work-item is tested against the packet count before anything is multiplied: the last
   // work-group is padded, and a padded item's packet * LANES could pass 2^31 on a frame near
   // the host's limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
@@ -300,6 +308,26 @@ __kernel void shade(const int n_pixels,
   if (n_pixels <= 0 || item >= (size_t)((n_pixels - 1) / LANES + 1)) return;
   const int packet = (int)item;
   const int base = packet * LANES;
+
+  // The packet's point lights: its tile's list where the frame is culled (cull.cl) and the
+  // packet lies in one tile (always, where the width is a multiple of LANES), else all of them.
+  int n_point = n_point_all;
+  __global const int* point_index = tile_lists;
+  bool indexed = false;
+  if (culled) {
+    const int last = base + min(LANES, n_pixels - base) - 1;
+    const int y0 = base / width, y1 = last / width;
+    const int tx0 = (base - y0 * width) / CULL_TILE, tx1 = (last - y1 * width) / CULL_TILE;
+    if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1) {
+      const int tile = (y0 / CULL_TILE) * ((width - 1) / CULL_TILE + 1) + tx0;
+      const int listed = tile_counts[tile];
+      if (listed >= 0) {
+        n_point = listed;
+        point_index = tile_lists + (size_t)tile * (size_t)tile_capacity;
+        indexed = true;
+      }
+    }
+  }
 
   vec3N P = v3(load_plane(px, packet, n_pixels), load_plane(py, packet, n_pixels), load_plane(pz, packet, n_pixels));
   vec3N N = v3(load_plane(nx, packet, n_pixels), load_plane(ny, packet, n_pixels), load_plane(nz, packet, n_pixels));
@@ -386,7 +414,7 @@ __kernel void shade(const int n_pixels,
       // Each loop takes the fast light directions; a packet where some lane's light distance
       // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
 #define LIGHTS_(MODEL, S, ROBUST)                                                                       \
-  shade_lights(&sf, P, point_lights, n_point, directional_lights, n_directional, spot_lights, n_spot, \
+  shade_lights(&sf, P, point_lights, n_point, point_index, indexed, directional_lights, n_directional, spot_lights, n_spot, \
                &d, &sp, MODEL, S, ROBUST, &lo, &hi)
 #define LIGHTS(MODEL, S)                                      \
   do {                                                        \

@@ -573,6 +573,7 @@ TEST_F(Cli, BadInputWritesNothing) {
   add("repeat-0", {"render", kLecture, "-o", "OUTa.png", "--repeat", "0"}, {"--repeat"}, 2);
   add("repeat-junk", {"render", kLecture, "-o", "OUTa.png", "--repeat=3x"}, {"--repeat"}, 2);
   add("unknown-option", {"render", kLecture, "-o", "OUTa.png", "--frobnicate"}, {"--frobnicate"}, 2);
+  add("culling-junk", {"render", kLecture, "-o", "OUTa.png", "--culling", "maybe"}, {"--culling", "on or off"}, 2);
   add("flag-with-value", {"render", kLecture, "-o", "OUTa.png", "--stats=yes"}, {"--stats"}, 2);
   add("reference-unknown-key", {"reference", unknown_key, "-o", "OUTr.exr"}, {"unknown-key.json", "colour"}, 1);
   add("gbuffer-malformed", {"gbuffer", malformed, "-o", "OUTg.exr"}, {"malformed.json"}, 1);

@@ -425,11 +425,14 @@ TEST(FrameLoop, CopiedHostBuffersReused) {
   const GBuffer small = random_gbuffer(r, 10, 10, 3);
   copied.shade(small);
   EXPECT_EQ(copied.stats().buffers_created, made);
+  // A larger frame: 11 planes and the image, and where lights are culled by range the tiles'
+  // boxes, counts and lists, which grow with the tile count (6 tiles here, 2 before).
   const GBuffer large = random_gbuffer(r, 40, 20, 3);
   copied.shade(large, a);
-  EXPECT_EQ(copied.stats().buffers_created, made + 12);
+  const size_t grown = 12 + (copied.stats().culled ? 3 : 0);
+  EXPECT_EQ(copied.stats().buffers_created, made + grown);
   copied.shade(large, a);
-  EXPECT_EQ(copied.stats().buffers_created, made + 12);
+  EXPECT_EQ(copied.stats().buffers_created, made + grown);
 }
 
 // Frames enqueued back to back, each after an update(), overlap on the queue; each shades with

@@ -4,6 +4,10 @@
 // common.hpp (kRelative, kAbsolute).
 #include <CL/opencl.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
 #include "common.hpp"
 
 namespace clshade::test {
@@ -410,6 +414,81 @@ TEST(KernelErrors, UnknownDeviceNamesTheDevices) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no OpenCL device matches"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(context().info().name), std::string::npos) << e.what();
+  }
+}
+
+// Light culling by range (kernels/cull.cl) leaves out only lights that would add exactly +0, so
+// the culled image equals the unculled one bit for bit. Positions here lie on a wavy surface
+// (a tile's box is small, as in a rendered frame) spanning [-4, 4] x [-3, 3]; most point lights
+// get a range from 0.2 to 3, so tiles keep some lights and drop others; widths that are and are
+// not multiples of the packet width (straddling packets take every light); a corner tile all
+// background; 0, 1 and 300 lights. Against the reference too, through expect_agreement.
+TEST(KernelCulling, SameImageAsUnculledBitForBit) {
+  Random r("KernelCulling");
+  struct Case {
+    int lights, w, h;
+  };
+  for (const Case c : {Case{0, 64, 32}, Case{1, 64, 32}, Case{40, 64, 48}, Case{40, 37, 29}, Case{120, 64, 48},
+                       Case{1, 17, 1}, Case{12, 1, 40}}) {
+    const int materials = r.integer(1, 4);
+    Scene s = random_scene(r, c.lights, materials, r.integer(0, 2));
+    bool any_range = false;
+    for (Light& l : s.lights) {
+      if (l.type == LightType::Directional) continue;
+      l.position = {r.uniform(-4.5, 4.5), r.uniform(-3.5, 3.5), r.uniform(0.05, 1.5)};
+      if (r.chance(0.85)) l.range = r.uniform(0.2, 3.0);
+      // A spot with cutoff 180 is shaded (and culled) as a point light.
+      any_range |= (l.type == LightType::Point || l.cutoff_deg == 180) && std::isfinite(l.range);
+    }
+    GBuffer g = random_gbuffer(r, c.w, c.h, materials);
+    for (int y = 0; y < c.h; ++y)
+      for (int x = 0; x < c.w; ++x) {
+        const size_t i = size_t(y) * size_t(c.w) + size_t(x);
+        // random_gbuffer's background pixels (non-finite P or N) stay as they are.
+        if (!std::isfinite(g.px[i]) || !std::isfinite(g.py[i]) || !std::isfinite(g.pz[i])) continue;
+        const double u = -4 + 8 * (x + 0.5) / c.w, v = -3 + 6 * (y + 0.5) / c.h;
+        g.px[i] = float(u);
+        g.py[i] = float(v);
+        g.pz[i] = float(0.2 * std::sin(2 * u) * std::cos(1.5 * v));
+        if (x < 16 && y < 16 && c.w >= 32 && c.h >= 32) g.nx[i] = g.ny[i] = g.nz[i] = 0;  // background tile
+      }
+    const std::string what = std::to_string(c.lights) + " lights, " + std::to_string(c.w) + "x" + std::to_string(c.h);
+    Renderer culled(context(), s, kernel_config(s, context()));
+    Renderer plain(context(), s, kernel_config(s, context()));
+    plain.set_culling(false);
+    Image a(c.w, c.h), b(c.w, c.h);
+    std::fill(a.rgba.begin(), a.rgba.end(), std::nanf(""));
+    std::fill(b.rgba.begin(), b.rgba.end(), std::nanf(""));
+    culled.shade(g, a);
+    plain.shade(g, b);
+    EXPECT_EQ(culled.stats().culled, any_range) << what;
+    EXPECT_FALSE(plain.stats().culled) << what;
+    EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
+    expect_agreement(s, g, "culled, " + what);
+  }
+}
+
+// The same input gives the same bytes on every run: a fresh renderer (and program) and a reused
+// one, each output poisoned with NaN before the launch. Nothing in the kernel depends on the
+// order work-groups run in (the counters are sums of integers).
+TEST(KernelDeterminism, RerunsAreBitIdentical) {
+  Random r("KernelDeterminism");
+  const int materials = r.integer(1, 5);
+  const Scene s = random_scene(r, r.integer(1, 40), materials, r.integer(0, 3));
+  const GBuffer g = random_gbuffer(r, 97, 41, materials);
+  Renderer first(context(), s, kernel_config(s, context()));
+  Image a;
+  first.shade(g, a);
+  for (int run = 0; run < 3; ++run) {
+    Renderer fresh(context(), s, kernel_config(s, context()));
+    Image b(g.width, g.height), c(g.width, g.height);
+    std::fill(b.rgba.begin(), b.rgba.end(), std::nanf(""));
+    std::fill(c.rgba.begin(), c.rgba.end(), std::nanf(""));
+    fresh.shade(g, b);
+    first.shade(g, c);
+    ASSERT_EQ(a.rgba.size(), b.rgba.size());
+    EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << "fresh renderer, run " << run;
+    EXPECT_EQ(std::memcmp(a.rgba.data(), c.rgba.data(), a.rgba.size() * sizeof(float)), 0) << "same renderer, run " << run;
   }
 }
 

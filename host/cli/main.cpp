@@ -96,7 +96,8 @@ const std::map<std::string, std::string> kHelp = {
      "  --stats             print statistics (pixels, lights, device, build and kernel time)\n"
      "  --json              print the statistics as one JSON object on stdout\n"
      "  --variant V         specialised (default: the kernel holds only what the scene uses, integer\n"
-     "                      shininess as constants) or general (every feature, shininess at run time)\n"},
+     "                      shininess as constants) or general (every feature, shininess at run time)\n"
+     "  --culling on|off    light culling by range per 16 x 16 tile (default on; the same image)\n"},
     {"gbuffer",
      "usage: clshade gbuffer SCENE.json -o G.exr\n"
      "\n"
@@ -242,8 +243,11 @@ GBuffer gbuffer_for(const Scene& scene, const Args& a) {
 const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif", "tiff"};
 
 int cmd_render(int argc, char** argv) {
-  const Args a = parse("render", argc, argv, {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant"},
+  const Args a = parse("render", argc, argv,
+                       {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant", "culling"},
                        {"stats", "json"}, 1);
+  const std::string culling = a.value("culling").value_or("on");
+  if (culling != "on" && culling != "off") throw UsageError("render: --culling " + culling + ": expected on or off");
   const std::string out = output_path(a, "render", kImageTypes);
   const int repeat = positive_int(a, "render", "repeat", 1);
   const std::string encode = a.value("encode").value_or("srgb");
@@ -257,6 +261,7 @@ int cmd_render(int argc, char** argv) {
   const GBuffer g = gbuffer_for(scene, a);
   Context context(a.value("device").value_or(""));
   Renderer renderer(context, scene, kernel_config(scene, context, variant));
+  renderer.set_culling(culling == "on");
   Image image;
   std::vector<double> times;
   // With --repeat, one launch first that is not timed: PoCL compiles a kernel's work-group code
@@ -287,6 +292,8 @@ int cmd_render(int argc, char** argv) {
               {"build_ms", s.build_ms},
               {"program_source", s.program_source},
               {"first_launch_ms", s.first_launch_ms},
+              {"culled", s.culled},
+              {"tiles", s.tiles},
               {"decisions", renderer.config().describe()},
               {"kernel_ms", median},
               {"kernel_ms_min", times.front()},
@@ -303,6 +310,11 @@ int cmd_render(int argc, char** argv) {
     std::printf("%s", renderer.config().describe().c_str());
     std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",
                 s.program_source.c_str(), s.build_ms, s.first_launch_ms);
+    if (s.culled)
+      std::printf("light culling      by range, %zu tiles of 16 x 16 pixels, lists of up to %zu lights\n", s.tiles,
+                  s.tile_capacity);
+    else
+      std::printf("light culling      none (%s)\n", culling == "off" ? "--culling off" : "no point light has a range");
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
   } else if (repeat > 1) {
     std::printf("kernel time        %.3f ms (median of %d)\n", median, repeat);

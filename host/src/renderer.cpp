@@ -16,6 +16,11 @@ namespace {
 
 // The layouts kernels/shade.cl reads (POINT_STRIDE, ...); keep the two in step.
 constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 24, kMaterialStride = 24;
+// Light culling (kernels/cull.cl): its tile size (CULL_TILE there) and the longest tile list.
+constexpr int kCullTile = 16;
+// The lists' buffer holds kMaxTileLights per tile whatever the light count, so that a frame
+// with more lights allocates nothing (16 MiB at 1080p); a tile reached by more takes every light.
+constexpr std::size_t kMaxTileLights = 512;
 constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
 // The first capacity of the scene's arrays, in elements: a scene may gain this many lights of a
 // type, or materials, before a buffer is made again (then capacities double).
@@ -138,7 +143,8 @@ void Renderer::wait_all() noexcept {
   if (slots_)
     for (Slot& s : *slots_)
       if (s.pending && s.read() != nullptr) s.read.wait();
-  for (Array* a : {&point_lights_, &directional_lights_, &spot_lights_, &materials_, &texture_info_, &texels_})
+  for (Array* a : {&point_lights_, &directional_lights_, &spot_lights_, &materials_, &texture_info_, &texels_,
+                   &cull_lights_})
     if (a->written() != nullptr) a->written.wait();
 }
 
@@ -151,11 +157,17 @@ void Renderer::use_config(const KernelConfig& config) {
   cl_int err = CL_SUCCESS;
   cl::Kernel kernel(program, "shade", &err);
   check(err, "clCreateKernel(shade)");
+  cl::Kernel tile_bounds(program, "tile_bounds", &err);
+  check(err, "clCreateKernel(tile_bounds)");
+  cl::Kernel tile_lights(program, "tile_lights", &err);
+  check(err, "clCreateKernel(tile_lights)");
   size_t max_group = 0;
   check(kernel.getWorkGroupInfo(context_.device(), CL_KERNEL_WORK_GROUP_SIZE, &max_group),
         "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
   // Nothing has changed yet: a failure above leaves the renderer as it was.
   kernel_ = kernel;
+  tile_bounds_ = tile_bounds;
+  tile_lights_ = tile_lights;
   config_ = config;
   work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 32 : 64, max_group));
   launched_ = false;
@@ -246,6 +258,7 @@ void Renderer::write(Array& array, const void* data, std::size_t bytes, std::siz
 
 void Renderer::upload_lights(const std::vector<Light>& lights) {
   settle(point_lights_, "clEnqueueWriteBuffer(point lights)");
+  settle(cull_lights_, "clEnqueueWriteBuffer(culling planes)");
   settle(directional_lights_, "clEnqueueWriteBuffer(directional lights)");
   settle(spot_lights_, "clEnqueueWriteBuffer(spot lights)");
   // Sorted by type so the kernel's loops have no branch on it.
@@ -275,6 +288,19 @@ void Renderer::upload_lights(const std::vector<Light>& lights) {
     }
   }
   n_point_ = int(points.size() / kPointStride);
+  // The culling planes: x, y, z of each point light (hi + lo in float: the culling slack covers
+  // its rounding) and 1/r (0: no range), each plane padded to a multiple of 16 with lights that
+  // reach nothing (1/r = FLT_MAX at infinity).
+  const size_t padded = (size_t(n_point_) + 15) / 16 * 16;
+  cull_staging_.assign(4 * padded, 0.0f);
+  for (size_t k = 0; k < padded; ++k) {
+    const bool real = k < size_t(n_point_);
+    const float* l = real ? points.data() + k * kPointStride : nullptr;
+    for (int c = 0; c < 3; ++c) cull_staging_[size_t(c) * padded + k] = real ? l[c] + l[3 + c] : FLT_MAX;
+    cull_staging_[3 * padded + k] = real ? l[14] : FLT_MAX;
+  }
+  write(cull_lights_, cull_staging_.data(), cull_staging_.size() * sizeof(float), kMinLights * 4 * sizeof(float),
+        "clCreateBuffer(culling planes)");
   n_directional_ = int(directionals.size() / kDirectionalStride);
   n_spot_ = int(spots.size() / kSpotStride);
   write(point_lights_, points.data(), points.size() * sizeof(float), kMinLights * kPointStride * sizeof(float),
@@ -491,6 +517,56 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   const cl_int zero = 0;
   check(q.enqueueFillBuffer(slot.counters, zero, 0, sizeof(slot.lines)), "clEnqueueFillBuffer(counters)");
 
+  // Light culling: per tile, the box of its positions, then the point lights that reach it
+  // (kernels/cull.cl), both on the device ahead of the shading kernel in the in-order queue.
+  const bool cull = culling_ && config_.range && n_point_ > 0;
+  const size_t tiles = size_t((width - 1) / kCullTile + 1) * size_t((height - 1) / kCullTile + 1);
+  const size_t capacity = std::min<size_t>(size_t(n_point_), kMaxTileLights);
+  stats_.culled = cull;
+  stats_.tiles = cull ? tiles : 0;
+  stats_.tile_capacity = cull ? capacity : 0;
+  const std::vector<cl::Event>* shade_wait = wait && !wait->empty() ? wait : nullptr;
+  slot.cull = cl::Event();
+  if (cull) {
+    cl_int err = CL_SUCCESS;
+    if (tile_box_tiles_ < tiles) {
+      const size_t grown = std::max(tiles, 2 * tile_box_tiles_);
+      tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 6 * sizeof(cl_float), nullptr, &err);
+      check(err, "clCreateBuffer(tile boxes)");
+      tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
+      check(err, "clCreateBuffer(tile counts)");
+      tile_box_tiles_ = grown;
+      stats_.buffers_created += 2;
+    }
+    if (tile_list_ints_ < tiles * kMaxTileLights) {
+      const size_t grown = std::max(tiles * kMaxTileLights, 2 * tile_list_ints_);
+      tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
+      check(err, "clCreateBuffer(tile lists)");
+      tile_list_ints_ = grown;
+      ++stats_.buffers_created;
+    }
+    cl_uint b = 0;
+    auto barg = [&](const auto& value) { check(tile_bounds_.setArg(b++, value), "clSetKernelArg(tile_bounds)"); };
+    barg(cl_int(width));
+    barg(cl_int(height));
+    for (int k = 0; k < 6; ++k) barg(planes[k]);
+    barg(tile_box_);
+    check(q.enqueueNDRangeKernel(tile_bounds_, cl::NullRange, cl::NDRange(tiles), cl::NullRange, shade_wait, &slot.cull),
+          "clEnqueueNDRangeKernel(tile_bounds)");
+    cl_uint c = 0;
+    auto carg = [&](const auto& value) { check(tile_lights_.setArg(c++, value), "clSetKernelArg(tile_lights)"); };
+    carg(cl_int(tiles));
+    carg(tile_box_);
+    carg(cull_lights_.buffer);
+    carg(cl_int(n_point_));
+    carg(cl_int(capacity));
+    carg(tile_counts_);
+    carg(tile_lists_);
+    check(q.enqueueNDRangeKernel(tile_lights_, cl::NullRange, cl::NDRange(tiles), cl::NullRange, nullptr, nullptr),
+          "clEnqueueNDRangeKernel(tile_lights)");
+    shade_wait = nullptr;  // the in-order queue runs the shading after both
+  }
+
   cl_uint a = 0;
   auto arg = [&](const auto& value) { check(kernel_.setArg(a++, value), "clSetKernelArg"); };
   arg(cl_int(n));
@@ -511,6 +587,11 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   arg(cl_float4{{ambient_[0], ambient_[1], ambient_[2], 0}});
   arg(cl_float4{{background_[0], background_[1], background_[2], 0}});
   arg(slot.counters);
+  arg(cl_int(width));
+  arg(cl_int(cull));
+  arg(cull ? tile_counts_ : slot.counters);  // unread when not culled: any valid buffer
+  arg(cull ? tile_lists_ : slot.counters);
+  arg(cl_int(cull ? capacity : 0));
 
   // The work-group size is set, not left to the runtime: PoCL's CPU device otherwise picks up to
   // thousands of work-items per group and keeps their private arrays (the packet's lane
@@ -524,8 +605,7 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   const size_t global = (packets + local - 1) / local * local;
   slot.start = std::chrono::steady_clock::now();
   cl::Event kernel, read;
-  check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local),
-                               wait && !wait->empty() ? wait : nullptr, &kernel),
+  check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local), shade_wait, &kernel),
         "clEnqueueNDRangeKernel(shade)");
   // Non-blocking: the counts land in the slot, which lives on the heap until the destructor has
   // waited for this read.
@@ -587,6 +667,10 @@ void Renderer::fold(Slot& slot) {
   const bool profiled = k.getProfilingInfo(CL_PROFILING_COMMAND_QUEUED, &queued) == CL_SUCCESS &&
                         k.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0) == CL_SUCCESS &&
                         k.getProfilingInfo(CL_PROFILING_COMMAND_END, &t1) == CL_SUCCESS;
+  // With culling, from the start of its first kernel: the frame's device time is all three.
+  cl_ulong c0 = 0;
+  if (profiled && slot.cull() != nullptr && slot.cull.getProfilingInfo(CL_PROFILING_COMMAND_START, &c0) == CL_SUCCESS)
+    t0 = std::min(t0, c0);
   if (profiled) stats_.kernel_ms = double(t1 - t0) * 1e-6;
   if (slot.first)
     stats_.first_launch_ms = slot.sync ? std::chrono::duration<double, std::milli>(slot.done - slot.start).count()

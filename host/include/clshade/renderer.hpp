@@ -59,6 +59,11 @@ struct FrameStats {
   // address or size changed. A steady frame loop leaves it unchanged.
   std::size_t buffers_created = 0;
   std::size_t texture_uploads = 0;  // writes of the textures to the device (1 at construction)
+  // Light culling by range (kernels/cull.cl) in the last frame: its tiles of 16 x 16 pixels and
+  // the most lights a tile's list holds (a tile with more takes every light). Not culled where
+  // it is off (set_culling), or where no point light has a range.
+  bool culled = false;
+  std::size_t tiles = 0, tile_capacity = 0;
 };
 
 // Thread safety: a Renderer is used by one thread at a time (no call of it may overlap another,
@@ -121,6 +126,11 @@ class Renderer {
   // when update() with those lights would. Both validate first (InputError, nothing changed).
   void set_eye(const Vec3& eye);
   void set_lights(const std::vector<Light>& lights);
+  // Light culling by range (on by default): per tile of 16 x 16 pixels, only the point lights
+  // whose range reaches the tile's positions are shaded; the image is the same bit for bit (see
+  // kernels/cull.cl). Off: every pixel takes every light (for tests and benchmarks).
+  void set_culling(bool on) { culling_ = on; }
+  bool culling() const { return culling_; }
 
   // --- Synchronous frames ----------------------------------------------------------------------
   // Host memory in, host memory out. On a CPU device the G-buffer's planes and the image are
@@ -195,6 +205,7 @@ class Renderer {
     cl_int lines[kCounterLines * kCounterStride] = {};
     cl_int counts[2] = {0, 0};  // background pixels, bad material indices: the lines summed
     cl::Event kernel, read;
+    cl::Event cull;  // the first culling kernel where the frame was culled: kernel_ms starts there
     std::size_t frame = 0, pixels = 0, materials = 0;
     bool pending = false;  // launched, not yet collected
     bool waited = false;   // its kernel and read are done
@@ -233,13 +244,20 @@ class Renderer {
   int lanes_ = 16;        // pinned for the renderer's life
   bool in_place_ = true;  // host planes used in place (CL_MEM_USE_HOST_PTR)
   cl::Kernel kernel_;
+  cl::Kernel tile_bounds_, tile_lights_;  // kernels/cull.cl
+  bool culling_ = true;
+  cl::Buffer tile_box_, tile_counts_, tile_lists_;
+  std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
   size_t work_group_size_ = 1;
   bool launched_ = false;  // the kernel in use has been launched
 
   // The scene as last given, without the texels (for set_lights()' checks and the variant).
   Scene scene_;
   Array point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_;
-  std::vector<float> point_staging_, directional_staging_, spot_staging_, material_staging_;
+  // The point lights' positions and 1/range as four planes of kCullPad-padded length, for the
+  // culling kernel's 16-light vector tests (kernels/cull.cl).
+  Array cull_lights_;
+  std::vector<float> point_staging_, directional_staging_, spot_staging_, material_staging_, cull_staging_;
   std::vector<cl_int4> info_staging_;     // also what is on the device: compared by update()
   std::vector<cl_float4> texel_staging_;  // likewise
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
