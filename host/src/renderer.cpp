@@ -161,6 +161,13 @@ void Renderer::use_config(const KernelConfig& config) {
   check(err, "clCreateKernel(tile_bounds)");
   cl::Kernel tile_lights(program, "tile_lights", &err);
   check(err, "clCreateKernel(tile_lights)");
+  size_t cull_group = 64;
+  for (const cl::Kernel* k : {&tile_bounds, &tile_lights}) {
+    size_t m = 0;
+    check(k->getWorkGroupInfo(context_.device(), CL_KERNEL_WORK_GROUP_SIZE, &m),
+          "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
+    cull_group = std::max<size_t>(1, std::min(cull_group, m));
+  }
   size_t max_group = 0;
   check(kernel.getWorkGroupInfo(context_.device(), CL_KERNEL_WORK_GROUP_SIZE, &max_group),
         "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
@@ -168,6 +175,7 @@ void Renderer::use_config(const KernelConfig& config) {
   kernel_ = kernel;
   tile_bounds_ = tile_bounds;
   tile_lights_ = tile_lights;
+  cull_group_ = cull_group;
   config_ = config;
   work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 32 : 64, max_group));
   launched_ = false;
@@ -551,7 +559,12 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
     barg(cl_int(height));
     for (int k = 0; k < 6; ++k) barg(planes[k]);
     barg(tile_box_);
-    check(q.enqueueNDRangeKernel(tile_bounds_, cl::NullRange, cl::NDRange(tiles), cl::NullRange, shade_wait, &slot.cull),
+    // Groups of 64 tiles, set (as for the shading kernel) rather than left to a runtime that
+    // may put thousands of work-items' private arrays on one thread's stack; the global size
+    // is padded and the extra items return.
+    const size_t cull_global = (tiles + cull_group_ - 1) / cull_group_ * cull_group_;
+    check(q.enqueueNDRangeKernel(tile_bounds_, cl::NullRange, cl::NDRange(cull_global), cl::NDRange(cull_group_),
+                                 shade_wait, &slot.cull),
           "clEnqueueNDRangeKernel(tile_bounds)");
     cl_uint c = 0;
     auto carg = [&](const auto& value) { check(tile_lights_.setArg(c++, value), "clSetKernelArg(tile_lights)"); };
@@ -562,7 +575,8 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
     carg(cl_int(capacity));
     carg(tile_counts_);
     carg(tile_lists_);
-    check(q.enqueueNDRangeKernel(tile_lights_, cl::NullRange, cl::NDRange(tiles), cl::NullRange, nullptr, nullptr),
+    check(q.enqueueNDRangeKernel(tile_lights_, cl::NullRange, cl::NDRange(cull_global), cl::NDRange(cull_group_),
+                                 nullptr, nullptr),
           "clEnqueueNDRangeKernel(tile_lights)");
     shade_wait = nullptr;  // the in-order queue runs the shading after both
   }

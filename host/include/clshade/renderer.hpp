@@ -246,6 +246,7 @@ class Renderer {
   cl::Kernel kernel_;
   cl::Kernel tile_bounds_, tile_lights_;  // kernels/cull.cl
   bool culling_ = true;
+  size_t cull_group_ = 64;  // work-group size of the culling kernels
   cl::Buffer tile_box_, tile_counts_, tile_lists_;
   std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
   size_t work_group_size_ = 1;
