@@ -72,7 +72,7 @@ __kernel void tile_lights(const int n_tiles, __global const float* restrict boun
     const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
     const float16 slack = 4e-7f * (q_size + box_size);
     const int16 reaches = (inv_r == 0.0f) | ((dist - slack) * inv_r <= 1.0f + 1e-5f);
-    if (!any(reaches)) continue;
+    if (!any(reaches)) continue;  // int16 whatever LANES is
     int r[16];
     vstore16(reaches, 0, r);
     for (int k = 0; k < 16; ++k) {

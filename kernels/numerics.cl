@@ -32,32 +32,32 @@ inline floatN rsqrt_fast(floatN x) {
   return fma(y, fma(-(hx * y), y, 0.5f), y);
 }
 
-// The direction and length of d, fast: rsqrt_fast of the squared length, exact to float
-// rounding where the squared length lies in [2^-100, 2^100] (lengths in about [1e-15, 1e15]).
-// Lanes outside that range are flagged in *bad (their result is meaningless) for the caller to
-// redo with direction_to: a light loop tests the flags once, after all its lights.
+// The length sqrt(d2) (returned) and its reciprocal (*inv) of a squared length d2 in
+// [2^-100, 2^100], exact to float rounding; the light loop keeps d2 in that range or takes the
+// exact path (shade.cl's toward_light), direction_to below tests it.
 //
-// Which reciprocal square root is a schedule choice (RSQRT_NEWTON, kernel_config.cpp): PoCL's
-// rsqrt() is a square root and a division, which run on the divider while the light loop's other
-// work keeps the FMA pipes busy; on the AMD EPYC of docs/PERFORMANCE.md that measured 10% faster
-// than rsqrt_fast's twelve FMA-pipe operations. Where the divider is slow (Skylake-class Xeons)
-// CLSHADE_RSQRT=newton selects rsqrt_fast. Both are within float rounding.
+// How is a schedule choice (RSQRT_NEWTON, kernel_config.cpp): a square root and a division,
+// which run on the divider while the light loop's other work keeps the FMA pipes busy (on the
+// AMD EPYC of docs/PERFORMANCE.md 10% faster than rsqrt_fast's twelve FMA-pipe operations), or,
+// where the divider is slow (Skylake-class Xeons), CLSHADE_RSQRT=newton for rsqrt_fast. Both
+// are within float rounding.
 #ifndef RSQRT_NEWTON
 #define RSQRT_NEWTON 0
 #endif
-inline vec3N scale_by_rsqrt(vec3N d, floatN d2, floatN* length) {
+inline floatN length_and_inverse(floatN d2, floatN* inv) {
 #if RSQRT_NEWTON
-  const floatN inv = rsqrt_fast(d2);
+  *inv = rsqrt_fast(d2);
+  return d2 * *inv;
 #else
-  const floatN inv = rsqrt(d2);
+  const floatN d = sqrt(d2);
+  *inv = 1.0f / d;
+  return d;
 #endif
-  *length = d2 * inv;
-  return v3_scale(d, inv);
 }
-inline vec3N direction_fast(vec3N d, floatN* length, intN* bad) {
-  const floatN d2 = v3_dot(d, d);
-  *bad = *bad | (d2 < 0x1p-100f) | (d2 > 0x1p100f);
-  return scale_by_rsqrt(d, d2, length);
+inline vec3N scale_by_rsqrt(vec3N d, floatN d2, floatN* length) {
+  floatN inv;
+  *length = length_and_inverse(d2, &inv);
+  return v3_scale(d, inv);
 }
 
 // The same, exact for every finite d: packets where some lane is outside the fast range take

@@ -122,13 +122,7 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
     *lo = select(*lo, d2, d2 < *lo);
     *hi = select(*hi, d2, d2 > *hi);
     w->D = D;
-#if RSQRT_NEWTON
-    w->inv = rsqrt_fast(d2);
-    d = d2 * w->inv;
-#else
-    d = sqrt(d2);
-    w->inv = 1.0f / d;
-#endif
+    d = length_and_inverse(d2, &w->inv);
     w->d = d;
   }
 #if CONST_ATTENUATION
