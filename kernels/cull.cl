@@ -1,14 +1,20 @@
-// cull.cl: light culling by SPEC s.1's range. A light with a range r reaches nothing farther
-// than r: its window is exactly 0 there. Per screen tile of CULL_TILE x CULL_TILE pixels,
-// tile_bounds takes the box of the tile's surface positions and tile_lights lists, in light
-// order, the point lights whose sphere of radius r reaches that box (lights without a range are
-// always listed). shade() then takes each packet's tile list instead of every point light.
+// cull.cl: light culling by reach. A light with SPEC s.1's range r reaches nothing farther than
+// r: its window is exactly 0 there. A light without a range may be given a reach by the error
+// budget of --light-cutoff (renderer.cpp): beyond it, it adds less than the budget. Per screen
+// tile of CULL_TILE x CULL_TILE pixels, tile_bounds takes the box of the tile's surface
+// positions, and tile_lights lists, in light order, the point lights whose sphere of radius
+// reach meets that box and the spots whose sphere and cone both do (lights without a reach are
+// always listed). shade() then takes each packet's tile lists instead of every light.
 //
-// Exactness: a light left out of a tile is farther than r (1 + 1e-5) from every position of it,
-// with a slack for the rounding of the light's and the box's coordinates, so the kernel's own
-// q = d^2 / r^2 is at least 1 at every pixel there and its window exactly 0: the light would
-// have added +0. The culled image therefore equals the unculled one bit for bit, except where a
-// left-out light 1e15 or more away would have sent the packet down the exact path.
+// Exactness: a light left out of a tile for its range is farther than r (1 + 1e-5) from every
+// position of it, with a slack for the rounding of the light's and the box's coordinates, so
+// the kernel's own q = d^2 / r^2 is at least 1 at every pixel there and its window exactly 0;
+// a spot left out by its cone has the kernel's cone test fail at every pixel (its cutoff is
+// widened for the test by the kernel's rounding). Either way the light would have added +0. The
+// culled image therefore equals the unculled one bit for bit, except where a left-out light
+// 1e15 or more away would have sent the packet down the exact path. A light left out for a
+// budget's reach adds less than the budget at each pixel: the image moves by at most the
+// number of such lights left out times the budget.
 //
 // Both kernels run one work-item per tile: a few thousand per frame; on a CPU their loops are
 // scalar, and they cost a fraction of one light's pass over the frame.
@@ -23,14 +29,15 @@ __kernel void tile_bounds(const int width, const int height, __global const floa
   const int tile = (int)item;
   const int x0 = (tile % tiles_x) * CULL_TILE, y0 = (tile / tiles_x) * CULL_TILE;
   const int x1 = min(x0 + CULL_TILE, width), y1 = min(y0 + CULL_TILE, height);
-  float3 lo = (float3)(INFINITY), hi = (float3)(-INFINITY);
+  // FLT_MAX rather than infinities: the fast mode's finite-math-only may assume no infinity.
+  float3 lo = (float3)(FLT_MAX), hi = (float3)(-FLT_MAX);
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
       const size_t i = (size_t)y * (size_t)width + (size_t)x;
       const float3 p = (float3)(px[i], py[i], pz[i]), n = (float3)(nx[i], ny[i], nz[i]);
       // SPEC s.1's background: no light reaches it, so it does not widen the box.
-      const bool background = !(isfinite(p.x) && isfinite(p.y) && isfinite(p.z) && isfinite(n.x) &&
-                                isfinite(n.y) && isfinite(n.z)) ||
+      const bool background = !(FINITE1(p.x) && FINITE1(p.y) && FINITE1(p.z) && FINITE1(n.x) &&
+                                FINITE1(n.y) && FINITE1(n.z)) ||
                               (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f);
       if (background) continue;
       lo = fmin(lo, p);
@@ -41,46 +48,117 @@ __kernel void tile_bounds(const int width, const int height, __global const floa
   b[0] = lo.x, b[1] = lo.y, b[2] = lo.z, b[3] = hi.x, b[4] = hi.y, b[5] = hi.z;
 }
 
-// counts[tile]: the number of listed lights, or -1 where more than `capacity` reach the tile
-// (its packets then take every light, which is exact too). `planes` holds the point lights' x,
-// y, z and 1/r (0: no range) as four planes of n_point rounded up to 16 (renderer.cpp pads
-// with lights that reach nothing), tested 16 at a time.
+// Per tile, two counts and two lists (renderer.cpp sizes them):
+//   counts[2 tile]     the point lights listed, or -1 where more than cap_point reach the tile
+//   counts[2 tile + 1] the spot lights listed, or -1 where more than cap_spot do
+//   lists + tile * (cap_point + cap_spot): the point lights' indices, then from cap_point on
+//   the spots' indices, each in light order.
+// A tile marked -1 takes every light of that type, which is exact too.
+//
+// `planes` holds, each padded to a multiple of 16 (renderer.cpp pads with lights that reach
+// nothing): the point lights' x, y, z and 1/reach (0: no reach) as four planes of n_point
+// rounded up, then the spots' x, y, z, 1/reach, D.x, D.y, D.z, cos w and sin w as nine planes
+// of n_spot rounded up. A reach is a light's range, or the distance its --light-cutoff budget
+// gives (renderer.cpp); w is the spot's cutoff widened by the kernel's rounding of its cone
+// test (renderer.cpp), so that a spot the cone test leaves out adds exactly +0.
+//
+// The frame's statistics go to the shading kernel's counter lines (renderer.hpp), slots 2-6 of
+// line (tile & 63): [2] lights listed where not -1, [3] surface tiles, [4] and [7] tiles whose
+// point and spot counts are -1, [5] and [6] the fewest (as 2^30 minus it) and most lights a
+// surface tile's pixels take.
+
+// Keeps lights whose sphere of radius `reach` reaches the box [lo, hi]: the distance from the
+// light to the box, less a slack for the rounding of the light's and the box's coordinates
+// (each within 2^-23 of their size) and of the length (a few ulp), against the reach with
+// 1e-5 to spare, so the shading kernel's q = d^2 / r^2 is at least 1 wherever a light is left
+// out.
+inline int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, float16 qy, float16 qz,
+                            float16 inv_r) {
+  const float16 ox = fmax(fmax(lo.x - qx, qx - hi.x), 0.0f), oy = fmax(fmax(lo.y - qy, qy - hi.y), 0.0f);
+  const float16 oz = fmax(fmax(lo.z - qz, qz - hi.z), 0.0f);
+  const float16 dist = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
+  const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
+  const float16 slack = 4e-7f * (q_size + box_size);
+  return (inv_r == 0.0f) | ((dist - slack) * inv_r <= 1.0f + 1e-5f);
+}
+
+// Appends the lanes of `keep` (lights first + k, those below n) to a list of at most `capacity`;
+// returns the new count, which may pass capacity (then the list is not used).
+inline int append(int16 keep, int first, int n, int count, int capacity, __global int* list) {
+  int r[16];
+  vstore16(keep, 0, r);
+  for (int k = 0; k < 16; ++k) {
+    if (r[k] && first + k < n) {
+      if (count < capacity) list[count] = first + k;
+      ++count;
+    }
+  }
+  return count;
+}
+
 __kernel void tile_lights(const int n_tiles, __global const float* restrict bounds,
-                          __global const float* restrict planes, const int n_point, const int capacity,
-                          __global int* restrict counts, __global int* restrict lists) {
+                          __global const float* restrict planes, const int n_point, const int n_spot,
+                          const int cap_point, const int cap_spot, __global int* restrict counts,
+                          __global int* restrict lists, __global int* restrict counters) {
   const size_t item = get_global_id(0);
   if (item >= (size_t)n_tiles) return;
   const int tile = (int)item;
   __global const float* b = bounds + 6 * tile;
   const float3 lo = (float3)(b[0], b[1], b[2]), hi = (float3)(b[3], b[4], b[5]);
   if (!(lo.x <= hi.x)) {  // no surface pixel: nothing is shaded here
-    counts[tile] = 0;
+    counts[2 * tile] = counts[2 * tile + 1] = 0;
     return;
   }
   const float box_size = fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
-  const int padded = (n_point + 15) / 16 * 16;
-  __global int* list = lists + (size_t)tile * (size_t)capacity;
+  __global int* list = lists + (size_t)tile * (size_t)(cap_point + cap_spot);
+
+  const int padded_point = (n_point + 15) / 16 * 16;
   int n = 0;
-  for (int i = 0; i < padded; i += 16) {
-    const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded + i);
-    const float16 qz = vload16(0, planes + 2 * padded + i), inv_r = vload16(0, planes + 3 * padded + i);
-    const float16 ox = fmax(fmax(lo.x - qx, qx - hi.x), 0.0f), oy = fmax(fmax(lo.y - qy, qy - hi.y), 0.0f);
-    const float16 oz = fmax(fmax(lo.z - qz, qz - hi.z), 0.0f);
-    const float16 dist = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
-    // The slack: the light's float position and the box's float corners are each within 2^-23
-    // of their size, and the length within a few ulp of float.
-    const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
-    const float16 slack = 4e-7f * (q_size + box_size);
-    const int16 reaches = (inv_r == 0.0f) | ((dist - slack) * inv_r <= 1.0f + 1e-5f);
-    if (!any(reaches)) continue;  // int16 whatever LANES is
-    int r[16];
-    vstore16(reaches, 0, r);
-    for (int k = 0; k < 16; ++k) {
-      if (r[k] && i + k < n_point) {
-        if (n < capacity) list[n] = i + k;
-        ++n;
-      }
-    }
+  for (int i = 0; i < padded_point; i += 16) {
+    const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded_point + i);
+    const float16 qz = vload16(0, planes + 2 * padded_point + i), inv_r = vload16(0, planes + 3 * padded_point + i);
+    const int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r);
+    if (!any(keep)) continue;  // int16 whatever LANES is
+    n = append(keep, i, n_point, n, cap_point, list);
   }
-  counts[tile] = n <= capacity ? n : -1;
+
+  // Spots: the sphere as for point lights, and the cone. The box's bounding sphere (centre c,
+  // radius R) is outside the cone of half-angle w when the distance from c to the cone's
+  // surface, |V| sin(theta - w) = y cos w - x sin w with V = c - Q, x = V.D, y = |V x D|,
+  // passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
+  // which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
+  const int padded_spot = (n_spot + 15) / 16 * 16;
+  __global const float* sp = planes + 4 * padded_point;
+  const float3 c = 0.5f * (lo + hi);
+  const float R = 0.5f * length(hi - lo) * (1.0f + 1e-6f);
+  int m = 0;
+  for (int i = 0; i < padded_spot; i += 16) {
+    const float16 qx = vload16(0, sp + i), qy = vload16(0, sp + padded_spot + i);
+    const float16 qz = vload16(0, sp + 2 * padded_spot + i), inv_r = vload16(0, sp + 3 * padded_spot + i);
+    const float16 dx = vload16(0, sp + 4 * padded_spot + i), dy = vload16(0, sp + 5 * padded_spot + i);
+    const float16 dz = vload16(0, sp + 6 * padded_spot + i), cos_w = vload16(0, sp + 7 * padded_spot + i);
+    const float16 sin_w = vload16(0, sp + 8 * padded_spot + i);
+    const float16 vx = c.x - qx, vy = c.y - qy, vz = c.z - qz;
+    const float16 x = fma(vx, dx, fma(vy, dy, vz * dz));
+    const float16 cx = fma(vy, dz, -vz * dy), cy = fma(vz, dx, -vx * dz), cz = fma(vx, dy, -vy * dx);
+    const float16 y = sqrt(fma(cx, cx, fma(cy, cy, cz * cz)));
+    const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
+    const float16 slack = 2e-6f * (q_size + box_size);
+    const int16 in_cone = fma(y, cos_w, -x * sin_w) - slack <= R;
+    const int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r) & in_cone;
+    if (!any(keep)) continue;
+    m = append(keep, i, n_spot, m, cap_spot, list + cap_point);
+  }
+
+  const int np = n <= cap_point ? n : -1, ns = m <= cap_spot ? m : -1;
+  counts[2 * tile] = np;
+  counts[2 * tile + 1] = ns;
+  const int shaded = (np < 0 ? n_point : np) + (ns < 0 ? n_spot : ns);
+  __global int* line = counters + 16 * (tile & 63);
+  atomic_add(&line[2], max(np, 0) + max(ns, 0));
+  atomic_add(&line[3], 1);
+  if (np < 0) atomic_add(&line[4], 1);
+  if (ns < 0) atomic_add(&line[7], 1);
+  atomic_max(&line[5], (1 << 30) - shaded);
+  atomic_max(&line[6], shaded);
 }

@@ -228,12 +228,12 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
 // Every light's terms at the packet, summed into diffuse and specular. Lights come sorted by
 // type, so no loop branches on it; a type the scene lacks is compiled out.
 // The point lights are all n_point of the array, or, where `indexed`, the n_point listed in
-// point_index (a tile's list, cull.cl), in the same order.
+// point_index (a tile's list, cull.cl), in the same order; the spots likewise.
 inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
                                        int n_point, __global const int* restrict point_index, bool indexed,
                                        __global const float* restrict directional_lights,
                                        int n_directional, __global const float* restrict spot_lights, int n_spot,
-                                       vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
+                                       __global const int* restrict spot_index, bool spot_indexed, vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
                                        const int ROBUST, floatN* lo, floatN* hi) {
 #if HAS_POINT
   // Software-pipelined: each iteration takes the way to light i + 1 (a square root and a
@@ -265,7 +265,7 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
 #endif
 #if HAS_SPOT
   for (int i = 0; i < n_spot; ++i) {
-    __global const float* l = spot_lights + i * SPOT_STRIDE;
+    __global const float* l = spot_lights + (spot_indexed ? spot_index[i] : i) * SPOT_STRIDE;
     Toward w;
     const floatN f = toward_light(l, P, sf->n, &w, ROBUST, lo, hi);
     const vec3N L = v3_scale(w.D, w.inv);
@@ -288,13 +288,13 @@ __kernel void shade(const int n_pixels,
                     __global const int* restrict mat, __global float4* restrict out,
                     __global const float* restrict point_lights, const int n_point_all,
                     __global const float* restrict directional_lights, const int n_directional,
-                    __global const float* restrict spot_lights, const int n_spot,
+                    __global const float* restrict spot_lights, const int n_spot_all,
                     __global const float* restrict materials, const int n_materials,
                     __global const int4* restrict tex_info, __global const float4* restrict texels,
                     const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
                     __global int* restrict counters, const int width, const int culled,
                     __global const int* restrict tile_counts, __global const int* restrict tile_lists,
-                    const int tile_capacity) {
+                    const int tile_stride, const int spot_offset) {
   // The work-item is tested against the packet count before anything is multiplied: the last
   // work-group is padded, and a padded item's packet * LANES could pass 2^31 on a frame near
   // the host's limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
@@ -303,22 +303,30 @@ __kernel void shade(const int n_pixels,
   const int packet = (int)item;
   const int base = packet * LANES;
 
-  // The packet's point lights: its tile's list where the frame is culled (cull.cl) and the
-  // packet lies in one tile (always, where the width is a multiple of LANES), else all of them.
-  int n_point = n_point_all;
+  // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
+  // and the packet lies in one tile (always, where the width is a multiple of LANES), else all
+  // of them; a list marked -1 (too long) also takes them all.
+  int n_point = n_point_all, n_spot = n_spot_all;
   __global const int* point_index = tile_lists;
-  bool indexed = false;
+  __global const int* spot_index = tile_lists;
+  bool indexed = false, spot_indexed = false;
   if (culled) {
     const int last = base + min(LANES, n_pixels - base) - 1;
     const int y0 = base / width, y1 = last / width;
     const int tx0 = (base - y0 * width) / CULL_TILE, tx1 = (last - y1 * width) / CULL_TILE;
     if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1) {
       const int tile = (y0 / CULL_TILE) * ((width - 1) / CULL_TILE + 1) + tx0;
-      const int listed = tile_counts[tile];
+      const int listed = tile_counts[2 * tile], listed_spots = tile_counts[2 * tile + 1];
+      __global const int* lists = tile_lists + (size_t)tile * (size_t)tile_stride;
       if (listed >= 0) {
         n_point = listed;
-        point_index = tile_lists + (size_t)tile * (size_t)tile_capacity;
+        point_index = lists;
         indexed = true;
+      }
+      if (listed_spots >= 0) {
+        n_spot = listed_spots;
+        spot_index = lists + spot_offset;
+        spot_indexed = true;
       }
     }
   }
@@ -329,7 +337,7 @@ __kernel void shade(const int n_pixels,
 
   // SPEC s.1: background where N is zero or P or N is not finite. Those lanes are given a
   // harmless surface so that nothing below makes NaNs; their result is replaced at the end.
-  const intN finite = isfinite(P.x) & isfinite(P.y) & isfinite(P.z) & isfinite(N.x) & isfinite(N.y) & isfinite(N.z);
+  const intN finite = FINITE(P.x) & FINITE(P.y) & FINITE(P.z) & FINITE(N.x) & FINITE(N.y) & FINITE(N.z);
   const intN bg = (finite == 0) | ((N.x == 0.0f) & (N.y == 0.0f) & (N.z == 0.0f));
   P = v3_select(P, v3s(0.0f, 0.0f, 0.0f), bg);
   N = v3_select(N, v3s(0.0f, 0.0f, 1.0f), bg);
@@ -409,10 +417,10 @@ __kernel void shade(const int n_pixels,
       // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
 #define LIGHTS_(MODEL, S, ROBUST)                                                                       \
   shade_lights(&sf, P, point_lights, n_point, point_index, indexed, directional_lights, n_directional, spot_lights, n_spot, \
-               &d, &sp, MODEL, S, ROBUST, &lo, &hi)
+               spot_index, spot_indexed, &d, &sp, MODEL, S, ROBUST, &lo, &hi)
 #define LIGHTS(MODEL, S)                                      \
   do {                                                        \
-    floatN lo = INFINITY, hi = 0.0f;                          \
+    floatN lo = FLT_MAX, hi = 0.0f;                           \
     LIGHTS_(MODEL, S, 0);                                     \
     if (ANY((lo < 0x1p-100f) | (hi > 0x1p100f))) {            \
       d = sp = v3s(0.0f, 0.0f, 0.0f);                         \

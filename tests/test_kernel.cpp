@@ -437,8 +437,7 @@ TEST(KernelCulling, SameImageAsUnculledBitForBit) {
       if (l.type == LightType::Directional) continue;
       l.position = {r.uniform(-4.5, 4.5), r.uniform(-3.5, 3.5), r.uniform(0.05, 1.5)};
       if (r.chance(0.85)) l.range = r.uniform(0.2, 3.0);
-      // A spot with cutoff 180 is shaded (and culled) as a point light.
-      any_range |= (l.type == LightType::Point || l.cutoff_deg == 180) && std::isfinite(l.range);
+      any_range |= std::isfinite(l.range);
     }
     GBuffer g = random_gbuffer(r, c.w, c.h, materials);
     for (int y = 0; y < c.h; ++y)
@@ -466,6 +465,240 @@ TEST(KernelCulling, SameImageAsUnculledBitForBit) {
     EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
     expect_agreement(s, g, "culled, " + what);
   }
+}
+
+Light point_light(Vec3 p, double intensity) {
+  Light l = point(p);
+  l.intensity = {intensity, 0.8 * intensity, 0.6 * intensity};
+  return l;
+}
+
+bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// A G-buffer of a flat floor z = 0 facing +z: pixel (x, y) at (x0 + dx x, y0 + dy y, 0), with
+// material 0 and uvs in [0, 1].
+GBuffer floor_gbuffer(int w, int h, double x0, double y0, double dx, double dy) {
+  GBuffer g(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = size_t(y) * size_t(w) + size_t(x);
+      g.px[i] = float(x0 + dx * x);
+      g.py[i] = float(y0 + dy * y);
+      g.pz[i] = 0;
+      g.nx[i] = g.ny[i] = 0;
+      g.nz[i] = 1;
+      g.u0[i] = g.u1[i] = float((x + 0.5) / w);
+      g.v0[i] = g.v1[i] = float((y + 0.5) / h);
+      g.material[i] = 0;
+    }
+  return g;
+}
+
+Image shade_poisoned(Renderer& renderer, const GBuffer& g) {
+  Image image(g.width, g.height);
+  std::fill(image.rgba.begin(), image.rgba.end(), std::nanf(""));
+  renderer.shade(g, image);
+  return image;
+}
+
+// Spots culled by their cones (kernels/cull.cl): above a floor, aimed down or sideways, with
+// cutoffs from 0 to 90 degrees (a half-space), with and without a range. The cone test leaves
+// out only spots whose cone test in the shading kernel fails at every pixel of a tile, so the
+// image is the same bit for bit; and it does leave some out (the culled share is checked, so
+// a cone test that keeps everything fails here).
+TEST(KernelCulling, SpotConesCulledExactly) {
+  Random r("KernelCullingSpots");
+  for (int round = 0; round < 3; ++round) {
+    Scene s = one_material_scene(shiny(round == 1 ? SpecularModel::BlinnPhong : SpecularModel::Phong));
+    for (int i = 0; i < 60; ++i) {
+      Light l;
+      l.type = LightType::Spot;
+      l.position = {r.uniform(-4, 4), r.uniform(-3, 3), r.uniform(0.1, 2)};
+      l.direction = r.chance(0.8) ? Vec3{r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3), -1} : r.unit();
+      const double cutoffs[] = {0, 0.5, 5, 20, 45, 89.9, 90};
+      l.cutoff_deg = r.chance(0.7) ? cutoffs[r.integer(0, 6)] : r.uniform(0, 90);
+      l.exponent = r.chance(0.3) ? 0 : r.uniform(0, 20);
+      l.intensity = r.vec(0.5, 3);
+      l.attenuation = {1, 0.1, 0.05};
+      if (r.chance(0.5)) l.range = r.uniform(0.5, 4);
+      s.lights.push_back(l);
+    }
+    if (round == 2) s.lights.push_back(point_light({0, 0, 1}, 1.0));  // beside a point light
+    const int w = round == 0 ? 96 : 83, h = round == 0 ? 64 : 47;
+    const GBuffer g = floor_gbuffer(w, h, -4, -3, 8.0 / w, 6.0 / h);
+    Renderer culled(context(), s, kernel_config(s, context()));
+    Renderer plain(context(), s, kernel_config(s, context()));
+    plain.set_culling(false);
+    const Image a = shade_poisoned(culled, g), b = shade_poisoned(plain, g);
+    const std::string what = "round " + std::to_string(round);
+    ASSERT_TRUE(culled.stats().culled) << what;
+    EXPECT_GT(culled.stats().culled_share, 0.3) << what;
+    EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
+    expect_agreement(s, g, "spots culled, " + what);
+  }
+}
+
+// Lights at a tile's reach: each at a distance r (1 + f) from a pixel on a tile's edge, f from
+// -1e-6 to 1e-6, straight above it or off to the side beyond the tile, with intensities of 1e9
+// so that a light just inside its reach (window about 1e-11) still moves the pixel. Culling must
+// keep every light whose window is not exactly 0 at some pixel of the tile: the image is the
+// same bit for bit.
+TEST(KernelCulling, LightsAtTheReach) {
+  Random r("KernelCullingReach");
+  Scene s = one_material_scene(shiny(SpecularModel::Phong));
+  const int w = 64, h = 32;
+  const double step = 0.05;
+  const GBuffer g = floor_gbuffer(w, h, 0, 0, step, step);
+  const double fractions[] = {-1e-6, -1e-7, 0, 1e-7, 1e-6};
+  for (int i = 0; i < 40; ++i) {
+    const int x = r.chance(0.5) ? 16 * r.integer(1, 3) - 1 : 16 * r.integer(0, 3);  // a tile's last or first column
+    const int y = r.integer(0, h - 1);
+    const double px = double(g.px[size_t(y) * w + size_t(x)]), py = double(g.py[size_t(y) * w + size_t(x)]);
+    const double reach = r.uniform(0.05, 0.6) * (1 + fractions[r.integer(0, 4)]);
+    const double range = reach / (1 + fractions[r.integer(0, 4)]);
+    Light l = point_light({px, py, reach}, 1e9);
+    if (r.chance(0.5)) {  // beside the tile, at the same distance
+      const double a = r.uniform(0.2, 0.9) * reach, side = x % 16 == 0 ? -1 : 1;
+      l.position = {px + side * a, py, std::sqrt(reach * reach - a * a)};
+    }
+    l.range = range;
+    s.lights.push_back(l);
+  }
+  Renderer culled(context(), s, kernel_config(s, context()));
+  Renderer plain(context(), s, kernel_config(s, context()));
+  plain.set_culling(false);
+  const Image a = shade_poisoned(culled, g), b = shade_poisoned(plain, g);
+  ASSERT_TRUE(culled.stats().culled);
+  EXPECT_GT(culled.stats().culled_share, 0.2);
+  for (size_t i = 0; i < a.rgba.size(); ++i)
+    ASSERT_TRUE(same_bits(a.rgba[i], b.rgba[i])) << "value " << i << ": culled " << a.rgba[i] << ", unculled " << b.rgba[i];
+}
+
+// The tile statistics on a frame whose lists are known: three tiles of 16 x 16, the third all
+// background; light A reaches the first tile only, B the second only, C (no range) both, and a
+// directional light is in every list without being counted there (its loop is not culled).
+TEST(KernelCulling, TileStatistics) {
+  Scene s = one_material_scene(shiny(SpecularModel::Phong));
+  GBuffer g = floor_gbuffer(48, 16, 0, 0, 0.1, 0.1);
+  for (size_t i = 0; i < g.pixels(); ++i)
+    if (i % 48 >= 32) g.nx[i] = g.ny[i] = g.nz[i] = 0;
+  Light a = point_light({0.7, 0.8, 0.1}, 1), b = point_light({2.4, 0.8, 0.1}, 1), c = point_light({1.6, 0.8, 1}, 1);
+  a.range = 0.5;
+  b.range = 0.5;
+  Light d;
+  d.type = LightType::Directional;
+  d.direction = {0, 0, -1};
+  s.lights = {a, d, b, c};
+  Renderer renderer(context(), s, kernel_config(s, context()));
+  shade_poisoned(renderer, g);
+  const FrameStats& st = renderer.stats();
+  ASSERT_TRUE(st.culled);
+  EXPECT_EQ(st.tiles, 3u);
+  EXPECT_EQ(st.surface_tiles, 2u);
+  EXPECT_EQ(st.tile_lights_min, 2u);
+  EXPECT_EQ(st.tile_lights_max, 2u);
+  EXPECT_DOUBLE_EQ(st.tile_lights_mean, 2.0);
+  EXPECT_NEAR(st.culled_share, 1.0 / 3, 1e-12);
+  EXPECT_EQ(st.lights_with_reach, 2u);
+  EXPECT_DOUBLE_EQ(st.reach_min, 0.5);
+  EXPECT_DOUBLE_EQ(st.reach_max, 0.5);
+  // Off: no statistics of culling.
+  renderer.set_culling(false);
+  shade_poisoned(renderer, g);
+  EXPECT_FALSE(renderer.stats().culled);
+  EXPECT_EQ(renderer.stats().surface_tiles, 0u);
+}
+
+// The light cutoff's budget (Renderer::set_light_cutoff): lights without a range are culled
+// where their largest possible contribution is below eps. Per pixel and channel c, the culled
+// image then differs from the unculled one by at most the sum of f_att(d) Ip_c R_c over the
+// lights that could have been culled there: those with f_att(d) max_c(Ip_c R_c) < eps
+// (1 + 1e-5) at the pixel, R_c the largest response of the scene's lit materials
+// (kd_c T_max + ks_c), computed here from that definition and not from the renderer's reach.
+// That is tighter than the stated eps per culled light (checked too). Plus float rounding of the sum:
+// the same lights in the same order minus the culled ones, so within 1e-6 of the value (the
+// kernel's per-term rounding is 6e-8 of each term; 16x that over the partial sums). The budget
+// must cull (the share is checked), and a cutoff of 0 culls nothing without a range.
+TEST(KernelCulling, CutoffBudgetBound) {
+  Random r("KernelCullingCutoff");
+  for (int round = 0; round < 3; ++round) {
+    const int materials = 3;
+    Scene s = random_scene(r, 0, materials, 2);
+    for (Material& m : s.materials)
+      if (m.specular == SpecularModel::CookTorrance) m.specular = SpecularModel::BlinnPhong;
+    for (int i = 0; i < 200; ++i) {
+      Light l = point_light({r.uniform(-4, 4), r.uniform(-3, 3), r.uniform(0.05, 1)}, 1);
+      l.intensity = r.vec(0.001, 0.02);
+      l.attenuation = {r.uniform(0.5, 1), r.uniform(0, 1), r.chance(0.8) ? r.uniform(1, 4) : 0.0};
+      if (r.chance(0.2)) {
+        l.type = LightType::Spot;
+        l.direction = {0, 0, -1};
+        l.cutoff_deg = r.uniform(10, 90);
+      }
+      s.lights.push_back(l);
+    }
+    const double eps = round == 0 ? 1e-3 : round == 1 ? 3e-3 : 1e-2;
+    const int w = 80, h = 48;
+    GBuffer g = floor_gbuffer(w, h, -4, -3, 8.0 / w, 6.0 / h);
+    for (size_t i = 0; i < g.pixels(); ++i) g.material[i] = int(i % materials);
+    Renderer culled(context(), s, kernel_config(s, context()));
+    Renderer plain(context(), s, kernel_config(s, context()));
+    plain.set_culling(false);
+    EXPECT_FALSE(shade_poisoned(culled, g).rgba.empty());
+    EXPECT_FALSE(culled.stats().culled) << "a cutoff of 0 culls nothing without a range";
+    culled.set_light_cutoff(eps);
+    const Image a = shade_poisoned(culled, g), b = shade_poisoned(plain, g);
+    ASSERT_TRUE(culled.stats().culled);
+    EXPECT_GT(culled.stats().culled_share, 0.3) << "eps " << eps;
+
+    Vec3 R{0, 0, 0};
+    double max_texel = 0;
+    for (const Texture& t : s.textures)
+      for (size_t i = 0; i < t.texels.size(); ++i)
+        if (i % 4 != 3) max_texel = std::max(max_texel, std::abs(double(float(t.texels[i]))));
+    for (const Material& m : s.materials)
+      if (m.lit)
+        for (size_t c = 0; c < 3; ++c)
+          R[c] = std::max(R[c], m.kd[c] * (m.texture0 >= 0 || m.texture1 >= 0 ? max_texel : 1.0) +
+                                    (m.specular == SpecularModel::None ? 0.0 : m.ks[c]));
+    double worst = 0;  // the largest difference as a share of the budget's part of the bound
+    for (size_t i = 0; i < g.pixels(); ++i) {
+      // Each light that could be culled here adds at most att Ip_c R_c to channel c (< eps).
+      int could = 0;
+      Vec3 most{0, 0, 0};
+      for (const Light& l : s.lights) {
+        const double dx = l.position[0] - g.px[i], dy = l.position[1] - g.py[i], dz = l.position[2] - g.pz[i];
+        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double att = std::min(1.0, 1.0 / (l.attenuation[0] + l.attenuation[1] * d + l.attenuation[2] * d * d));
+        double M = 0;
+        for (size_t c = 0; c < 3; ++c) M = std::max(M, l.intensity[c] * R[c]);
+        if (att * M >= eps * (1 + 1e-5)) continue;
+        ++could;
+        for (size_t c = 0; c < 3; ++c) most[c] += att * l.intensity[c] * R[c];
+      }
+      for (int c = 0; c < 3; ++c) {
+        const double va = a.rgba[4 * i + size_t(c)], vb = b.rgba[4 * i + size_t(c)];
+        ASSERT_LE(most[size_t(c)], could * eps * (1 + 1e-5));
+        const double bound = most[size_t(c)] + 1e-6 * std::abs(vb) + 1e-30;
+        ASSERT_LE(std::abs(va - vb), bound) << "eps " << eps << ", pixel " << i << " channel " << c << ": " << could
+                                            << " lights could be culled";
+        if (most[size_t(c)] > 0) worst = std::max(worst, std::abs(va - vb) / most[size_t(c)]);
+      }
+    }
+    // The bound is not vacuous: somewhere the culled lights' sum is a good part of it.
+    std::printf("[ cutoff   ] eps %g: %.1f%% of point and spot lights culled per tile, largest difference %.3g of "
+                "the culled lights' largest sum\n", eps, 100 * culled.stats().culled_share, worst);
+    EXPECT_GT(worst, 0.03) << "eps " << eps;
+  }
+}
+
+// A cutoff that is negative or not finite is refused, and nothing changes.
+TEST(KernelCulling, CutoffMustBeFiniteAndNonNegative) {
+  Scene s = one_material_scene(shiny(SpecularModel::Phong));
+  s.lights = {point_light({0, 0, 1}, 1)};
+  Renderer renderer(context(), s);
+  for (double bad : {-1e-3, double(NAN), double(INFINITY)}) EXPECT_THROW(renderer.set_light_cutoff(bad), InputError);
+  EXPECT_EQ(renderer.light_cutoff(), 0.0);
 }
 
 // The same input gives the same bytes on every run: a fresh renderer (and program) and a reused

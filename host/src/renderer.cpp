@@ -18,8 +18,9 @@ namespace {
 constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 24, kMaterialStride = 24;
 // Light culling (kernels/cull.cl): its tile size (CULL_TILE there) and the longest tile list.
 constexpr int kCullTile = 16;
-// The lists' buffer holds kMaxTileLights per tile whatever the light count, so that a frame
-// with more lights allocates nothing (16 MiB at 1080p); a tile reached by more takes every light.
+// The lists' buffer holds kMaxTileLights per tile for each of point lights and spots whatever
+// the light count, so that a frame with more lights allocates nothing (32 MiB at 1080p, where
+// the scene has both); a tile reached by more takes every light of that type.
 constexpr std::size_t kMaxTileLights = 512;
 constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
 // The first capacity of the scene's arrays, in elements: a scene may gain this many lights of a
@@ -130,6 +131,7 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   upload_lights(scene.lights);
   upload_materials(scene.materials);
   upload_textures(scene.textures, true);
+  upload_cull_planes();
   set_frame_constants(scene);
 }
 
@@ -188,7 +190,7 @@ void Renderer::use_config(const KernelConfig& config) {
 }
 
 KernelConfig Renderer::derive(const Scene& scene) const {
-  KernelConfig c = kernel_config(scene, context_, config_.variant);
+  KernelConfig c = kernel_config(scene, context_, config_.variant, config_.precision);
   c.lanes = lanes_;
   return c;
 }
@@ -213,6 +215,7 @@ void Renderer::update(const Scene& scene) {
   upload_lights(scene.lights);
   upload_materials(scene.materials);
   upload_textures(scene.textures, false);
+  upload_cull_planes();
   set_frame_constants(scene);
 }
 
@@ -233,6 +236,98 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
   upload_lights(lights);
   // A rebuild that replaced a hand-made config may number the materials' loops otherwise.
   if (config_.case_of != old_cases) upload_materials(scene_.materials);
+  upload_cull_planes();
+}
+
+void Renderer::set_light_cutoff(double eps) {
+  if (!(eps >= 0 && std::isfinite(eps)))
+    throw InputError("", "light cutoff", "expected a finite number >= 0 (linear output units), got " + std::to_string(eps));
+  light_cutoff_ = eps;
+  upload_cull_planes();
+}
+
+// The culling planes of kernels/cull.cl: per point light x, y, z (hi + lo in float: the
+// culling slack covers its rounding) and 1/reach; per spot the same and its axis D, cos w and
+// sin w. Each plane is padded to a multiple of 16 with lights that reach nothing (1/reach =
+// FLT_MAX at infinity). Lights are taken in upload_lights()' order.
+void Renderer::upload_cull_planes() {
+  settle(cull_lights_, "clEnqueueWriteBuffer(culling planes)");
+  // The cutoff's largest response of a lit material: R_c = kd_c T + ks_c (module comment in
+  // renderer.hpp); infinite with a lit Cook-Torrance material.
+  Vec3 response{0, 0, 0};
+  for (const Material& m : scene_.materials) {
+    if (!m.lit) continue;
+    const double T = m.texture0 >= 0 || m.texture1 >= 0 ? double(max_texel_) : 1.0;
+    for (size_t c = 0; c < 3; ++c) {
+      const double spec = m.specular == SpecularModel::CookTorrance ? INFINITY
+                          : m.specular == SpecularModel::None      ? 0.0
+                                                                   : m.ks[c];
+      response[c] = std::max(response[c], m.kd[c] * T + spec);
+    }
+  }
+  // The reach beyond which f_att(d) M < eps, M = max_c Ip_c R_c: c1 + c2 d + c3 d^2 >= K = M / eps
+  // (times 1 + 1e-5, for the kernel's float rounding of f_att), solved without cancellation.
+  // 0: the light stays below eps everywhere; infinite: no finite reach.
+  auto budget_reach = [&](const Light& l) {
+    if (!(light_cutoff_ > 0)) return double(INFINITY);
+    double M = 0;
+    for (size_t c = 0; c < 3; ++c) M = std::max(M, l.intensity[c] * response[c]);
+    if (!std::isfinite(M)) return double(INFINITY);
+    const double K = M / light_cutoff_ * (1 + 1e-5);
+    const double c1 = l.attenuation[0], c2 = l.attenuation[1], c3 = l.attenuation[2];
+    if (K <= 1 || c1 >= K) return 0.0;  // f_att <= 1: under eps at any distance
+    if (c2 == 0 && c3 == 0) return double(INFINITY);
+    return 2 * (K - c1) / (c2 + std::sqrt(c2 * c2 + 4 * c3 * (K - c1)));
+  };
+  stats_.lights_with_reach = 0;
+  stats_.reach_min = INFINITY;
+  stats_.reach_max = 0;
+  std::vector<double> point_reach, spot_reach;
+  for (const Light& l : scene_.lights) {
+    if (l.type == LightType::Directional) continue;
+    const double reach = std::isfinite(l.range) ? l.range : budget_reach(l);
+    if (std::isfinite(reach)) {
+      ++stats_.lights_with_reach;
+      stats_.reach_min = std::min(stats_.reach_min, reach);
+      stats_.reach_max = std::max(stats_.reach_max, reach);
+    }
+    (l.type == LightType::Point || l.cutoff_deg == 180 ? point_reach : spot_reach).push_back(reach);
+  }
+  if (stats_.lights_with_reach == 0) stats_.reach_min = 0;
+  any_reach_ = stats_.lights_with_reach > 0;
+  // 1/reach as the kernel tests it: a range's own float 1/r (the window's, from the record); a
+  // budget's rounded (its 1e-5 margin covers that); FLT_MAX for a reach of 0 or below float's
+  // range; 0 for none.
+  auto inverse = [](double reach, const float* record) {
+    if (!std::isfinite(reach)) return 0.0f;
+    if (record[14] != 0.0f) return record[14];
+    return reach > 0 ? to_float_clamped(1.0 / reach) : FLT_MAX;
+  };
+  const size_t pp = (size_t(n_point_) + 15) / 16 * 16, ps = (size_t(n_spot_) + 15) / 16 * 16;
+  cull_staging_.assign(4 * pp + 9 * ps, 0.0f);
+  for (size_t k = 0; k < pp; ++k) {
+    const bool real = k < size_t(n_point_);
+    const float* l = real ? point_staging_.data() + k * kPointStride : nullptr;
+    for (size_t c = 0; c < 3; ++c) cull_staging_[c * pp + k] = real ? l[c] + l[3 + c] : FLT_MAX;
+    cull_staging_[3 * pp + k] = real ? inverse(point_reach[k], l) : FLT_MAX;
+  }
+  float* sp = cull_staging_.data() + 4 * pp;
+  for (size_t k = 0; k < ps; ++k) {
+    const bool real = k < size_t(n_spot_);
+    const float* l = real ? spot_staging_.data() + k * kSpotStride : nullptr;
+    for (size_t c = 0; c < 3; ++c) sp[c * ps + k] = real ? l[c] + l[3 + c] : FLT_MAX;
+    sp[3 * ps + k] = real ? inverse(spot_reach[k], l) : FLT_MAX;
+    for (size_t c = 0; c < 3; ++c) sp[(4 + c) * ps + k] = real ? l[16 + c] : 0.0f;
+    // The cone widened by the kernel's rounding of t = |L + D|^2 / 2 (shade.cl: L's and D's
+    // components within a few ulp, so t within 2e-7 of 1 - cos): a spot whose cone the test
+    // leaves out has t > t_cut at every pixel. w = 2 asin(sqrt(t' / 2)); 180 degrees from t' >= 2.
+    const double t = real ? double(l[19]) * (1 + 1e-5) + 2e-6 : 0.0;
+    const double w = t >= 2 ? std::numbers::pi : 2 * std::asin(std::sqrt(t / 2));
+    sp[7 * ps + k] = real ? float(std::cos(w)) : 1.0f;
+    sp[8 * ps + k] = real ? float(std::sin(w)) : 0.0f;
+  }
+  write(cull_lights_, cull_staging_.data(), cull_staging_.size() * sizeof(float), kMinLights * 13 * sizeof(float),
+        "clCreateBuffer(culling planes)");
 }
 
 void Renderer::set_frame_constants(const Scene& scene) {
@@ -266,7 +361,6 @@ void Renderer::write(Array& array, const void* data, std::size_t bytes, std::siz
 
 void Renderer::upload_lights(const std::vector<Light>& lights) {
   settle(point_lights_, "clEnqueueWriteBuffer(point lights)");
-  settle(cull_lights_, "clEnqueueWriteBuffer(culling planes)");
   settle(directional_lights_, "clEnqueueWriteBuffer(directional lights)");
   settle(spot_lights_, "clEnqueueWriteBuffer(spot lights)");
   // Sorted by type so the kernel's loops have no branch on it.
@@ -296,19 +390,6 @@ void Renderer::upload_lights(const std::vector<Light>& lights) {
     }
   }
   n_point_ = int(points.size() / kPointStride);
-  // The culling planes: x, y, z of each point light (hi + lo in float: the culling slack covers
-  // its rounding) and 1/r (0: no range), each plane padded to a multiple of 16 with lights that
-  // reach nothing (1/r = FLT_MAX at infinity).
-  const size_t padded = (size_t(n_point_) + 15) / 16 * 16;
-  cull_staging_.assign(4 * padded, 0.0f);
-  for (size_t k = 0; k < padded; ++k) {
-    const bool real = k < size_t(n_point_);
-    const float* l = real ? points.data() + k * kPointStride : nullptr;
-    for (int c = 0; c < 3; ++c) cull_staging_[size_t(c) * padded + k] = real ? l[c] + l[3 + c] : FLT_MAX;
-    cull_staging_[3 * padded + k] = real ? l[14] : FLT_MAX;
-  }
-  write(cull_lights_, cull_staging_.data(), cull_staging_.size() * sizeof(float), kMinLights * 4 * sizeof(float),
-        "clCreateBuffer(culling planes)");
   n_directional_ = int(directionals.size() / kDirectionalStride);
   n_spot_ = int(spots.size() / kSpotStride);
   write(point_lights_, points.data(), points.size() * sizeof(float), kMinLights * kPointStride * sizeof(float),
@@ -386,7 +467,10 @@ void Renderer::upload_textures(const std::vector<Texture>& textures, bool force)
   settle(texels_, "clEnqueueWriteBuffer(texels)");
   info_staging_.clear();
   texel_staging_.clear();
+  max_texel_ = 0;
   for (const Texture& t : textures) {
+    for (size_t i = 0; i < t.texels.size(); i += 4)
+      for (size_t c = 0; c < 3; ++c) max_texel_ = std::max(max_texel_, std::fabs(to_float_clamped(t.texels[i + c])));
     info_staging_.push_back(texture_info(t, int(texel_staging_.size())));
     for (size_t i = 0; i < t.texels.size(); i += 4)
       texel_staging_.push_back(cl_float4{{float(t.texels[i]), float(t.texels[i + 1]), float(t.texels[i + 2]),
@@ -525,29 +609,35 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   const cl_int zero = 0;
   check(q.enqueueFillBuffer(slot.counters, zero, 0, sizeof(slot.lines)), "clEnqueueFillBuffer(counters)");
 
-  // Light culling: per tile, the box of its positions, then the point lights that reach it
-  // (kernels/cull.cl), both on the device ahead of the shading kernel in the in-order queue.
-  const bool cull = culling_ && config_.range && n_point_ > 0;
+  // Light culling: per tile, the box of its positions, then the point lights and spots that
+  // reach it (kernels/cull.cl), both on the device ahead of the shading kernel in the in-order
+  // queue.
+  const bool cull = culling_ && any_reach_ && n_point_ + n_spot_ > 0;
   const size_t tiles = size_t((width - 1) / kCullTile + 1) * size_t((height - 1) / kCullTile + 1);
-  const size_t capacity = std::min<size_t>(size_t(n_point_), kMaxTileLights);
+  const size_t cap_point = std::min<size_t>(size_t(n_point_), kMaxTileLights);
+  const size_t cap_spot = std::min<size_t>(size_t(n_spot_), kMaxTileLights);
+  const size_t list_ints = tiles * ((n_point_ > 0 ? kMaxTileLights : 0) + (n_spot_ > 0 ? kMaxTileLights : 0));
   stats_.culled = cull;
   stats_.tiles = cull ? tiles : 0;
-  stats_.tile_capacity = cull ? capacity : 0;
+  stats_.tile_capacity = cull ? cap_point : 0;
+  stats_.spot_tile_capacity = cull ? cap_spot : 0;
   const std::vector<cl::Event>* shade_wait = wait && !wait->empty() ? wait : nullptr;
-  slot.cull = cl::Event();
+  slot.cull = slot.cull_end = cl::Event();
+  slot.n_point = n_point_;
+  slot.n_spot = n_spot_;
   if (cull) {
     cl_int err = CL_SUCCESS;
     if (tile_box_tiles_ < tiles) {
       const size_t grown = std::max(tiles, 2 * tile_box_tiles_);
       tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 6 * sizeof(cl_float), nullptr, &err);
       check(err, "clCreateBuffer(tile boxes)");
-      tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
+      tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 2 * sizeof(cl_int), nullptr, &err);
       check(err, "clCreateBuffer(tile counts)");
       tile_box_tiles_ = grown;
       stats_.buffers_created += 2;
     }
-    if (tile_list_ints_ < tiles * kMaxTileLights) {
-      const size_t grown = std::max(tiles * kMaxTileLights, 2 * tile_list_ints_);
+    if (tile_list_ints_ < list_ints) {
+      const size_t grown = std::max(list_ints, 2 * tile_list_ints_);
       tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
       check(err, "clCreateBuffer(tile lists)");
       tile_list_ints_ = grown;
@@ -572,11 +662,14 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
     carg(tile_box_);
     carg(cull_lights_.buffer);
     carg(cl_int(n_point_));
-    carg(cl_int(capacity));
+    carg(cl_int(n_spot_));
+    carg(cl_int(cap_point));
+    carg(cl_int(cap_spot));
     carg(tile_counts_);
     carg(tile_lists_);
+    carg(slot.counters);
     check(q.enqueueNDRangeKernel(tile_lights_, cl::NullRange, cl::NDRange(cull_global), cl::NDRange(cull_group_),
-                                 nullptr, nullptr),
+                                 nullptr, &slot.cull_end),
           "clEnqueueNDRangeKernel(tile_lights)");
     shade_wait = nullptr;  // the in-order queue runs the shading after both
   }
@@ -605,7 +698,8 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   arg(cl_int(cull));
   arg(cull ? tile_counts_ : slot.counters);  // unread when not culled: any valid buffer
   arg(cull ? tile_lists_ : slot.counters);
-  arg(cl_int(cull ? capacity : 0));
+  arg(cl_int(cull ? cap_point + cap_spot : 0));
+  arg(cl_int(cull ? cap_point : 0));
 
   // The work-group size is set, not left to the runtime: PoCL's CPU device otherwise picks up to
   // thousands of work-items per group and keeps their private arrays (the packet's lane
@@ -686,6 +780,34 @@ void Renderer::fold(Slot& slot) {
   if (profiled && slot.cull() != nullptr && slot.cull.getProfilingInfo(CL_PROFILING_COMMAND_START, &c0) == CL_SUCCESS)
     t0 = std::min(t0, c0);
   if (profiled) stats_.kernel_ms = double(t1 - t0) * 1e-6;
+  // The culling kernels' statistics (kernels/cull.cl: slots 2-7 of each counter line).
+  stats_.surface_tiles = stats_.tile_lights_min = stats_.tile_lights_max = 0;
+  stats_.tile_lights_mean = stats_.culled_share = stats_.cull_ms = 0;
+  if (slot.cull() != nullptr) {
+    size_t listed = 0, overflow_point = 0, overflow_spot = 0, fewest = 0, most = 0;
+    for (int k = 0; k < kCounterLines; ++k) {
+      const cl_int* line = slot.lines + k * kCounterStride;
+      listed += size_t(line[2]);
+      stats_.surface_tiles += size_t(line[3]);
+      overflow_point += size_t(line[4]);
+      overflow_spot += size_t(line[7]);
+      fewest = std::max(fewest, size_t(line[5]));
+      most = std::max(most, size_t(line[6]));
+    }
+    if (stats_.surface_tiles > 0) {
+      const size_t all = size_t(slot.n_point) + size_t(slot.n_spot);
+      stats_.tile_lights_min = (size_t(1) << 30) - fewest;
+      stats_.tile_lights_max = most;
+      stats_.tile_lights_mean =
+          double(listed + overflow_point * size_t(slot.n_point) + overflow_spot * size_t(slot.n_spot)) /
+          double(stats_.surface_tiles);
+      stats_.culled_share = all > 0 ? 1 - stats_.tile_lights_mean / double(all) : 0;
+    }
+    cl_ulong b0 = 0, b1 = 0;
+    if (slot.cull.getProfilingInfo(CL_PROFILING_COMMAND_START, &b0) == CL_SUCCESS &&
+        slot.cull_end.getProfilingInfo(CL_PROFILING_COMMAND_END, &b1) == CL_SUCCESS)
+      stats_.cull_ms = double(b1 - b0) * 1e-6;
+  }
   if (slot.first)
     stats_.first_launch_ms = slot.sync ? std::chrono::duration<double, std::milli>(slot.done - slot.start).count()
                              : profiled ? double(t1 - queued) * 1e-6

@@ -59,11 +59,21 @@ struct FrameStats {
   // address or size changed. A steady frame loop leaves it unchanged.
   std::size_t buffers_created = 0;
   std::size_t texture_uploads = 0;  // writes of the textures to the device (1 at construction)
-  // Light culling by range (kernels/cull.cl) in the last frame: its tiles of 16 x 16 pixels and
-  // the most lights a tile's list holds (a tile with more takes every light). Not culled where
-  // it is off (set_culling), or where no point light has a range.
+  // Light culling (kernels/cull.cl) in the last frame: its tiles of 16 x 16 pixels and the most
+  // point lights and spots a tile's lists hold (a tile reached by more takes every light of that
+  // type). Not culled where it is off (set_culling), or where no point or spot light has a reach.
   bool culled = false;
-  std::size_t tiles = 0, tile_capacity = 0;
+  std::size_t tiles = 0, tile_capacity = 0, spot_tile_capacity = 0;
+  // Of a culled frame, over its surface tiles (those with a surface pixel; the others shade
+  // nothing): how many there were, the fewest, mean and most point and spot lights their pixels
+  // take, and the share of the scene's point and spot lights left out, on average.
+  std::size_t surface_tiles = 0, tile_lights_min = 0, tile_lights_max = 0;
+  double tile_lights_mean = 0, culled_share = 0;
+  double cull_ms = 0;  // building the boxes and lists on the device (profiling events; else 0)
+  // The scene's reaches: point and spot lights with a range, or with a finite reach from the
+  // light cutoff's budget (set_light_cutoff), and the shortest and longest reach among them.
+  std::size_t lights_with_reach = 0;
+  double reach_min = 0, reach_max = 0;
 };
 
 // Thread safety: a Renderer is used by one thread at a time (no call of it may overlap another,
@@ -126,11 +136,25 @@ class Renderer {
   // when update() with those lights would. Both validate first (InputError, nothing changed).
   void set_eye(const Vec3& eye);
   void set_lights(const std::vector<Light>& lights);
-  // Light culling by range (on by default): per tile of 16 x 16 pixels, only the point lights
-  // whose range reaches the tile's positions are shaded; the image is the same bit for bit (see
-  // kernels/cull.cl). Off: every pixel takes every light (for tests and benchmarks).
+  // Light culling by reach (on by default): per tile of 16 x 16 pixels, only the point lights
+  // whose range reaches the tile's positions, and the spots whose range and cone do, are shaded;
+  // the image is the same bit for bit (see kernels/cull.cl). Off: every pixel takes every light
+  // (for tests and benchmarks).
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }
+  // The error budget for lights without a range (0, the default: none; they are never culled).
+  // With eps > 0, each point or spot light without a range is culled as if it had the reach
+  // beyond which its largest possible contribution to any channel of any pixel is below eps, in
+  // linear output units: f_att(d) max_c(Ip_c R_c) < eps, where R_c is the largest response of a
+  // lit material of the scene, kd_c times its largest texel (1 without textures) plus ks_c
+  // (Phong's and Blinn-Phong's S is at most 1; a spot's cone factor too). Where no finite reach
+  // exists the light is not culled: attenuation with c2 = c3 = 0 and c1 < that largest
+  // contribution / eps, or any lit Cook-Torrance material (S grows without bound at grazing
+  // view). A pixel's value then differs from the unculled one by at most eps times the number
+  // of such lights culled at it, plus float rounding. Throws InputError for a negative or
+  // non-finite eps.
+  void set_light_cutoff(double eps);
+  double light_cutoff() const { return light_cutoff_; }
 
   // --- Synchronous frames ----------------------------------------------------------------------
   // Host memory in, host memory out. On a CPU device the G-buffer's planes and the image are
@@ -205,7 +229,9 @@ class Renderer {
     cl_int lines[kCounterLines * kCounterStride] = {};
     cl_int counts[2] = {0, 0};  // background pixels, bad material indices: the lines summed
     cl::Event kernel, read;
-    cl::Event cull;  // the first culling kernel where the frame was culled: kernel_ms starts there
+    cl::Event cull;      // the first culling kernel where the frame was culled: kernel_ms starts there
+    cl::Event cull_end;  // the last culling kernel
+    int n_point = 0, n_spot = 0;  // the frame's light counts, for the tile statistics
     std::size_t frame = 0, pixels = 0, materials = 0;
     bool pending = false;  // launched, not yet collected
     bool waited = false;   // its kernel and read are done
@@ -229,6 +255,7 @@ class Renderer {
   void upload_lights(const std::vector<Light>& lights);
   void upload_materials(const std::vector<Material>& materials);
   void upload_textures(const std::vector<Texture>& textures, bool force);
+  void upload_cull_planes();  // after the lights, materials and textures are in
   void set_frame_constants(const Scene& scene);
   void write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what);
   const cl::Buffer& host_plane(int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
@@ -246,6 +273,9 @@ class Renderer {
   cl::Kernel kernel_;
   cl::Kernel tile_bounds_, tile_lights_;  // kernels/cull.cl
   bool culling_ = true;
+  double light_cutoff_ = 0;
+  bool any_reach_ = false;  // some point or spot light has a finite reach: the frame is culled
+  float max_texel_ = 0;     // the largest R, G or B of the uploaded texels (for the cutoff)
   size_t cull_group_ = 64;  // work-group size of the culling kernels
   cl::Buffer tile_box_, tile_counts_, tile_lists_;
   std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
@@ -255,8 +285,8 @@ class Renderer {
   // The scene as last given, without the texels (for set_lights()' checks and the variant).
   Scene scene_;
   Array point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_;
-  // The point lights' positions and 1/range as four planes of kCullPad-padded length, for the
-  // culling kernel's 16-light vector tests (kernels/cull.cl).
+  // The point lights' and spots' positions, 1/reach and cones as planes padded to multiples of
+  // 16, for the culling kernel's 16-light vector tests (kernels/cull.cl).
   Array cull_lights_;
   std::vector<float> point_staging_, directional_staging_, spot_staging_, material_staging_, cull_staging_;
   std::vector<cl_int4> info_staging_;     // also what is on the device: compared by update()
