@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -198,6 +199,47 @@ TEST_F(Cli, RenderPngWithStats) {
   EXPECT_NE(r.out.find("307200"), std::string::npos) << r.out;
   // Nothing but the image in the folder: no temporary left behind.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+// Every precision mode renders, says which it is, and builds its own kernel.
+TEST_F(Cli, RenderEachPrecision) {
+  std::set<std::string> options;
+  for (const char* mode : {"precise", "fast", "poly-pow", "schlick-pow"}) {
+    const Result r = run({"render", kLecture, "-o", path(std::string(mode) + ".exr"), "--json", "--precision", mode});
+    ASSERT_EQ(r.code, 0) << mode << ": " << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j.value("precision", ""), mode);
+    options.insert(j.value("build_options", ""));
+  }
+  EXPECT_EQ(options.size(), 4u);
+}
+
+// Culling's statistics: the lecture scene with a spot and a point light given ranges, one light
+// without; without a cutoff that light is in every list, with --light-cutoff it gets a reach.
+TEST_F(Cli, RenderCullingStats) {
+  const std::string scene = lecture_variant("ranges.json", [](json& j) {
+    j["lights"][0]["range"] = 2.5;
+    j["lights"].push_back({{"type", "spot"},
+                           {"position", {0, 3, 0}},
+                           {"direction", {0, -1, 0}},
+                           {"cutoff_deg", 20},
+                           {"intensity", {1, 1, 1}},
+                           {"attenuation", {1, 0.1, 0.1}},
+                           {"range", 3}});
+  });
+  const Result plain = run({"render", scene, "-o", path("a.png"), "--stats"});
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  for (const char* word : {"light reaches      2 lights, 2.5 to 3 (ranges)", "light culling      1200 tiles",
+                           "lights per tile    min ", "culled); lists built in"})
+    EXPECT_NE(plain.out.find(word), std::string::npos) << "no \"" << word << "\" in\n" << plain.out;
+  const Result cut = run({"render", scene, "-o", path("b.png"), "--json", "--light-cutoff", "1e-3"});
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  const json j = json::parse(cut.out);
+  EXPECT_EQ(j.value("lights_with_reach", 0), 3);
+  EXPECT_TRUE(j.value("culled", false));
+  EXPECT_LE(j.value("tile_lights_min", 99), j.value("tile_lights_max", -1));
+  EXPECT_GT(j.value("culled_share", 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(j.value("light_cutoff", 0.0), 1e-3);
 }
 
 TEST_F(Cli, RenderWithoutStatsPrintsNothing) {
@@ -574,6 +616,10 @@ TEST_F(Cli, BadInputWritesNothing) {
   add("repeat-junk", {"render", kLecture, "-o", "OUTa.png", "--repeat=3x"}, {"--repeat"}, 2);
   add("unknown-option", {"render", kLecture, "-o", "OUTa.png", "--frobnicate"}, {"--frobnicate"}, 2);
   add("culling-junk", {"render", kLecture, "-o", "OUTa.png", "--culling", "maybe"}, {"--culling", "on or off"}, 2);
+  add("precision-junk", {"render", kLecture, "-o", "OUTa.png", "--precision", "exact"}, {"--precision", "schlick-pow"}, 2);
+  add("cutoff-negative", {"render", kLecture, "-o", "OUTa.png", "--light-cutoff", "-1e-3"}, {"--light-cutoff", ">= 0"}, 2);
+  add("cutoff-infinite", {"render", kLecture, "-o", "OUTa.png", "--light-cutoff", "inf"}, {"--light-cutoff", "finite"}, 2);
+  add("cutoff-junk", {"render", kLecture, "-o", "OUTa.png", "--light-cutoff", "1e-3x"}, {"--light-cutoff"}, 2);
   add("flag-with-value", {"render", kLecture, "-o", "OUTa.png", "--stats=yes"}, {"--stats"}, 2);
   add("reference-unknown-key", {"reference", unknown_key, "-o", "OUTr.exr"}, {"unknown-key.json", "colour"}, 1);
   add("gbuffer-malformed", {"gbuffer", malformed, "-o", "OUTg.exr"}, {"malformed.json"}, 1);

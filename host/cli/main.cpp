@@ -97,7 +97,12 @@ const std::map<std::string, std::string> kHelp = {
      "  --json              print the statistics as one JSON object on stdout\n"
      "  --variant V         specialised (default: the kernel holds only what the scene uses, integer\n"
      "                      shininess as constants) or general (every feature, shininess at run time)\n"
-     "  --culling on|off    light culling by range per 16 x 16 tile (default on; the same image)\n"},
+     "  --culling on|off    light culling by reach per 16 x 16 tile (default on; the same image)\n"
+     "  --light-cutoff EPS  cull lights without a range beyond the distance where they add less\n"
+     "                      than EPS (linear output units) to any pixel (default 0: never)\n"
+     "  --precision MODE    precise (default), fast (-cl-fast-relaxed-math, native rsqrt),\n"
+     "                      poly-pow (cheaper log2/exp2 in the specular power) or schlick-pow\n"
+     "                      (Schlick's x / (s - s x + x)); bounds in docs/MODEL.md\n"},
     {"gbuffer",
      "usage: clshade gbuffer SCENE.json -o G.exr\n"
      "\n"
@@ -126,7 +131,9 @@ const std::map<std::string, std::string> kHelp = {
      "  --floor F           relative errors only where |A| > F (default 1e-3)\n"
      "  --max-abs X         exit with status 1 if the max absolute error exceeds X\n"
      "  --max-rel X         exit with status 1 if the max relative error exceeds X\n"
-     "  --json              print the figures as one JSON object\n"},
+     "  --json              print the figures as one JSON object\n"
+     "  --error-map M.png   write each pixel's relative error (floored as above) as a colour:\n"
+     "                      log10 from -8 (blue) to -2 (red); background grey, non-finite white\n"},
     {"devices",
      "usage: clshade devices [--json]\n"
      "\n"
@@ -244,10 +251,13 @@ const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif"
 
 int cmd_render(int argc, char** argv) {
   const Args a = parse("render", argc, argv,
-                       {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant", "culling"},
+                       {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant", "culling", "light-cutoff",
+                        "precision"},
                        {"stats", "json"}, 1);
   const std::string culling = a.value("culling").value_or("on");
   if (culling != "on" && culling != "off") throw UsageError("render: --culling " + culling + ": expected on or off");
+  const double cutoff = number(a, "render", "light-cutoff", 0);
+  if (!std::isfinite(cutoff)) throw UsageError("render: --light-cutoff " + *a.value("light-cutoff") + ": expected a finite number >= 0");
   const std::string out = output_path(a, "render", kImageTypes);
   const int repeat = positive_int(a, "render", "repeat", 1);
   const std::string encode = a.value("encode").value_or("srgb");
@@ -256,12 +266,17 @@ int cmd_render(int argc, char** argv) {
   if (variant_name != "specialised" && variant_name != "general")
     throw UsageError("render: --variant " + variant_name + ": expected specialised or general");
   const Variant variant = variant_name == "general" ? Variant::General : Variant::Specialised;
+  const std::string precision_arg = a.value("precision").value_or("precise");
+  Precision precision = Precision::Precise;
+  if (!parse_precision(precision_arg, &precision))
+    throw UsageError("render: --precision " + precision_arg + ": expected precise, fast, poly-pow or schlick-pow");
 
   const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);
   Context context(a.value("device").value_or(""));
-  Renderer renderer(context, scene, kernel_config(scene, context, variant));
+  Renderer renderer(context, scene, kernel_config(scene, context, variant, precision));
   renderer.set_culling(culling == "on");
+  renderer.set_light_cutoff(cutoff);
   Image image;
   std::vector<double> times;
   // With --repeat, one launch first that is not timed: PoCL compiles a kernel's work-group code
@@ -289,11 +304,22 @@ int cmd_render(int argc, char** argv) {
               {"lanes", s.lanes},
               {"build_options", s.build_options},
               {"variant", variant_name},
+              {"precision", precision_name(precision)},
               {"build_ms", s.build_ms},
               {"program_source", s.program_source},
               {"first_launch_ms", s.first_launch_ms},
               {"culled", s.culled},
               {"tiles", s.tiles},
+              {"surface_tiles", s.surface_tiles},
+              {"tile_lights_min", s.tile_lights_min},
+              {"tile_lights_mean", s.tile_lights_mean},
+              {"tile_lights_max", s.tile_lights_max},
+              {"culled_share", s.culled_share},
+              {"cull_ms", s.cull_ms},
+              {"lights_with_reach", s.lights_with_reach},
+              {"reach_min", s.reach_min},
+              {"reach_max", s.reach_max},
+              {"light_cutoff", cutoff},
               {"decisions", renderer.config().describe()},
               {"kernel_ms", median},
               {"kernel_ms_min", times.front()},
@@ -310,11 +336,20 @@ int cmd_render(int argc, char** argv) {
     std::printf("%s", renderer.config().describe().c_str());
     std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",
                 s.program_source.c_str(), s.build_ms, s.first_launch_ms);
-    if (s.culled)
-      std::printf("light culling      by range, %zu tiles of 16 x 16 pixels, lists of up to %zu lights\n", s.tiles,
-                  s.tile_capacity);
-    else
-      std::printf("light culling      none (%s)\n", culling == "off" ? "--culling off" : "no point light has a range");
+    if (s.lights_with_reach > 0)
+      std::printf("light reaches      %zu lights, %.4g to %.4g%s\n", s.lights_with_reach, s.reach_min, s.reach_max,
+                  cutoff > 0 ? " (ranges, and the --light-cutoff budget's)" : " (ranges)");
+    if (s.culled) {
+      std::printf("light culling      %zu tiles of 16 x 16 pixels (%zu with surface), lists of up to %zu point "
+                  "lights and %zu spots\n",
+                  s.tiles, s.surface_tiles, s.tile_capacity, s.spot_tile_capacity);
+      std::printf("lights per tile    min %zu, mean %.1f, max %zu point and spot lights (%.1f%% of them culled); "
+                  "lists built in %.3f ms\n",
+                  s.tile_lights_min, s.tile_lights_mean, s.tile_lights_max, 100 * s.culled_share, s.cull_ms);
+    } else {
+      std::printf("light culling      none (%s)\n",
+                  culling == "off" ? "--culling off" : "no point or spot light has a reach");
+    }
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
   } else if (repeat > 1) {
     std::printf("kernel time        %.3f ms (median of %d)\n", median, repeat);
@@ -342,13 +377,50 @@ int cmd_reference(int argc, char** argv) {
   return 0;
 }
 
+// compare --error-map: each pixel's relative error max_c |t - r| / max(|r|, floor) as a colour,
+// log10 from -8 (dark blue) through -5 (green) to -2 and above (red); background (the
+// reference's alpha 0) grey, a non-finite test value white.
+Image error_map(const ImageD& ref, const ImageD& test, double floor) {
+  Image m(ref.width, ref.height);
+  for (size_t i = 0; i < ref.pixels(); ++i) {
+    float* o = &m.rgba[4 * i];
+    o[3] = 1;
+    if (ref.rgba[4 * i + 3] == 0) {
+      o[0] = o[1] = o[2] = 0.5f;
+      continue;
+    }
+    double e = 0;
+    bool finite = true;
+    for (size_t c = 0; c < 3; ++c) {
+      const double r = ref.rgba[4 * i + c], t = test.rgba[4 * i + c];
+      finite = finite && std::isfinite(t);
+      e = std::max(e, std::abs(t - r) / std::max(std::abs(r), floor));
+    }
+    if (!finite) {
+      o[0] = o[1] = o[2] = 1;
+      continue;
+    }
+    const double x = std::clamp((std::log10(std::max(e, 1e-12)) + 8) / 6, 0.0, 1.0);  // 0 at 1e-8, 1 at 1e-2
+    // A blue-green-yellow-red ramp.
+    o[0] = float(std::clamp(2 * x - 0.6, 0.0, 1.0));
+    o[1] = float(x < 0.75 ? std::clamp(1.6 * x, 0.0, 1.0) : std::clamp(4 * (1 - x), 0.0, 1.0));
+    o[2] = float(std::clamp(0.6 - 1.2 * x, 0.0, 1.0) + 0.2);
+  }
+  return m;
+}
+
 int cmd_compare(int argc, char** argv) {
-  const Args a = parse("compare", argc, argv, {"floor", "max-abs", "max-rel"}, {"json"}, 2);
+  const Args a = parse("compare", argc, argv, {"floor", "max-abs", "max-rel", "error-map"}, {"json"}, 2);
   const double floor = number(a, "compare", "floor", 1e-3);
   const double max_abs = number(a, "compare", "max-abs", INFINITY), max_rel = number(a, "compare", "max-rel", INFINITY);
   const ImageD ref = quietly([&] { return read_image(a.positional[0]); });
   const ImageD test = quietly([&] { return read_image(a.positional[1]); });
   const ErrorStats e = compare_images(ref, test, floor);
+  if (const auto map = a.value("error-map")) {
+    const std::string ext = lower_extension(*map);
+    if (ext != "png") throw UsageError("compare: --error-map " + *map + ": expected a .png path");
+    quietly([&] { write_image(error_map(ref, test, floor), *map, Encoding::Raw); });
+  }
   std::string report = a.flag("json") ? e.to_json() : e.to_text();
   if (report.empty() || report.back() != '\n') report += '\n';
   std::cout << report;
