@@ -1,6 +1,20 @@
 // numerics.cl: the few places where float32 needs care to stay finite and close to the double
 // reference over SPEC s.2's extreme inputs. Each function says what it guards against.
 
+// The precision mode's switches (kernel_config.cpp sets them): POW_MODE 0 precise, 1 poly-pow,
+// 2 schlick-pow; FAST_MATH 1 with -cl-fast-relaxed-math.
+#ifndef POW_MODE
+#define POW_MODE 0
+#endif
+#ifndef FAST_MATH
+#define FAST_MATH 0
+#endif
+#if FAST_MATH
+#define LOG2_OF_ZERO -1e4f
+#else
+#define LOG2_OF_ZERO -INFINITY
+#endif
+
 // x / |x| for vectors whose squared length would overflow or underflow float (normals of length
 // 1e30 or 1e-30, points 1e30 away): scale by the largest component first, so the sum of
 // squares lies in [1, 3]. Where x is zero, `fallback`. Costs three divisions: used per pixel, and
@@ -45,7 +59,12 @@ inline floatN rsqrt_fast(floatN x) {
 #define RSQRT_NEWTON 0
 #endif
 inline floatN length_and_inverse(floatN d2, floatN* inv) {
-#if RSQRT_NEWTON
+#if FAST_MATH
+  // The fast mode: the device's approximate reciprocal square root (PoCL on x86: vrsqrt14ps
+  // and a Newton step, or what -cl-fast-relaxed-math makes of it).
+  *inv = native_rsqrt(d2);
+  return d2 * *inv;
+#elif RSQRT_NEWTON
   *inv = rsqrt_fast(d2);
   return d2 * *inv;
 #else
@@ -87,6 +106,13 @@ inline floatN log2_one_minus(floatN t) {
   e = select(e, e + 1, big);
   const floatN x = select(m - 1.0f, -t, near_one);
   e = select(e, (intN)(0), near_one);
+#if POW_MODE == 1
+  // poly-pow: P of degree 3 (weighted least squares on the same interval, relative error of
+  // ln(1 + x) at most 1.3e-5, against 1e-7 for Cephes' degree 8): five fewer FMAs.
+  floatN p = fma(x, -0.14589349f, 0.21773141f);
+  p = fma(p, x, -0.25244798f);
+  p = fma(p, x, 0.33285658f);
+#else
   floatN p = fma(x, 7.0376836292e-2f, -1.1514610310e-1f);
   p = fma(p, x, 1.1676998740e-1f);
   p = fma(p, x, -1.2420140846e-1f);
@@ -95,10 +121,13 @@ inline floatN log2_one_minus(floatN t) {
   p = fma(p, x, 2.0000714765e-1f);
   p = fma(p, x, -2.4999993993e-1f);
   p = fma(p, x, 3.3333331174e-1f);
+#endif
   const floatN z = x * x;
   const floatN ln_m = x + fma(x * z, p, -0.5f * z);
   const floatN l = fma(ln_m, M_LOG2E_F, TO_FLOATN(e));
-  return select(l, (floatN)(-INFINITY), u == 0.0f);
+  // u = 0: -inf, or in the fast mode (finite-math-only: no infinities) a finite stand-in that
+  // any s >= 2.4e-38 (exponent_to_float's least) still takes below 2^-150.
+  return select(l, (floatN)(LOG2_OF_ZERO), u == 0.0f);
 }
 
 // 2^x for x <= 0 (-inf included), vectorized: PoCL's exp2 built-in works on half vectors and
@@ -113,7 +142,20 @@ inline floatN exp2_neg(floatN x) {
   // off and the math is not relaxed, so the compiler keeps (x + C) - C as written.
   const floatN r = x + 0x1.8p23f;
   const intN k = CLS_CAT(as_int, LANES_SUFFIX)(r) - 0x4b400000;
+#if FAST_MATH
+  // Reassociation (-cl-fast-relaxed-math) would fold (x + C) - C to x and f to 0: take k back
+  // from the integer instead (exact, |k| <= 150).
+  const floatN f = (x - TO_FLOATN(k)) * M_LN2_F;
+#else
   const floatN f = (x - (r - 0x1.8p23f)) * M_LN2_F;
+#endif
+#if POW_MODE == 1
+  // poly-pow: degree 4 (weighted least squares, relative error 2.6e-6 on [-ln2 / 2, ln2 / 2]).
+  floatN p = fma(f, 0.041457587f, 0.16790713f);
+  p = fma(p, f, 0.50004358f);
+  p = fma(p, f, 0.99996353f);
+  p = fma(p, f, 0.99999926f);
+#else
   floatN p = fma(f, 1.0f / 5040.0f, 1.0f / 720.0f);
   p = fma(p, f, 1.0f / 120.0f);
   p = fma(p, f, 1.0f / 24.0f);
@@ -121,6 +163,7 @@ inline floatN exp2_neg(floatN x) {
   p = fma(p, f, 0.5f);
   p = fma(p, f, 1.0f);
   p = fma(p, f, 1.0f);
+#endif
   const floatN scale = CLS_CAT(as_float, LANES_SUFFIX)((k + 127) << 23);
   return select(p * scale, (floatN)(0.0f), k < -126);
 }
@@ -131,8 +174,26 @@ inline floatN exp2_neg(floatN x) {
 // in cos^s (6% at s = 1e6). So callers pass t = 1 - cos computed without cancellation
 // (t = |R - V|^2 / 2 for unit R, V), and log2_one_minus never forms 1 - t where it matters. The
 // result's error then grows like |log2 of it|, not like s. SPEC: 0^0 = 1, 0^s = 0 for s > 0.
+//
+// The precision modes (kernel_config.hpp, Precision) change this power, and only this:
+//  - poly-pow (POW_MODE 1): lower-degree polynomials in log2_one_minus and exp2_neg; relative
+//    error about 1.3e-5 |ln x^s| + 2.6e-6.
+//  - schlick-pow (POW_MODE 2): Schlick's rational x^s ~ x / (s - s x + x) (Schlick 1994),
+//    with x = 1 - t: c / (s t + c). Exact at s = 1, x = 0 and x = 1; elsewhere far from x^s
+//    (its bound is absolute, tests/test_precision.cpp). One division, no log or exp.
+// Both apply to the constant integer powers as well (pow_one_minus_int), so that a mode's
+// figures show the approximation and not the squaring.
 inline floatN pow_one_minus(floatN t, floatN s) {
+#if POW_MODE == 2
+  const floatN c = 1.0f - t;
+  return select(c / fma(s, t, c), (floatN)(1.0f), s == 0.0f);
+#elif FAST_MATH
+  // No infinities here (finite-math-only): s capped at 1e30 keeps the product finite; 0^s = 0
+  // for s > 0 and 1^s = 1 follow as in the precise mode.
+  return select(exp2_neg(fmin(s, 1e30f) * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
+#else
   return select(exp2_neg(s * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
+#endif
 }
 
 // (1 - t)^S for an integer S >= 0, a compile-time constant (a material's shininess in a
@@ -167,6 +228,9 @@ inline floatN pow_one_minus(floatN t, floatN s) {
     }                                                                  \
   }
 inline ALWAYS_INLINE floatN pow_one_minus_int(floatN t, const int S) {
+#if POW_MODE != 0
+  return pow_one_minus(t, (floatN)((float)S));  // the mode's power for constants too
+#endif
   if (S == 0) return (floatN)(1.0f);  // SPEC: 0^0 = 1
   const floatN c = 1.0f - t;
   const floatN c_lo = (1.0f - c) - t;

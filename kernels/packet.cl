@@ -24,6 +24,14 @@
 #define CLS_CAT_(a, b) a##b
 #define CLS_CAT(a, b) CLS_CAT_(a, b)
 
+// Finiteness by the bits (exponent not all ones), for scalars (FINITE1) and packets (FINITE):
+// the fast precision mode builds with -cl-fast-relaxed-math, which implies finite-math-only,
+// under which the compiler may fold isfinite() to true and lose SPEC's background and
+// texture-coordinate rules. Same result as isfinite() in every mode (0 or 1 for a scalar, 0 or
+// -1 per lane for a vector).
+#define FINITE1(x) ((as_int(x) & 0x7f800000) != 0x7f800000)
+#define FINITE(x) ((CLS_CAT(as_int, LANES_SUFFIX)(x) & 0x7f800000) != 0x7f800000)
+
 #if LANES == 1
 #define LANES_SUFFIX
 typedef float floatN;

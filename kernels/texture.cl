@@ -130,8 +130,8 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const float* restri
   const floatN Wf = TO_FLOATN(W), Hf = TO_FLOATN(H);
 
   // SPEC: non-finite texture coordinates sample as if they were 0.
-  u = select(u, (floatN)(0.0f), isfinite(u) == 0);
-  v = select(v, (floatN)(0.0f), isfinite(v) == 0);
+  u = select(u, (floatN)(0.0f), FINITE(u) == 0);
+  v = select(v, (floatN)(0.0f), FINITE(v) == 0);
   const floatN x = wrap_coordinate(u, wrap);
   const floatN y = wrap_coordinate(v, wrap);
 

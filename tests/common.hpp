@@ -206,7 +206,10 @@ struct Agreement {
 
 // Compares a kernel image with the reference, skipping pixels the reference marks as near a
 // discontinuity. Checks alpha exactly (1 surface, 0 background).
-inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<uint8_t>& near) {
+// The bound is kRelative |ref| + kAbsolute scale unless given (a precision mode's own, with an
+// absolute term `extra` of its own: tests/test_precision.cpp).
+inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<uint8_t>& near,
+                           double relative = kRelative, double absolute = kAbsolute, double extra = 0) {
   Agreement a;
   double scale = 1;
   for (size_t i = 0; i < ref.pixels(); ++i)
@@ -235,7 +238,7 @@ inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<
     for (int c = 0; c < 3; ++c) {
       const double r = ref.rgba[4 * i + size_t(c)], v = k.rgba[4 * i + size_t(c)];
       const double err = std::abs(v - r);
-      const double bound = kRelative * std::abs(r) + kAbsolute * scale;
+      const double bound = relative * std::abs(r) + absolute * scale + extra;
       a.max_abs = std::max(a.max_abs, err);
       if (std::abs(r) > 1e-3 * scale) a.max_rel = std::max(a.max_rel, err / std::abs(r));
       if (err / bound > a.worst_ratio) {

@@ -63,7 +63,10 @@ std::string KernelConfig::build_options() const {
     << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights
     << " -DHAS_DIRECTIONAL=" << directional_lights << " -DHAS_SPOT=" << spot_lights
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
-    << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton;
+    << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton
+    << " -DPOW_MODE=" << (precision == Precision::PolyPow ? 1 : precision == Precision::SchlickPow ? 2 : 0)
+    << " -DFAST_MATH=" << (precision == Precision::Fast);
+  if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
   return o.str();
@@ -74,7 +77,8 @@ std::string KernelConfig::describe() const {
   auto yes = [](bool b) { return b ? "yes" : "no"; };
   o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
   o << "pixels per item    " << lanes << "\n";
-  o << "light rsqrt        " << (rsqrt_newton ? "newton (CLSHADE_RSQRT)" : "hardware") << "\n";
+  o << "precision          " << precision_name(precision) << "\n";
+  o << "light rsqrt        " << (precision == Precision::Fast ? "native_rsqrt (fast)" : rsqrt_newton ? "newton (CLSHADE_RSQRT)" : "hardware") << "\n";
   o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
     << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
   o << "light types        " << (point_lights ? "point " : "") << (directional_lights ? "directional " : "")
@@ -95,10 +99,29 @@ std::string KernelConfig::describe() const {
   return o.str();
 }
 
-KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant) {
+const char* precision_name(Precision p) {
+  switch (p) {
+    case Precision::Fast: return "fast";
+    case Precision::PolyPow: return "poly-pow";
+    case Precision::SchlickPow: return "schlick-pow";
+    default: return "precise";
+  }
+}
+
+bool parse_precision(const std::string& name, Precision* out) {
+  for (Precision p : {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow})
+    if (name == precision_name(p)) {
+      *out = p;
+      return true;
+    }
+  return false;
+}
+
+KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant, Precision precision) {
   KernelConfig c;
   c.lanes = lanes_for(context);
   c.rsqrt_newton = rsqrt_newton_from_environment();
+  c.precision = precision;
   c.variant = variant;
   if (variant == Variant::General) return c;  // every feature, shininess at run time
 

@@ -18,6 +18,19 @@ class Context;
 // run time.
 enum class Variant { Specialised, General };
 
+// How exactly a kernel computes, a schedule choice apart from the scene's features (each mode's
+// bound is in docs/MODEL.md and held by tests/test_precision.cpp):
+//  - Precise: the default; float32 within SPEC s.2's stated bound of the double reference.
+//  - Fast: -cl-fast-relaxed-math and native_rsqrt (approximate reciprocals and square roots,
+//    reassociation); SPEC's background and non-finite rules are kept (tested on the bits).
+//  - PolyPow: the specular power by lower-degree log2 and exp2 polynomials.
+//  - SchlickPow: the specular power by Schlick's rational approximation x / (s - s x + x).
+// The two pow modes replace every specular power, the constant integer ones included.
+enum class Precision { Precise, Fast, PolyPow, SchlickPow };
+const char* precision_name(Precision p);  // "precise", "fast", "poly-pow", "schlick-pow"
+// The mode of a name as precision_name() gives it; false for an unknown name.
+bool parse_precision(const std::string& name, Precision* out);
+
 // The largest integer shininess compiled as a constant: (1 - t)^s by repeated squaring costs
 // about log2(s) multiplies, against some 25 operations for the run-time power; above this the
 // run-time power is taken (docs/PERFORMANCE.md).
@@ -29,6 +42,7 @@ struct KernelConfig {
   // How light directions take 1/sqrt: PoCL's rsqrt() (a square root and a division, on the
   // divider) or Newton-Raphson on the FMA pipes; CLSHADE_RSQRT=newton|hardware (default).
   bool rsqrt_newton = false;
+  Precision precision = Precision::Precise;
 
   // Features the scene uses; a kernel leaves out what is false. Nearest filtering and repeat
   // wrapping are the base that the others select from.
@@ -59,7 +73,8 @@ struct KernelConfig {
 // The configuration for `scene` on `context`'s device: packet width from the device (its
 // preferred float vector width on a CPU, 1 on a GPU; CLSHADE_LANES overrides), features from
 // the scene. The general variant keeps every feature and reads shininess at run time.
-KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant = Variant::Specialised);
+KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant = Variant::Specialised,
+                           Precision precision = Precision::Precise);
 
 // The specular model id the kernel shades material m with (kernels/brdf.cl's SPEC_ ids): 0 (none)
 // where ks = 0, whose specular term adds nothing.
