@@ -60,13 +60,13 @@ const std::vector<Texture>& lecture_textures() {
   return t;
 }
 
-// The 1024 lights of the largest case; a case with N lights takes the first N.
+// The 4096 lights of the largest case (the sweep's); a case with N lights takes the first N.
 const std::vector<Light>& all_lights() {
   static const std::vector<Light> lights = [] {
     std::mt19937 rng(20240606);
     std::uniform_real_distribution<double> xz(-7, 7), y(0.3, 4.0), ip(0.02, 0.1);
     std::vector<Light> out;
-    for (int i = 0; i < 1024; ++i) {
+    for (int i = 0; i < 4096; ++i) {
       Light l;
       l.type = LightType::Point;
       const double px = xz(rng), py = y(rng), pz = xz(rng);
@@ -210,6 +210,7 @@ void set_counters(benchmark::State& state, double ms, int n_lights) {
 
 constexpr int kCullingCounts[] = {16, 256, 1024, 4096};
 std::map<int, double> g_cull_ms[2];  // [on] -> N -> ms
+std::map<int, double> g_tile_lights;  // N -> lights per surface tile, mean
 
 Scene culling_scene(int n_lights) {
   Scene s = frame_scene(0);
@@ -243,6 +244,58 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
   g_cull_ms[on][n_lights] = median(times);
   set_counters(state, median(times), n_lights);
   state.SetLabel(on ? "culled" : "culling off");
+  if (on) {
+    const FrameStats& st = renderer.stats();
+    state.counters["tile_lights_min"] = double(st.tile_lights_min);
+    state.counters["tile_lights_mean"] = st.tile_lights_mean;
+    state.counters["tile_lights_max"] = double(st.tile_lights_max);
+    state.counters["culled_pct"] = 100 * st.culled_share;
+    state.counters["lists_ms"] = st.cull_ms;
+    g_tile_lights[n_lights] = st.tile_lights_mean;
+  }
+}
+
+// --culling-accuracy: issue 7's accuracy check of the culled frame against the double
+// reference, on every 8th row (the reference is scalar double code: the full 1080p frame at
+// 4096 lights would take many minutes). Prints SPEC s.2's figures and the 8-bit sRGB steps.
+std::string cpu_model();
+
+int culling_accuracy() {
+  const GBuffer& full = frame_gbuffer();
+  constexpr int kEvery = 8;
+  GBuffer rows(full.width, (full.height + kEvery - 1) / kEvery);
+  for (int y = 0; y < rows.height; ++y)
+    for (int x = 0; x < full.width; ++x) {
+      const size_t i = size_t(y) * size_t(full.width) + size_t(x);
+      const size_t j = size_t(y * kEvery) * size_t(full.width) + size_t(x);
+      for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
+                         &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
+        (rows.*plane)[i] = (full.*plane)[j];
+      rows.material[i] = full.material[j];
+    }
+  std::printf("culled frame against the double reference, every %dth row of %dx%d (%d rows); CPU %s\n", kEvery,
+              full.width, full.height, rows.height, cpu_model().c_str());
+  std::printf("| lights | lights per tile (mean) | culled | max rel | 8-bit sRGB off by 1 | off by 2+ |\n");
+  std::printf("| ---: | ---: | ---: | ---: | ---: | ---: |\n");
+  int failed = 0;
+  for (int n : kCullingCounts) {
+    const Scene scene = culling_scene(n);
+    Renderer renderer(context(), scene, kernel_config(scene, context()));
+    Image image;
+    renderer.shade(full, image);
+    const FrameStats st = renderer.stats();
+    Image sampled(rows.width, rows.height);
+    for (int y = 0; y < rows.height; ++y)
+      std::copy_n(image.rgba.begin() + std::ptrdiff_t(size_t(y * kEvery) * size_t(full.width) * 4),
+                  size_t(full.width) * 4, sampled.rgba.begin() + std::ptrdiff_t(size_t(y) * size_t(full.width) * 4));
+    const ErrorStats e = compare_images(reference_shade(scene, rows), to_double(sampled));
+    const size_t off2 = e.srgb8_steps_hist[1] + e.srgb8_steps_hist[2] + e.srgb8_steps_hist[3];
+    std::printf("| %d | %.1f | %.1f%% | %.3g | %zu (%.2g) | %zu |\n", n, st.tile_lights_mean, 100 * st.culled_share,
+                e.max_rel, e.srgb8_steps_hist[0], double(e.srgb8_steps_hist[0]) / double(e.pixels), off2);
+    std::fflush(stdout);
+    failed += off2 > 0 || double(e.srgb8_steps_hist[0]) > 1e-4 * double(e.pixels);
+  }
+  return failed ? 1 : 0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -430,6 +483,165 @@ void BM_FmaCeiling(benchmark::State& state) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The sweep (--sweep, issue 8): light counts at 1080p, 720p and 2160p, each specular model and
+// light type, with the ceilings, the OpenMP peer and the double reference in the same run.
+// Each result is also a share of the floor that bounds it: bytes (kBytesPerPixel at the copy
+// ceiling) or the light loop's operations (kOpsPerPixelLight lane-operations at half the FMA
+// ceiling's flops: an FMA is 2 flops), whichever is larger (docs/BENCHMARKS.md).
+
+constexpr double kOpsPerPixelLight = 60;  // perf annotate, specialised Phong loop: docs/BENCHMARKS.md
+
+struct SweepCase {
+  std::string name;  // "frame", "phong", "blinn-phong", "cook-torrance", "directional", "spot"
+  int width, height, lights;
+};
+
+// The frame scene at another size, or with one specular model for every material, or with its
+// point lights turned into directional lights or spots aimed down.
+Scene sweep_scene(const SweepCase& c) {
+  Scene s = frame_scene(c.lights);
+  s.geometry->width = c.width;
+  s.geometry->height = c.height;
+  const SpecularModel model = c.name == "phong"           ? SpecularModel::Phong
+                              : c.name == "blinn-phong"   ? SpecularModel::BlinnPhong
+                              : c.name == "cook-torrance" ? SpecularModel::CookTorrance
+                                                          : SpecularModel::None;
+  if (model != SpecularModel::None)
+    for (Material& m : s.materials) m.specular = model;
+  for (Light& l : s.lights) {
+    if (c.name == "directional") {
+      l.type = LightType::Directional;
+      l.direction = {-l.position[0], -l.position[1] - 4, -l.position[2]};
+      for (double& v : l.intensity) v *= 0.2;
+    } else if (c.name == "spot") {
+      l.type = LightType::Spot;
+      l.direction = {0, -1, 0};
+      l.cutoff_deg = 40;
+      l.exponent = 4;
+    }
+  }
+  return s;
+}
+
+const GBuffer& gbuffer_of(int width, int height) {
+  static std::map<std::pair<int, int>, GBuffer> cache;
+  auto it = cache.find({width, height});
+  if (it == cache.end()) {
+    SweepCase c{"frame", width, height, 0};
+    it = cache.emplace(std::make_pair(width, height), raycast(sweep_scene(c))).first;
+  }
+  return it->second;
+}
+
+struct SweepResult {
+  SweepCase c;
+  double ms = 0, omp_ms = 0, ref_ms = 0, floor_ms = 0;
+  std::string bound;
+};
+std::vector<SweepResult> g_sweep;
+bool g_quick = false;
+
+void BM_Sweep(benchmark::State& state, SweepCase c, int index, int total) {
+  std::fprintf(stderr, "sweep %d/%d: %s %dx%d, %d lights\n", index, total, c.name.c_str(), c.width, c.height,
+               c.lights);
+  const Scene scene = sweep_scene(c);
+  const GBuffer& g = gbuffer_of(c.width, c.height);
+  Renderer renderer(context(), scene, kernel_config(scene, context()));
+  Image image;
+  renderer.shade(g, image);  // warm-up (PoCL builds the work-group code at the first launch)
+  std::vector<double> times;
+  for (auto _ : state) {
+    renderer.shade(g, image);
+    times.push_back(renderer.stats().kernel_ms);
+    state.SetIterationTime(times.back() * 1e-3);
+  }
+  SweepResult r;
+  r.c = c;
+  r.ms = median(times);
+  const double pixels = double(c.width) * c.height, pl = pixels * std::max(c.lights, 1);
+  state.counters["ms"] = r.ms;
+  state.counters["pixel_lights_per_s"] = pl / (r.ms * 1e-3);
+  state.counters["GB_per_s"] = pixels * kBytesPerPixel / (r.ms * 1e-3) / 1e9;
+  if (g_copy_gbs > 0 && g_fma_gflops > 0) {
+    const double bytes_ms = pixels * kBytesPerPixel / (g_copy_gbs * 1e9) * 1e3;
+    const double ops_ms = pixels * c.lights * kOpsPerPixelLight / (g_fma_gflops / 2 * 1e9) * 1e3;
+    r.floor_ms = std::max(bytes_ms, ops_ms);
+    r.bound = bytes_ms >= ops_ms ? "bytes" : "operations";
+    state.counters["roof_share"] = r.floor_ms / r.ms;
+  }
+  // The OpenMP peer on the frame case (its own loop; other cases use features it also has, but
+  // one peer per light count is what the table compares), one timed run after a warm-up.
+  if (c.name == "frame" && c.lights <= (g_quick ? 16 : 1024)) {
+    const omp_peer::OmpShader shader(scene);
+    Image peer;
+    shader.shade(g, peer);
+    const auto t0 = std::chrono::steady_clock::now();
+    shader.shade(g, peer);
+    r.omp_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    state.counters["openmp_ms"] = r.omp_ms;
+  }
+  // The double reference, one thread, on every k-th row (k grows with the light count so that
+  // each takes about a second), scaled to the frame.
+  if (c.name == "frame" && c.lights <= (g_quick ? 16 : 4096)) {
+    const int every = std::clamp(c.lights / 8, 1, 256) * std::max(1, c.height / 270);
+    GBuffer rows(g.width, (g.height + every - 1) / every);
+    for (int y = 0; y < rows.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const size_t i = size_t(y) * size_t(g.width) + size_t(x), j = size_t(y * every) * size_t(g.width) + size_t(x);
+        for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
+                           &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
+          (rows.*plane)[i] = (g.*plane)[j];
+        rows.material[i] = g.material[j];
+      }
+    const auto t0 = std::chrono::steady_clock::now();
+    (void)reference_shade(scene, rows);
+    r.ref_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() *
+               double(g.height) / double(rows.height);
+    state.counters["reference_ms"] = r.ref_ms;
+  }
+  g_sweep.push_back(r);
+  state.SetLabel(c.name);
+}
+
+std::vector<SweepCase> sweep_cases(bool quick) {
+  std::vector<SweepCase> out;
+  if (quick) {  // CI: two kernel builds, a few seconds of shading
+    for (int n : {0, 16}) out.push_back({"frame", 1280, 720, n});
+    out.push_back({"spot", 640, 360, 16});
+    return out;
+  }
+  for (int n : {0, 1, 4, 16, 64, 256, 1024, 4096}) out.push_back({"frame", 1920, 1080, n});
+  for (int n : {0, 16, 256}) {
+    out.push_back({"frame", 1280, 720, n});
+    out.push_back({"frame", 3840, 2160, n});
+  }
+  for (const char* name : {"phong", "blinn-phong", "cook-torrance", "directional", "spot"})
+    for (int n : {16, 256}) out.push_back({name, 1920, 1080, n});
+  return out;
+}
+
+std::string cpu_model();
+std::string fmt(const char* f, double v);
+
+void print_sweep() {
+  std::printf("\n## bench_frame --sweep%s\n\n- CPU: %s; ceilings in the same run: copy %.1f GB/s, FMA %.0f GFLOP/s\n",
+              g_quick ? " --quick" : "", cpu_model().c_str(), g_copy_gbs, g_fma_gflops);
+  std::printf("- floor: the larger of %g bytes per pixel at the copy ceiling and %g lane-operations per pixel-light "
+              "at half the FMA ceiling's flops; the reference is one thread on a sample of rows, scaled\n\n",
+              kBytesPerPixel, kOpsPerPixelLight);
+  std::printf("| case | size | lights | ms | ns per pixel-light | bound | share of floor | vs OpenMP | vs reference |\n");
+  std::printf("| --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: |\n");
+  for (const SweepResult& r : g_sweep) {
+    const double pl = double(r.c.width) * r.c.height * std::max(r.c.lights, 1);
+    std::printf("| %s | %dx%d | %d | %.2f | %.3f | %s | %s | %s | %s |\n", r.c.name.c_str(), r.c.width, r.c.height,
+                r.c.lights, r.ms, r.ms * 1e6 / pl, r.bound.c_str(),
+                r.floor_ms > 0 ? fmt("%.0f%%", 100 * r.floor_ms / r.ms).c_str() : "n/a",
+                r.omp_ms > 0 ? fmt("%.2fx", r.omp_ms / r.ms).c_str() : "",
+                r.ref_ms > 0 ? fmt("%.0fx", r.ref_ms / r.ms).c_str() : "");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Summary
 
 std::string cpu_model() {
@@ -539,11 +751,11 @@ void print_summary(double bg_share, const std::string& load_before) {
     std::printf(
         "Light culling by range (16 x 16 tiles; lights with range 1.5 just above the surfaces, the "
         "specialised kernel; culled time includes the two culling kernels):\n\n"
-        "| lights | culled ms | culling off ms | speed-up |\n|---:|---:|---:|---:|\n");
+        "| lights | lights per tile (mean) | culled ms | culling off ms | speed-up |\n|---:|---:|---:|---:|---:|\n");
     for (int n : kCullingCounts) {
       const bool a = g_cull_ms[1].count(n), b = g_cull_ms[0].count(n);
-      std::printf("| %d | %s | %s | %s |\n", n, a ? fmt("%.1f", g_cull_ms[1][n]).c_str() : "n/a",
-                  b ? fmt("%.1f", g_cull_ms[0][n]).c_str() : "n/a",
+      std::printf("| %d | %s | %s | %s | %s |\n", n, a ? fmt("%.1f", g_tile_lights[n]).c_str() : "n/a",
+                  a ? fmt("%.1f", g_cull_ms[1][n]).c_str() : "n/a", b ? fmt("%.1f", g_cull_ms[0][n]).c_str() : "n/a",
                   a && b ? fmt("%.1fx", g_cull_ms[0][n] / g_cull_ms[1][n]).c_str() : "n/a");
     }
     std::printf("\n");
@@ -553,6 +765,21 @@ void print_summary(double bg_share, const std::string& load_before) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Our own flags, taken out before Google Benchmark reads the rest.
+  bool sweep = false;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--culling-accuracy") return culling_accuracy();
+    if (arg == "--sweep") {
+      sweep = true;
+    } else if (arg == "--quick") {
+      sweep = g_quick = true;
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
 
@@ -561,13 +788,30 @@ int main(int argc, char** argv) {
   std::printf("frame: %dx%d, background pixels: %.1f%%\n", kWidth, kHeight, 100 * bg);
 
   benchmark::RegisterBenchmark("Ceiling/copy_float16", BM_CopyCeiling)
-      ->Iterations(5)
+      ->Iterations(g_quick ? 2 : 5)
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("Ceiling/fma_float16", BM_FmaCeiling)
-      ->Iterations(5)
+      ->Iterations(g_quick ? 2 : 5)
       ->UseManualTime()
       ->Unit(benchmark::kMillisecond);
+  if (sweep) {
+    const std::vector<SweepCase> cases = sweep_cases(g_quick);
+    for (size_t i = 0; i < cases.size(); ++i) {
+      const SweepCase& c = cases[i];
+      auto* b = benchmark::RegisterBenchmark(("Sweep/" + c.name + "/" + std::to_string(c.width) + "x" +
+                                              std::to_string(c.height) + "/lights:" + std::to_string(c.lights))
+                                                 .c_str(),
+                                             BM_Sweep, c, int(i + 1), int(cases.size()));
+      b->UseManualTime()->Unit(benchmark::kMillisecond);
+      const double pl = double(c.width) * c.height * std::max(c.lights, 1);
+      b->Iterations(g_quick ? 1 : pl > 5e8 ? 2 : pl > 5e7 ? 3 : 7);
+    }
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    if (!g_sweep.empty()) print_sweep();
+    return 0;
+  }
   // The many-light cases first: each is a few long iterations, the most exposed to another
   // process taking a core for a while; the short cases have many iterations and a median.
   for (int k = int(std::size(kLightCounts)) - 1; k >= 0; --k) {
