@@ -20,6 +20,19 @@ endif()
 # SPEC s.2 asks the nearest filter's index to be computed in float32 exactly as written.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
 
+# Fuzzing build (fuzz/, docs/ROBUSTNESS.md): clang only, in its own build folder. Every source of
+# this directory, the libraries included, gets libFuzzer's coverage and ASan + UBSan (UB aborts);
+# the fuzz targets alone link libFuzzer itself (-fsanitize=fuzzer).
+option(CLSHADE_FUZZ "Build the libFuzzer targets in fuzz/ (clang; sanitizes everything built)" OFF)
+if(CLSHADE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CLSHADE_FUZZ needs clang (libFuzzer); configure with CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 option(CLSHADE_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CLSHADE_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(CLSHADE_INSTALL "Install the libraries, headers, CLI and CMake package" ON)
@@ -119,6 +132,9 @@ if(CLSHADE_BUILD_TESTS)
 endif()
 if(CLSHADE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(CLSHADE_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # Install: libraries, headers, the CLI, and the CMake package (find_package(clshade)).
