@@ -1103,3 +1103,157 @@ TEST(CompareImages, NonFiniteTestValues) {
 TEST(CompareImages, SizesMustMatch) {
   EXPECT_THROW(compare_images(ImageD(2, 2), ImageD(2, 3)), Error);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Hostile files: what the fuzzers found (docs/ROBUSTNESS.md). Each gets one InputError naming
+// the file, and none makes the reader allocate what a lying header claims.
+
+namespace {
+
+std::string file_bytes(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void put_bytes(const std::string& p, const std::string& bytes) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+// Overwrites the little-endian int32 `index` of an EXR attribute's value.
+void patch_attribute(std::string& exr, const std::string& name_and_type, int index, int32_t value) {
+  const std::size_t at = exr.find(name_and_type);
+  ASSERT_NE(at, std::string::npos) << name_and_type;
+  const std::size_t v = at + name_and_type.size() + 4 + 4 * std::size_t(index);
+  for (int b = 0; b < 4; ++b) exr[v + std::size_t(b)] = char((uint32_t(value) >> (8 * b)) & 0xff);
+}
+
+template <class F>
+void expect_input_error_key(F f, const std::string& key, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), key) << e.what();
+    for (const std::string& p : parts) EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+TEST_F(FilesTest, ExrAttributeLargerThanTheFileIsRefused) {
+  // fuzz_gbuffer: OpenEXR 3.1 allocated an opaque attribute's claimed size (1.8 GB) before
+  // reading it; 63 bytes of file.
+  std::string bytes("\x76\x2f\x31\x01\x02\x00\x00\x00", 8);
+  bytes += std::string("capD\0string\0", 12) + std::string("\xff\xff\xff\x70", 4) + "2026";
+  put_bytes(path("g.exr"), bytes);
+  expect_input_error_key([&] { read_gbuffer(path("g.exr")); }, "capD", {path("g.exr"), "claims 1895825407 bytes"});
+  Texture t;
+  expect_input_error_key([&] { load_texture(t, path("g.exr")); }, "capD", {"malformed EXR header"});
+  expect_input_error_key([&] { read_image(path("g.exr")); }, "capD", {"malformed EXR header"});
+}
+
+TEST_F(FilesTest, ExrHeaderClaimingAHugeFrameIsRefused) {
+  GBuffer g(4, 3);
+  write_gbuffer(g, path("ok.exr"));
+  const std::string ok = file_bytes(path("ok.exr"));
+  // fuzz_gbuffer: a data window 2.6 million pixels wide made OpenEXR allocate 1.8 GB of line
+  // buffers while opening the file.
+  std::string wide = ok;
+  patch_attribute(wide, std::string("dataWindow\0box2i\0", 17), 2, 0x280000);
+  put_bytes(path("wide.exr"), wide);
+  expect_input_error_key([&] { read_gbuffer(path("wide.exr")); }, "dataWindow", {"2621441x3", "65536"});
+  std::string overflow = ok;  // xmax - xmin + 1 overflows an int
+  patch_attribute(overflow, std::string("dataWindow\0box2i\0", 17), 0, std::numeric_limits<int32_t>::min());
+  patch_attribute(overflow, std::string("dataWindow\0box2i\0", 17), 2, std::numeric_limits<int32_t>::max());
+  put_bytes(path("overflow.exr"), overflow);
+  expect_input_error_key([&] { read_gbuffer(path("overflow.exr")); }, "dataWindow", {"4294967296x3"});
+  // A frame within the limits whose pixels are not in the file: the first missing band fails
+  // (before, the whole 4 x 65536 frame's planes were allocated first).
+  std::string tall = ok;
+  patch_attribute(tall, std::string("dataWindow\0box2i\0", 17), 3, 65535);
+  put_bytes(path("tall.exr"), tall);
+  expect_input_error([&] { read_gbuffer(path("tall.exr")); }, {path("tall.exr")});
+}
+
+TEST_F(FilesTest, GBufferMustBeAnExr) {
+  Image img = test_image(4, 3);
+  write_image(img, path("g.png"));
+  expect_input_error([&] { read_gbuffer(path("g.png")); }, {path("g.png"), "not an OpenEXR file"});
+  put_bytes(path("g.exr"), "\x76\x2f\x31");  // the magic number cut short: 8 bytes needed anyway
+  expect_input_error([&] { read_gbuffer(path("g.exr")); }, {path("g.exr")});
+}
+
+TEST_F(FilesTest, TruncatedPngTextureIsRefusedBeforeLibpng) {
+  // fuzz_texture: a PNG that ends inside IDAT leaked in OpenImageIO 2.4's libpng read callback
+  // (a std::string skipped by libpng's longjmp); now refused before OpenImageIO opens it.
+  Image img = test_image(16, 8);
+  write_image(img, path("t.png"));
+  const std::string whole = file_bytes(path("t.png"));
+  Texture t;
+  load_texture(t, path("t.png"));
+  EXPECT_EQ(t.width, 16);
+  put_bytes(path("cut.png"), whole.substr(0, whole.size() - 20));
+  expect_input_error_key([&] { load_texture(t, path("cut.png")); }, "IDAT", {path("cut.png"), "truncated PNG"});
+  put_bytes(path("noend.png"), whole.substr(0, whole.size() - 12));  // IEND dropped
+  expect_input_error_key([&] { load_texture(t, path("noend.png")); }, "IEND", {"without an IEND chunk"});
+}
+
+TEST_F(FilesTest, LargeFilesReadInSeveralBandsAsInOne) {
+  // 11 float channels of 1024 x 400 pixels: 18 MB, more than one 16 MiB band.
+  const int w = 1024, h = 400;
+  GBuffer g(w, h);
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    g.px[i] = float(i);
+    g.py[i] = float(i % 977);
+    g.pz[i] = -float(i / 3);
+    g.nz[i] = i % 7 == 0 ? 0.0f : 1.0f;
+    g.u0[i] = float(i % 1024) / 1024;
+    g.v0[i] = float(i / 1024) / 400;
+    g.u1[i] = 2.0f;
+    g.v1[i] = float(i % 5);
+    g.material[i] = g.nz[i] == 0.0f ? 0 : int32_t(i % 9);
+  }
+  write_gbuffer(g, path("g.exr"));
+  Channels c;
+  for (auto [name, plane] : {std::pair<const char*, std::vector<float>*>{"P.X", &g.px}, {"P.Y", &g.py},
+                             {"P.Z", &g.pz}, {"N.X", &g.nx}, {"N.Y", &g.ny}, {"N.Z", &g.nz}, {"uv0.U", &g.u0},
+                             {"uv0.V", &g.v0}, {"uv1.U", &g.u1}, {"uv1.V", &g.v1}})
+    c.add(name, *plane);
+  std::vector<float> mat(g.pixels());
+  for (std::size_t i = 0; i < mat.size(); ++i) mat[i] = float(g.material[i]);
+  c.add("mat", mat);
+  write_exr(path("tiled.exr"), w, h, c.names, c.planes, OIIO::TypeDesc::FLOAT, true);
+  for (const char* name : {"g.exr", "tiled.exr"}) {
+    GBuffer r = read_gbuffer(path(name));
+    ASSERT_EQ(r.width, w);
+    ASSERT_EQ(r.height, h);
+    EXPECT_EQ(r.px, g.px) << name;
+    EXPECT_EQ(r.py, g.py) << name;
+    EXPECT_EQ(r.pz, g.pz) << name;
+    EXPECT_EQ(r.nz, g.nz) << name;
+    EXPECT_EQ(r.u0, g.u0) << name;
+    EXPECT_EQ(r.v0, g.v0) << name;
+    EXPECT_EQ(r.u1, g.u1) << name;
+    EXPECT_EQ(r.v1, g.v1) << name;
+    EXPECT_EQ(r.material, g.material) << name;
+  }
+  // A texture of 1024 x 600 RGBA doubles: 19 MB of texels, two bands.
+  Image img = test_image(1024, 600);
+  write_image(img, path("t.png"), Encoding::Raw);
+  Texture t;
+  t.color_space = ColorSpace::Raw;
+  load_texture(t, path("t.png"));
+  ASSERT_EQ(t.width, 1024);
+  ASSERT_EQ(t.height, 600);
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // as load_texture() reads
+  auto in = OIIO::ImageInput::open(path("t.png"), &config);
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> raw(std::size_t(1024) * 600 * std::size_t(in->spec().nchannels));
+  ASSERT_TRUE(in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeDesc::UINT8, raw.data()));
+  const std::size_t nc = std::size_t(in->spec().nchannels);
+  for (std::size_t p = 0; p < t.texels.size() / 4; p += 997)
+    for (std::size_t k = 0; k < std::min<std::size_t>(nc, 4); ++k)
+      ASSERT_EQ(t.texels[p * 4 + k], double(raw[p * nc + k]) / 255.0) << p;
+}

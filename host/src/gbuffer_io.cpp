@@ -13,6 +13,7 @@
 #include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/scene.hpp"
+#include "image_rows.hpp"
 #include "input_file.hpp"
 #include "write_whole.hpp"
 
@@ -26,6 +27,10 @@ constexpr int kSlots = 12;  // P.X P.Y P.Z N.X N.Y N.Z uv0.U uv0.V uv1.U uv1.V m
 const char* const kSlotNames[kSlots] = {"P.X",   "P.Y",   "P.Z",   "N.X", "N.Y", "N.Z",
                                          "uv0.U", "uv0.V", "uv1.U", "uv1.V", "mat", "Z"};
 enum Slot { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, MAT, DEPTH };
+
+// The largest G-buffer read: each side, and the pixel count.
+constexpr int kMaxSide = 65536;
+constexpr std::size_t kMaxPixels = std::size_t(1) << 30;
 
 // The slots that mean one thing together (SPEC s.5's "channel of the same meaning"): a layer
 // that has any of a group's channels takes the whole group from itself, never half of it from
@@ -239,11 +244,25 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   // An EXR's magic number and header take more than 8 bytes; 64 GiB is 16 float planes of a
   // 32768 x 32768 frame.
   detail::check_input_file(path, "G-buffer", 8, 65536 * detail::kMiB);
-  auto in = ImageInput::open(path);
+  // SPEC s.5: a G-buffer is an EXR. Only OpenEXR's reader is given the file: ImageInput::open()
+  // would hand a file it refuses to every other reader OpenImageIO has (LibRaw, FFmpeg, DICOM...).
+  if (!detail::has_exr_magic(path))
+    throw InputError(path, "", "not an OpenEXR file (it does not start with 76 2f 31 01); a G-buffer is an EXR");
+  detail::check_image_structure(path, "G-buffer");
+  auto in = ImageInput::create("openexr");
+  ImageSpec opened;
   if (!in) throw InputError(path, "", "cannot read the G-buffer: " + OIIO::geterror());
+  if (!in->open(path, opened)) throw InputError(path, "", "cannot read the G-buffer: " + in->geterror());
   const ImageSpec& spec = in->spec();
   if (spec.deep) throw InputError(path, "", "deep images are not G-buffers");
   if (spec.depth > 1) throw InputError(path, "", "volume images are not G-buffers");
+  // The 64 GiB above is 16 float planes of 2^30 pixels; a side of more than 65536 is surely a
+  // broken header (and would make one row of the bands below large).
+  if (spec.width < 1 || spec.height < 1 || spec.width > kMaxSide || spec.height > kMaxSide ||
+      std::size_t(spec.width) * std::size_t(spec.height) > kMaxPixels)
+    throw InputError(path, "size",
+                     "the data window is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                         "; expected 1 to " + std::to_string(kMaxSide) + " pixels each way and at most 2^30 pixels");
 
   // Sort the channels into layers and slots.
   std::map<std::string, LayerChannels> layers;
@@ -285,38 +304,50 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
     }
   }
 
-  // Read only the span of channels we use, as float whatever the file stores (half or float).
+  // Read only the span of channels we use, as float whatever the file stores (half or float), in
+  // bands of rows (image_rows.hpp): the planes grow with what the file really holds.
   int chbegin = spec.nchannels, chend = 0;
   for (int s = 0; s < kSlots; ++s)
     if (lc.channel[s] >= 0) chbegin = std::min(chbegin, lc.channel[s]), chend = std::max(chend, lc.channel[s] + 1);
-  int span = chend - chbegin;
-  GBuffer g(spec.width, spec.height);
-  std::vector<float> data(g.pixels() * std::size_t(span));
-  if (!in->read_image(0, 0, chbegin, chend, TypeDesc::FLOAT, data.data()))
-    throw InputError(path, "", "cannot read the pixels: " + in->geterror());
-  in->close();
-
-  auto extract = [&](int channel, std::vector<float>& plane) {
-    plane.resize(g.pixels());
-    for (std::size_t i = 0; i < g.pixels(); ++i) plane[i] = data[i * std::size_t(span) + std::size_t(channel - chbegin)];
-  };
-  if (from_depth) {  // no positions until positions_from_depth()
-    g.px.clear();
-    g.py.clear();
-    g.pz.clear();
+  const int span = chend - chbegin;
+  GBuffer g;
+  g.width = spec.width;
+  g.height = spec.height;
+  const std::size_t width = std::size_t(spec.width), total = g.pixels();
+  std::vector<float> mat;  // the material channel as stored; fill_material() converts it
+  auto plane_of = [&](int s) { return s == MAT ? &mat : slot_plane(g, s); };
+  const int band = detail::band_rows(spec, width * std::size_t(span) * sizeof(float));
+  std::vector<float> data;
+  for (int y0 = 0; y0 < spec.height; y0 += band) {
+    const int y1 = std::min(spec.height, y0 + band);
+    const std::size_t n = std::size_t(y1 - y0) * width;
+    data.resize(n * std::size_t(span));
+    if (!detail::read_rows(*in, y0, y1, chbegin, chend, TypeDesc::FLOAT, data.data()))
+      throw InputError(path, "",
+                       "cannot read the pixels (rows " + std::to_string(y0) + " to " + std::to_string(y1 - 1) +
+                           "): " + in->geterror());
+    for (int s = 0; s < kSlots; ++s) {
+      if (lc.channel[s] < 0) continue;
+      std::vector<float>& plane = *plane_of(s);
+      const std::size_t done = plane.size();
+      // Grown by doubling, but never past the frame: no more than the planes' own size at the end.
+      if (done + n > plane.capacity()) plane.reserve(std::min(total, std::max(done + n, 2 * plane.capacity())));
+      plane.resize(done + n);
+      const std::size_t c = std::size_t(lc.channel[s] - chbegin);
+      for (std::size_t i = 0; i < n; ++i) plane[done + i] = data[i * std::size_t(span) + c];
+    }
   }
+  in->close();
+  data = {};
+  // Absent channels: zeros (SPEC s.5), except P when depth stands for it.
   for (int s = PX; s <= V1; ++s)
-    if (lc.channel[s] >= 0) extract(lc.channel[s], *slot_plane(g, s));
-  if (lc.channel[DEPTH] >= 0) extract(lc.channel[DEPTH], g.depth);
+    if (lc.channel[s] < 0 && !(from_depth && s <= PZ)) slot_plane(g, s)->assign(total, 0.0f);
   if (lc.channel[U1] < 0) {  // SPEC s.5: uv1 absent is uv0 (itself 0 when absent)
     g.u1 = g.u0;
     g.v1 = g.v0;
   }
-  if (lc.channel[MAT] >= 0) {
-    std::vector<float> mat(g.pixels());
-    extract(lc.channel[MAT], mat);
-    fill_material(g, mat, path, lc.name[MAT]);
-  }
+  g.material.assign(total, 0);
+  if (lc.channel[MAT] >= 0) fill_material(g, mat, path, lc.name[MAT]);
   return g;
 }
 

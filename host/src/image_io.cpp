@@ -105,6 +105,7 @@ void write_image(const Image& image, const std::string& path, Encoding encoding)
 ImageD read_image(const std::string& path) {
   // Values as stored: OIIO would otherwise premultiply unassociated alpha (PNG, some TIFFs).
   detail::check_input_file(path, "image", 8, 65536 * detail::kMiB);
+  detail::check_image_structure(path, "image");
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(path, &config);

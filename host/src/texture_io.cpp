@@ -1,4 +1,5 @@
 // Texture images (SPEC s.3): read with OpenImageIO, decoded to linear RGBA in double precision.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -10,6 +11,7 @@
 
 #include "clshade/error.hpp"
 #include "clshade/scene.hpp"
+#include "image_rows.hpp"
 #include "input_file.hpp"
 
 namespace clshade {
@@ -19,41 +21,42 @@ namespace {
 // A texture larger than this is surely a mistake, and its texel count would overflow int math in
 // the kernels' index arithmetic.
 constexpr long long kMaxTexels = 1LL << 28;
+// Nor is a side longer than this; it also keeps one row of the bands below small.
+constexpr int kMaxSide = 65536;
 
-// Reads every channel of the first subimage as double, value/max for unsigned integer formats.
+// Reads rows [y0, y1) of channels [0, nc) as double, value/max for unsigned integer formats.
 // OpenImageIO's own integer-to-double conversion goes through a float scale and is off by an ulp
 // for most values; dividing here makes an 8-bit k exactly k / 255.0, as SPEC's "raw" promises.
 template <typename T>
-std::vector<double> read_unsigned(OIIO::ImageInput& in, OIIO::TypeDesc type, std::size_t count,
-                                  const std::string& path) {
-  std::vector<T> raw(count);
-  if (!in.read_image(0, 0, 0, in.spec().nchannels, type, raw.data()))
+void read_unsigned(OIIO::ImageInput& in, OIIO::TypeDesc type, int y0, int y1, int nc, std::vector<double>& values,
+                   const std::string& path) {
+  std::vector<T> raw(values.size());
+  if (!detail::read_rows(in, y0, y1, 0, nc, type, raw.data()))
     throw InputError(path, "", "cannot read image: " + in.geterror());
   const double max = double(std::numeric_limits<T>::max());
-  std::vector<double> values(count);
-  for (std::size_t i = 0; i < count; ++i) values[i] = double(raw[i]) / max;
-  return values;
+  for (std::size_t i = 0; i < raw.size(); ++i) values[i] = double(raw[i]) / max;
 }
 
-std::vector<double> read_values(OIIO::ImageInput& in, std::size_t count, const std::string& path) {
+// Rows [y0, y1) of channels [0, nc) as double, values.size() of them.
+void read_values(OIIO::ImageInput& in, int y0, int y1, int nc, std::vector<double>& values, const std::string& path) {
   const OIIO::ImageSpec& spec = in.spec();
   // Per-channel formats are rare (some TIFF and EXR files); read them through double.
   if (spec.channelformats.empty()) {
     switch (spec.format.basetype) {
-      case OIIO::TypeDesc::UINT8: return read_unsigned<std::uint8_t>(in, OIIO::TypeDesc::UINT8, count, path);
-      case OIIO::TypeDesc::UINT16: return read_unsigned<std::uint16_t>(in, OIIO::TypeDesc::UINT16, count, path);
-      case OIIO::TypeDesc::UINT32: return read_unsigned<std::uint32_t>(in, OIIO::TypeDesc::UINT32, count, path);
+      case OIIO::TypeDesc::UINT8: return read_unsigned<std::uint8_t>(in, OIIO::TypeDesc::UINT8, y0, y1, nc, values, path);
+      case OIIO::TypeDesc::UINT16:
+        return read_unsigned<std::uint16_t>(in, OIIO::TypeDesc::UINT16, y0, y1, nc, values, path);
+      case OIIO::TypeDesc::UINT32:
+        return read_unsigned<std::uint32_t>(in, OIIO::TypeDesc::UINT32, y0, y1, nc, values, path);
       default: break;
     }
   }
   // Half, float and double convert to double exactly; signed integers are OIIO-normalised.
-  std::vector<double> values(count);
-  if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::DOUBLE, values.data()))
+  if (!detail::read_rows(in, y0, y1, 0, nc, OIIO::TypeDesc::DOUBLE, values.data()))
     throw InputError(path, "", "cannot read image: " + in.geterror());
-  return values;
 }
 
-// Expands nc channels to RGBA: 1 gray, 2 gray + alpha, 3 RGB, 4 or more RGBA (the rest ignored).
+// Expands nc channels to RGBA: 1 gray, 2 gray + alpha, 3 RGB, 4 RGBA.
 void expand_to_rgba(const std::vector<double>& values, int nc, std::size_t pixels, double* rgba) {
   for (std::size_t p = 0; p < pixels; ++p) {
     const double* v = &values[p * std::size_t(nc)];
@@ -78,6 +81,7 @@ void load_texture(Texture& texture, const std::string& resolved_path) {
   // No image format's header fits in 8 bytes; 4 GiB is a 16k x 16k RGBA texture of 16-bit
   // channels, more than a texture buffer of float texels can hold anyway.
   detail::check_input_file(resolved_path, "texture", 8, 4096 * detail::kMiB);
+  detail::check_image_structure(resolved_path, "texture");
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(resolved_path, &config);
@@ -89,32 +93,43 @@ void load_texture(Texture& texture, const std::string& resolved_path) {
   if (spec.width < 1 || spec.height < 1 || spec.nchannels < 1)
     throw InputError(resolved_path, "", "image has no pixels or no channels");
   if (spec.depth > 1) throw InputError(resolved_path, "", "volume images are not supported as textures");
-  if (static_cast<long long>(spec.width) * spec.height > kMaxTexels)
+  if (static_cast<long long>(spec.width) * spec.height > kMaxTexels || spec.width > kMaxSide || spec.height > kMaxSide)
     throw InputError(resolved_path, "", "image too large for a texture (" + std::to_string(spec.width) + "x" +
                                             std::to_string(spec.height) + ")");
 
-  const std::size_t pixels = std::size_t(spec.width) * std::size_t(spec.height);
-  const int nc = spec.nchannels;
-  std::vector<double> values = read_values(*in, pixels * std::size_t(nc), resolved_path);
-  in->close();
+  const std::size_t width = std::size_t(spec.width), pixels = width * std::size_t(spec.height);
+  // Channels past the fourth are ignored (expand_to_rgba), so they are not read either.
+  const int nc = std::min(spec.nchannels, 4);
 
   // SPEC s.3: integer formats are sRGB-encoded unless the scene says otherwise; floats are linear.
   const ColorSpace space =
       texture.color_space.value_or(spec.format.is_floating_point() ? ColorSpace::Linear : ColorSpace::SRGB);
 
-  std::vector<double> rgba(pixels * 4);
-  expand_to_rgba(values, nc, pixels, rgba.data());
-  for (std::size_t p = 0; p < pixels; ++p) {
-    double* t = &rgba[p * 4];
-    if (space == ColorSpace::SRGB)
-      for (int c = 0; c < 3; ++c) t[c] = srgb_to_linear(t[c]);  // alpha is never encoded
-    // A NaN or infinite texel would turn every pixel that samples it non-finite (SPEC s.2).
-    for (int c = 0; c < 4; ++c)
-      if (!std::isfinite(t[c]))
-        throw InputError(resolved_path, "",
-                         "texel (" + std::to_string(p % std::size_t(spec.width)) + ", " +
-                             std::to_string(p / std::size_t(spec.width)) + ") is not finite");
+  // In bands of rows (image_rows.hpp): the texels grow with what the file really holds.
+  std::vector<double> rgba, values;
+  const int band = detail::band_rows(spec, width * std::size_t(nc) * sizeof(double));
+  for (int y0 = 0; y0 < spec.height; y0 += band) {
+    const int y1 = std::min(spec.height, y0 + band);
+    const std::size_t n = std::size_t(y1 - y0) * width, first = rgba.size() / 4;
+    values.resize(n * std::size_t(nc));
+    read_values(*in, y0, y1, nc, values, resolved_path);
+    // Grown by doubling, but never past the image: no more than the texels' own size at the end.
+    if (rgba.size() + n * 4 > rgba.capacity())
+      rgba.reserve(std::min(pixels * 4, std::max(rgba.size() + n * 4, 2 * rgba.capacity())));
+    rgba.resize(rgba.size() + n * 4);
+    expand_to_rgba(values, nc, n, &rgba[first * 4]);
+    for (std::size_t p = first; p < first + n; ++p) {
+      double* t = &rgba[p * 4];
+      if (space == ColorSpace::SRGB)
+        for (int c = 0; c < 3; ++c) t[c] = srgb_to_linear(t[c]);  // alpha is never encoded
+      // A NaN or infinite texel would turn every pixel that samples it non-finite (SPEC s.2).
+      for (int c = 0; c < 4; ++c)
+        if (!std::isfinite(t[c]))
+          throw InputError(resolved_path, "",
+                           "texel (" + std::to_string(p % width) + ", " + std::to_string(p / width) + ") is not finite");
+    }
   }
+  in->close();
 
   texture.width = spec.width;
   texture.height = spec.height;
