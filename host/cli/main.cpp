@@ -161,7 +161,7 @@ Args parse(const std::string& command, int argc, char** argv, const std::vector<
       const bool inline_value = eq != std::string::npos;
       if (inline_value) {
         val = name.substr(eq + 1);
-        name = name.substr(0, eq);
+        name.resize(eq);
       }
       if (std::find(with_value.begin(), with_value.end(), name) != with_value.end()) {
         if (!inline_value) {

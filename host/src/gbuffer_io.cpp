@@ -366,7 +366,7 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
   const std::size_t nch = slots.size();
   ImageSpec spec(g.width, g.height, int(nch), TypeDesc::FLOAT);
   spec.channelnames.clear();
-  for (int s : slots) spec.channelnames.push_back(kSlotNames[s]);
+  for (int s : slots) spec.channelnames.emplace_back(kSlotNames[s]);
   spec.alpha_channel = -1;
   spec.attribute("compression", "zip");
   std::vector<float> data(g.pixels() * nch);

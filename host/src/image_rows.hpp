@@ -24,7 +24,7 @@ inline int band_rows(const OIIO::ImageSpec& spec, std::size_t row_bytes) {
 
 // Reads rows [y0, y1) of the data window (0: its top row), channels [chbegin, chend), as `type`,
 // into `data` (contiguous, (y1 - y0) * width pixels). y0 must start a band (band_rows()).
-inline bool read_rows(OIIO::ImageInput& in, int y0, int y1, int chbegin, int chend, OIIO::TypeDesc type,
+inline bool read_rows(OIIO::ImageInput& in, int y0, int y1, int chbegin, int chend, const OIIO::TypeDesc& type,
                       void* data) {
   const OIIO::ImageSpec& s = in.spec();
   if (s.tile_width > 0)

@@ -74,7 +74,7 @@ constexpr std::uintmax_t kMaxTileBytes = 256 * kMiB;
 // A box2i's width and height, in 64 bits (xmax - xmin + 1 overflows an int).
 std::pair<long long, long long> window_size(const std::vector<unsigned char>& v, std::int32_t size) {
   if (size < 16) return {0, 0};
-  auto at = [&](int i) { return (long long)std::int32_t(le32(v.data() + 4 * i)); };
+  auto at = [&](std::size_t i) { return (long long)std::int32_t(le32(v.data() + 4 * i)); };
   return {at(2) - at(0) + 1, at(3) - at(1) + 1};
 }
 

@@ -100,7 +100,9 @@ double hit_plane(const Object& pl, const Ray& r) {
   const double denom = dot(r.d, n);
   if (denom == 0) return kNoHit;  // parallel: never hits (or lies in the plane)
   const double t = dot(v3(pl.point) - r.o, n) / denom;
-  return t > 0 ? t : kNoHit;
+  // clang-tidy 14 reports "narrowing conversion from constant 'double' to 'double'" here (its
+  // bug with a constant in a conditional); both operands are double.
+  return t > 0 ? t : kNoHit;  // NOLINT(bugprone-narrowing-conversions)
 }
 
 // The plane's tangent T: u_axis made perpendicular to n and unit (Gram-Schmidt).

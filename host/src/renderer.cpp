@@ -1,6 +1,7 @@
 #include "clshade/renderer.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <bit>
 #include <cfloat>
 #include <cmath>
@@ -370,7 +371,7 @@ void Renderer::upload_textures(const std::vector<Texture>& textures, bool force)
     size_t offset = 0;
     for (size_t k = 0; same && k < textures.size(); ++k) {
       const cl_int4 want = texture_info(textures[k], int(offset)), have = info_staging_[k];
-      same = std::memcmp(&want, &have, sizeof want) == 0;
+      same = std::equal(std::begin(want.s), std::end(want.s), std::begin(have.s));
       offset += size_t(textures[k].width) * size_t(textures[k].height);
     }
     same = same && offset == texel_staging_.size();
@@ -668,8 +669,8 @@ void Renderer::fold(Slot& slot) {
   wait_read(slot);
   slot.counts[0] = slot.counts[1] = 0;
   for (int k = 0; k < kCounterLines; ++k) {
-    slot.counts[0] += slot.lines[k * kCounterStride];
-    slot.counts[1] += slot.lines[k * kCounterStride + 1];
+    slot.counts[0] += slot.lines[std::size_t(k) * kCounterStride];
+    slot.counts[1] += slot.lines[std::size_t(k) * kCounterStride + 1];
   }
   slot.pending = false;
   ++collected_frames_;

@@ -28,7 +28,7 @@ constexpr int kMaxSide = 65536;
 // OpenImageIO's own integer-to-double conversion goes through a float scale and is off by an ulp
 // for most values; dividing here makes an 8-bit k exactly k / 255.0, as SPEC's "raw" promises.
 template <typename T>
-void read_unsigned(OIIO::ImageInput& in, OIIO::TypeDesc type, int y0, int y1, int nc, std::vector<double>& values,
+void read_unsigned(OIIO::ImageInput& in, const OIIO::TypeDesc& type, int y0, int y1, int nc, std::vector<double>& values,
                    const std::string& path) {
   std::vector<T> raw(values.size());
   if (!detail::read_rows(in, y0, y1, 0, nc, type, raw.data()))

@@ -227,7 +227,7 @@ class Renderer {
   KernelConfig derive(const Scene& scene) const;
   void adopt_config(const Scene& scene);  // the rebuild decision
   void upload_lights(const std::vector<Light>& lights);
-  void upload_materials(const std::vector<Material>& materials);
+  void upload_materials(const std::vector<Material>& list);
   void upload_textures(const std::vector<Texture>& textures, bool force);
   void set_frame_constants(const Scene& scene);
   void write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what);
