@@ -253,7 +253,7 @@ class Renderer {
   KernelConfig derive(const Scene& scene) const;
   void adopt_config(const Scene& scene);  // the rebuild decision
   void upload_lights(const std::vector<Light>& lights);
-  void upload_materials(const std::vector<Material>& materials);
+  void upload_materials(const std::vector<Material>& list);
   void upload_textures(const std::vector<Texture>& textures, bool force);
   void upload_cull_planes();  // after the lights, materials and textures are in
   void set_frame_constants(const Scene& scene);
