@@ -787,7 +787,7 @@ void Renderer::fold(Slot& slot) {
   if (slot.cull() != nullptr) {
     size_t listed = 0, overflow_point = 0, overflow_spot = 0, fewest = 0, most = 0;
     for (int k = 0; k < kCounterLines; ++k) {
-      const cl_int* line = slot.lines + k * kCounterStride;
+      const cl_int* line = slot.lines + std::ptrdiff_t(k) * kCounterStride;
       listed += size_t(line[2]);
       stats_.surface_tiles += size_t(line[3]);
       overflow_point += size_t(line[4]);
