@@ -39,6 +39,7 @@ MODES = [
     ("fast", ["--precision", "fast"]),
     ("poly-pow", ["--precision", "poly-pow"]),
     ("schlick-pow", ["--precision", "schlick-pow"]),
+    ("half-gbuffer", ["--precision", "half-gbuffer"]),
     ("cutoff-1e-4", ["--light-cutoff", "1e-4"]),
     ("cutoff-1e-3", ["--light-cutoff", "1e-3"]),
 ]

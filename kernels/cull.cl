@@ -19,10 +19,10 @@
 // Both kernels run one work-item per tile: a few thousand per frame; on a CPU their loops are
 // scalar, and they cost a fraction of one light's pass over the frame.
 
-__kernel void tile_bounds(const int width, const int height, __global const float* restrict px,
-                          __global const float* restrict py, __global const float* restrict pz,
-                          __global const float* restrict nx, __global const float* restrict ny,
-                          __global const float* restrict nz, __global float* restrict bounds) {
+__kernel void tile_bounds(const int width, const int height, __global const gplane* restrict px,
+                          __global const gplane* restrict py, __global const gplane* restrict pz,
+                          __global const gplane* restrict nx, __global const gplane* restrict ny,
+                          __global const gplane* restrict nz, __global float* restrict bounds) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
   const size_t item = get_global_id(0);
   if (item >= (size_t)tiles_x * (size_t)tiles_y) return;
@@ -34,7 +34,8 @@ __kernel void tile_bounds(const int width, const int height, __global const floa
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
       const size_t i = (size_t)y * (size_t)width + (size_t)x;
-      const float3 p = (float3)(px[i], py[i], pz[i]), n = (float3)(nx[i], ny[i], nz[i]);
+      const float3 p = (float3)(GLOAD1(i, px), GLOAD1(i, py), GLOAD1(i, pz));
+      const float3 n = (float3)(GLOAD1(i, nx), GLOAD1(i, ny), GLOAD1(i, nz));
       // SPEC s.1's background: no light reaches it, so it does not widen the box.
       const bool background = !(FINITE1(p.x) && FINITE1(p.y) && FINITE1(p.z) && FINITE1(n.x) &&
                                 FINITE1(n.y) && FINITE1(n.z)) ||

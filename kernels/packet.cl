@@ -101,11 +101,25 @@ inline vec3N v3_select(vec3N a, vec3N b, intN m) {
 // Plane loads for packet `packet` of a plane of n values. The last packet of an image whose
 // size is not a multiple of LANES reads lane by lane, repeating the last pixel: the extra lanes
 // compute a valid value that is never stored.
-inline floatN load_plane(__global const float* restrict p, int packet, int n) {
+// The G-buffer's float planes (position, normal, uvs) as stored: float, or half in the
+// half-gbuffer precision mode (HALF_GBUFFER, kernel_config.cpp), read by vload_half into float.
+#ifndef HALF_GBUFFER
+#define HALF_GBUFFER 0
+#endif
+#if HALF_GBUFFER
+typedef half gplane;
+#define GLOAD1(i, p) vload_half(i, p)
+#define GLOADN(i, p) CLS_CAT(vload_half, LANES_SUFFIX)(i, p)
+#else
+typedef float gplane;
+#define GLOAD1(i, p) ((p)[i])
+#define GLOADN(i, p) VLOADF(i, p)
+#endif
+inline floatN load_plane(__global const gplane* restrict p, int packet, int n) {
   const int base = packet * LANES;
-  if (base <= n - LANES) return VLOADF(packet, p);  // not base + LANES <= n, which can overflow
+  if (base <= n - LANES) return GLOADN(packet, p);  // not base + LANES <= n, which can overflow
   float a[LANES];
-  for (int k = 0; k < LANES; ++k) a[k] = p[min(base + k, n - 1)];
+  for (int k = 0; k < LANES; ++k) a[k] = GLOAD1(min(base + k, n - 1), p);
   return VLOADF(0, a);
 }
 inline intN load_plane_int(__global const int* restrict p, int packet, int n) {

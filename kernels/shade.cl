@@ -280,11 +280,11 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
 }
 
 __kernel void shade(const int n_pixels,
-                    __global const float* restrict px, __global const float* restrict py,
-                    __global const float* restrict pz, __global const float* restrict nx,
-                    __global const float* restrict ny, __global const float* restrict nz,
-                    __global const float* restrict u0, __global const float* restrict v0,
-                    __global const float* restrict u1, __global const float* restrict v1,
+                    __global const gplane* restrict px, __global const gplane* restrict py,
+                    __global const gplane* restrict pz, __global const gplane* restrict nx,
+                    __global const gplane* restrict ny, __global const gplane* restrict nz,
+                    __global const gplane* restrict u0, __global const gplane* restrict v0,
+                    __global const gplane* restrict u1, __global const gplane* restrict v1,
                     __global const int* restrict mat, __global float4* restrict out,
                     __global const float* restrict point_lights, const int n_point_all,
                     __global const float* restrict directional_lights, const int n_directional,

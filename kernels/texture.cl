@@ -93,8 +93,8 @@ inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
 // The coordinates are read from their planes here, after the test for a packet without the
 // texture: most pixels of a scene sample one texture, and their second slot's two planes are
 // then never read.
-inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const float* restrict u_plane,
-                                          __global const float* restrict v_plane, int packet, int n_pixels,
+inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restrict u_plane,
+                                          __global const gplane* restrict v_plane, int packet, int n_pixels,
                                           __global const int4* restrict tex_info,
                                           __global const float4* restrict texels) {
   int id[LANES], off[LANES], fl[LANES];

@@ -204,14 +204,14 @@ TEST_F(Cli, RenderPngWithStats) {
 // Every precision mode renders, says which it is, and builds its own kernel.
 TEST_F(Cli, RenderEachPrecision) {
   std::set<std::string> options;
-  for (const char* mode : {"precise", "fast", "poly-pow", "schlick-pow"}) {
+  for (const char* mode : {"precise", "fast", "poly-pow", "schlick-pow", "half-gbuffer"}) {
     const Result r = run({"render", kLecture, "-o", path(std::string(mode) + ".exr"), "--json", "--precision", mode});
     ASSERT_EQ(r.code, 0) << mode << ": " << r.err;
     const json j = json::parse(r.out);
     EXPECT_EQ(j.value("precision", ""), mode);
     options.insert(j.value("build_options", ""));
   }
-  EXPECT_EQ(options.size(), 4u);
+  EXPECT_EQ(options.size(), 5u);
 }
 
 // Culling's statistics: the lecture scene with a spot and a point light given ranges, one light

@@ -120,7 +120,8 @@ TEST(Degenerate, RulesByValue) {
                         {Variant::General, Precision::Precise, kRelative},
                         {Variant::Specialised, Precision::Fast, 2e-4},
                         {Variant::General, Precision::PolyPow, 2e-5 + 1e-5},
-                        {Variant::Specialised, Precision::SchlickPow, 2e-5 + 0.21}};
+                        {Variant::Specialised, Precision::SchlickPow, 2e-5 + 0.21},
+                        {Variant::Specialised, Precision::HalfGBuffer, kRelative}};  // the inputs are exact in half
   for (const Case& c : cases()) {
     double expect[3];
     for (size_t k = 0; k < 3; ++k)

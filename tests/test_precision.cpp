@@ -40,6 +40,8 @@ const ModeBound kModes[] = {
     {Precision::Fast, 2e-4, 1e-5, 0},
     {Precision::PolyPow, kRelative, kAbsolute, 1e-5},
     {Precision::SchlickPow, kRelative, kAbsolute, 0.21},
+    // Against the reference on the same half-rounded inputs (rounded_to_half): the precise bound.
+    {Precision::HalfGBuffer, kRelative, kAbsolute, 0},
 };
 
 double specular_sum(const Scene& s) {
@@ -76,24 +78,35 @@ TEST(Precision, EachModeWithinItsBound) {
     ReferenceOptions opt;
     opt.near_discontinuity = &near;
     const ImageD ref = reference_shade(s, g, opt);
+    std::vector<uint8_t> near_half;
+    opt.near_discontinuity = &near_half;
+    const GBuffer g_half = rounded_to_half(g);
+    const ImageD ref_half = reference_shade(s, g_half, opt);
     Image precise;
     for (const ModeBound& m : kModes) {
+      const bool half = m.precision == Precision::HalfGBuffer;
       const KernelConfig config = kernel_config(s, context(), variant, m.precision);
       Renderer renderer(context(), s, config);
       Image k(g.width, g.height);
       std::fill(k.rgba.begin(), k.rgba.end(), std::nanf(""));
       renderer.shade(g, k);
       const double extra = m.per_light * specular_sum(s);
-      const Agreement a = agreement(ref, k, near, m.relative, m.absolute, extra);
+      const Agreement a = agreement(half ? ref_half : ref, k, half ? near_half : near, m.relative, m.absolute, extra);
       const std::string what = std::string(precision_name(m.precision)) + ", round " + std::to_string(round);
-      EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
+      EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, half ? ref_half : ref, k);
       EXPECT_EQ(a.nonfinite, 0u) << what;
       EXPECT_EQ(a.unwritten, 0u) << what;
       std::printf("[ mode     ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g\n", what.c_str(), a.max_abs,
                   a.max_rel, a.worst_ratio);
       EXPECT_NE(renderer.stats().build_options.find(m.precision == Precision::Fast ? "-cl-fast-relaxed-math"
+                                                    : half                          ? "-DHALF_GBUFFER=1"
                                                                                     : "-DFAST_MATH=0"),
                 std::string::npos);
+      if (half) {  // what the mode costs: against the reference on the float inputs
+        const Agreement f = agreement(ref, k, near, m.relative, m.absolute, extra);
+        std::printf("[ mode     ] %s against the float inputs' reference: max abs %.3g, max rel %.3g\n", what.c_str(),
+                    f.max_abs, f.max_rel);
+      }
       if (m.precision == Precision::Precise) precise = k;
       if (m.precision == Precision::SchlickPow && specular_sum(s) > 0) {
         EXPECT_NE(std::memcmp(k.rgba.data(), precise.rgba.data(), k.rgba.size() * sizeof(float)), 0) << what;

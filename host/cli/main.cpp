@@ -102,7 +102,8 @@ const std::map<std::string, std::string> kHelp = {
      "                      than EPS (linear output units) to any pixel (default 0: never)\n"
      "  --precision MODE    precise (default), fast (-cl-fast-relaxed-math, native rsqrt),\n"
      "                      poly-pow (cheaper log2/exp2 in the specular power) or schlick-pow\n"
-     "                      (Schlick's x / (s - s x + x)); bounds in docs/MODEL.md\n"},
+     "                      (Schlick's x / (s - s x + x)) or half-gbuffer (positions, normals\n"
+     "                      and uvs rounded to half); bounds in docs/MODEL.md\n"},
     {"gbuffer",
      "usage: clshade gbuffer SCENE.json -o G.exr\n"
      "\n"
@@ -269,7 +270,8 @@ int cmd_render(int argc, char** argv) {
   const std::string precision_arg = a.value("precision").value_or("precise");
   Precision precision = Precision::Precise;
   if (!parse_precision(precision_arg, &precision))
-    throw UsageError("render: --precision " + precision_arg + ": expected precise, fast, poly-pow or schlick-pow");
+    throw UsageError("render: --precision " + precision_arg +
+                     ": expected precise, fast, poly-pow, schlick-pow or half-gbuffer");
 
   const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);

@@ -2,6 +2,8 @@
 // EXR files is gbuffer_io.cpp's (the io library).
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "clshade/gbuffer.hpp"
@@ -15,6 +17,48 @@ void GBuffer::resize(int w, int h) {
   for (std::vector<float>* plane : {&px, &py, &pz, &nx, &ny, &nz, &u0, &v0, &u1, &v1}) plane->assign(n, 0.0f);
   material.assign(n, 0);
   depth.clear();  // absent unless a depth file or positions_from_depth() puts it there
+}
+
+std::uint16_t float_to_half(float f) {
+  std::uint32_t x = 0;
+  std::memcpy(&x, &f, sizeof x);
+  const std::uint32_t sign = (x >> 16) & 0x8000u, mag = x & 0x7fffffffu;
+  if (mag >= 0x7f800000u)  // infinity, or NaN (kept quiet, with its top payload bits)
+    return std::uint16_t(sign | 0x7c00u | (mag > 0x7f800000u ? 0x200u | ((mag >> 13) & 0x3ffu) : 0u));
+  if (mag >= 0x477ff000u) return std::uint16_t(sign | 0x7c00u);  // 65520 and above round to infinity
+  if (mag < 0x38800000u) {  // below 2^-14: a subnormal half (units of 2^-24) or zero
+    float v = 0;
+    std::memcpy(&v, &mag, sizeof v);
+    return std::uint16_t(sign | std::uint32_t(std::nearbyint(v * 16777216.0f)));  // exact scaling, then RNE
+  }
+  std::uint32_t h = ((((mag >> 23) - 127u + 15u) << 10) | ((mag >> 13) & 0x3ffu));
+  const std::uint32_t rest = mag & 0x1fffu;
+  if (rest > 0x1000u || (rest == 0x1000u && (h & 1u))) ++h;  // a carry moves into the exponent, as it should
+  return std::uint16_t(sign | h);
+}
+
+float half_to_float(std::uint16_t h) {
+  const std::uint32_t sign = std::uint32_t(h & 0x8000u) << 16, e = (h >> 10) & 0x1fu, m = h & 0x3ffu;
+  std::uint32_t x = 0;
+  if (e == 0x1f) {
+    x = sign | 0x7f800000u | (m << 13);
+  } else if (e != 0) {
+    x = sign | ((e - 15u + 127u) << 23) | (m << 13);
+  } else {
+    const float v = float(m) * (1.0f / 16777216.0f);  // subnormal: m 2^-24, exact
+    std::memcpy(&x, &v, sizeof x);
+    x |= sign;
+  }
+  float f = 0;
+  std::memcpy(&f, &x, sizeof f);
+  return f;
+}
+
+GBuffer rounded_to_half(const GBuffer& g) {
+  GBuffer r = g;
+  for (std::vector<float>* p : {&r.px, &r.py, &r.pz, &r.nx, &r.ny, &r.nz, &r.u0, &r.v0, &r.u1, &r.v1})
+    for (float& v : *p) v = half_to_float(float_to_half(v));
+  return r;
 }
 
 bool is_background(const GBuffer& g, std::size_t i) {

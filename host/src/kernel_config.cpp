@@ -65,7 +65,7 @@ std::string KernelConfig::build_options() const {
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
     << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton
     << " -DPOW_MODE=" << (precision == Precision::PolyPow ? 1 : precision == Precision::SchlickPow ? 2 : 0)
-    << " -DFAST_MATH=" << (precision == Precision::Fast);
+    << " -DFAST_MATH=" << (precision == Precision::Fast) << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer);
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -104,12 +104,14 @@ const char* precision_name(Precision p) {
     case Precision::Fast: return "fast";
     case Precision::PolyPow: return "poly-pow";
     case Precision::SchlickPow: return "schlick-pow";
+    case Precision::HalfGBuffer: return "half-gbuffer";
     default: return "precise";
   }
 }
 
 bool parse_precision(const std::string& name, Precision* out) {
-  for (Precision p : {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow})
+  for (Precision p : {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow,
+                      Precision::HalfGBuffer})
     if (name == precision_name(p)) {
       *out = p;
       return true;

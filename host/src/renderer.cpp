@@ -525,11 +525,22 @@ void Renderer::shade(const GBuffer& g, Image& image) {
   }
 
   const cl::CommandQueue& q = context_.queue();
+  // The half-gbuffer mode: the float planes rounded to half into the renderer's own staging,
+  // kept from frame to frame (used in place on a CPU device like the caller's planes).
+  const bool half = config_.precision == Precision::HalfGBuffer;
+  if (half)
+    for (int k = 0; k < 10; ++k) {
+      std::vector<std::uint16_t>& h = half_planes_[size_t(k)];
+      h.resize(n);
+      const std::vector<float>& f = *planes[k];
+      for (size_t i = 0; i < n; ++i) h[i] = float_to_half(f[i]);
+    }
   cl::Buffer in[11];
   for (int k = 0; k < 11; ++k) {
-    const void* data =
-        k < 10 ? static_cast<const void*>(planes[k]->data()) : static_cast<const void*>(g.material.data());
-    const size_t bytes = n * (k < 10 ? sizeof(float) : sizeof(int32_t));
+    const void* data = k == 10 ? static_cast<const void*>(g.material.data())
+                       : half  ? static_cast<const void*>(half_planes_[size_t(k)].data())
+                               : static_cast<const void*>(planes[k]->data());
+    const size_t bytes = n * (k == 10 ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float));
     in[k] = host_plane(k, data, bytes, CL_MEM_READ_ONLY);
     // The caller's memory may hold a new frame. In place this write's source is the buffer's own
     // host memory: OpenCL's way to say the host changed it (a no-op on PoCL's CPU device, which
@@ -574,10 +585,12 @@ void Renderer::check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rg
     check(b.getInfo(CL_MEM_SIZE, &size), what);
     return size;
   };
+  // Four bytes a value, but for the half-gbuffer mode's ten half planes.
+  const size_t value_bytes = config_.precision == Precision::HalfGBuffer ? 2 : 4;
   for (int k = 0; k < 11; ++k) {
     const cl::Buffer& b = list[k];
     if (b() == nullptr) throw InputError("", "gbuffer", "a device G-buffer plane is null (only uv1 may be)");
-    if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * 4)
+    if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * (k == 10 ? 4 : value_bytes))
       throw InputError("", "gbuffer", "a device G-buffer plane holds fewer than width * height values");
     planes[k] = b;
   }

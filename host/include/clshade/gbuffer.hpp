@@ -37,6 +37,16 @@ struct GBuffer {
 // is at least 1e10 is background.
 bool is_background(const GBuffer& g, std::size_t i);
 
+// IEEE half precision (binary16), rounded to nearest even: what the half-gbuffer precision mode
+// (Precision::HalfGBuffer) stores the position, normal and uv planes as. Magnitudes of 65520
+// and above become infinite, below 2^-25 zero; NaN stays NaN.
+std::uint16_t float_to_half(float x);
+float half_to_float(std::uint16_t h);
+// The G-buffer with its position, normal and uv planes rounded to half precision (material and
+// depth unchanged): the inputs the half-gbuffer mode's kernel sees, for comparing it with the
+// reference on the same inputs.
+GBuffer rounded_to_half(const GBuffer& g);
+
 // SPEC s.5: fills px, py, pz from `depth` with the scene's top-level camera and eye:
 // P = E + Z r / (r . f), r the ray-caster's ray through the pixel's centre (camera.hpp), f the
 // unit forward axis; computed in double and rounded to float once (camera.cpp explains the

@@ -26,8 +26,14 @@ enum class Variant { Specialised, General };
 //  - PolyPow: the specular power by lower-degree log2 and exp2 polynomials.
 //  - SchlickPow: the specular power by Schlick's rational approximation x / (s - s x + x).
 // The two pow modes replace every specular power, the constant integer ones included.
-enum class Precision { Precise, Fast, PolyPow, SchlickPow };
-const char* precision_name(Precision p);  // "precise", "fast", "poly-pow", "schlick-pow"
+//  - HalfGBuffer: the position, normal and uv planes read as half (vload_half): 20 of the 60
+//    bytes per pixel instead of 40. Renderer::shade(GBuffer) rounds the float planes to half
+//    on the host (float_to_half); a DeviceGBuffer's planes must then hold halves. Half keeps 11
+//    bits: positions beyond 2048 from the origin have no fraction, 65520 and beyond become
+//    infinite (background); unfit for large worlds.
+enum class Precision { Precise, Fast, PolyPow, SchlickPow, HalfGBuffer };
+// "precise", "fast", "poly-pow", "schlick-pow", "half-gbuffer"
+const char* precision_name(Precision p);
 // The mode of a name as precision_name() gives it; false for an unknown name.
 bool parse_precision(const std::string& name, Precision* out);
 

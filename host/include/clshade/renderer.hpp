@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,8 +21,9 @@
 namespace clshade {
 
 // A G-buffer the caller already holds on the device, structure of arrays: each buffer holds
-// width * height values, row 0 the top row. Position, normal and uv planes are float; material
-// is int32. uv1 planes may be left null: then uv1 = uv0.
+// width * height values, row 0 the top row. Position, normal and uv planes are float (half in
+// the half-gbuffer precision mode, Precision::HalfGBuffer); material is int32. uv1 planes may
+// be left null: then uv1 = uv0.
 struct DeviceGBuffer {
   int width = 0;
   int height = 0;
@@ -296,6 +298,7 @@ class Renderer {
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
 
   std::array<HostPlane, 12> host_planes_;  // 10 float planes, material, image
+  std::array<std::vector<std::uint16_t>, 10> half_planes_;  // the half-gbuffer mode's planes
   std::unique_ptr<std::array<Slot, kFramesInFlight>> slots_;  // on the heap: reads land there
   unsigned long long launched_frames_ = 0, collected_frames_ = 0;
   Bad bad_;
