@@ -165,3 +165,40 @@ TEST(Precision, FastModeKeepsBackgroundAndNonFiniteRules) {
 
 }  // namespace
 }  // namespace clshade::test
+
+namespace clshade::test {
+namespace {
+
+// The half conversion of the half-gbuffer mode: round to nearest even at the known edges, and
+// every half value round-trips (NaNs stay NaN).
+TEST(Precision, HalfConversion) {
+  struct Pair {
+    float f;
+    std::uint16_t h;
+  };
+  const Pair pairs[] = {{1.0f, 0x3c00},
+                        {-2.0f, 0xc000},
+                        {-0.0f, 0x8000},
+                        {65504.0f, 0x7bff},
+                        {65519.996f, 0x7bff},
+                        {65520.0f, 0x7c00},  // the tie rounds to even: infinity
+                        {1e30f, 0x7c00},
+                        {-INFINITY, 0xfc00},
+                        {std::ldexp(1.0f, -24), 0x0001},
+                        {std::ldexp(1.0f, -25), 0x0000},       // tie: to even 0
+                        {3 * std::ldexp(1.0f, -25), 0x0002},   // tie: to even 2
+                        {std::ldexp(1.0f, -14), 0x0400},       // the smallest normal
+                        {1 + std::ldexp(1.0f, -11), 0x3c00},   // tie: to even
+                        {1 + 3 * std::ldexp(1.0f, -11), 0x3c02},
+                        {1 + std::ldexp(1.0f, -11) + std::ldexp(1.0f, -20), 0x3c01}};
+  for (const Pair& p : pairs) EXPECT_EQ(float_to_half(p.f), p.h) << p.f;
+  EXPECT_TRUE(std::isnan(half_to_float(float_to_half(NAN))));
+  for (unsigned h = 0; h < 65536; ++h) {
+    const float f = half_to_float(std::uint16_t(h));
+    if (std::isnan(f)) continue;
+    ASSERT_EQ(float_to_half(f), h) << std::hex << h;
+  }
+}
+
+}  // namespace
+}  // namespace clshade::test
