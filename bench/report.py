@@ -197,6 +197,12 @@ def main():
                 f.write(text)
     print(md)
     print("report: %s (%.0f s)" % (out, time.time() - t0), file=sys.stderr)
+    # The default mode must hold on every scene (issue 8): max relative error under 2e-5 where
+    # the reference is above 1e-3, and no 8-bit sRGB pixel off by 2 or more.
+    bad = [s["scene"] for s in report["scenes"] for m in s["modes"] if m["mode"] == "precise" and
+           (m["max_rel"] >= 2e-5 or sum(m["srgb8_steps_hist"][1:]) > 0)]
+    if bad:
+        sys.exit("report: the precise mode misses its figures on " + ", ".join(bad))
 
 
 def tables(report):
