@@ -188,14 +188,19 @@ inline GBuffer random_gbuffer(Random& r, int w, int h, int n_materials) {
 }
 
 // The stated bound of the float32 kernels against the double reference, per channel:
-//   |kernel - reference| <= kRelative * |reference| + kAbsolute * scale
-// where scale is the largest reference value in the image (at least 1). Why these figures:
+//   |kernel - reference| <= kRelative * |reference| + kAbsolute * size
+// where size is the pixel's own terms' size without their cosines (ReferenceOptions::term_size:
+// Ia ka T + sum of a Ip (kd T + ks (1 + S))), so that one bright pixel (a Cook-Torrance
+// highlight, a light of 1e30) gives no slack to the others. Tests that do not ask the reference
+// for sizes take the image's largest value (at least 1) instead. Why these figures:
 // every term of SPEC's sum is non-negative, so float32's relative rounding (6e-8 per operation)
 // stays relative through the sum; the terms' own error is dominated by x^s, whose error grows
 // like |log2 x^s| * 6e-8 with the compensated (1 - t)^s of kernels/numerics.cl (about 1e-6 for a
 // highlight 1e-6 of its peak), and by the direction of L and V (float32 positions). 2e-5 leaves
 // a factor of 10 over what the random tests measured. The absolute floor covers values that are
-// sums of large terms times a cosine near zero, where the relative error of the cosine is big.
+// sums of large terms times a cosine near zero, where the relative error of the cosine is big:
+// a cosine's absolute error is a few float roundings of the unit vectors (1e-7 at most for
+// positions of moderate size), which the term's size (its value without the cosine) scales.
 constexpr double kRelative = 2e-5;
 constexpr double kAbsolute = 1e-6;
 
@@ -208,8 +213,11 @@ struct Agreement {
 // discontinuity. Checks alpha exactly (1 surface, 0 background).
 // The bound is kRelative |ref| + kAbsolute scale unless given (a precision mode's own, with an
 // absolute term `extra` of its own: tests/test_precision.cpp).
+// With `sizes` (ReferenceOptions::term_size), the absolute term is absolute times the pixel's
+// own terms' size instead of the image's largest value.
 inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<uint8_t>& near,
-                           double relative = kRelative, double absolute = kAbsolute, double extra = 0) {
+                           double relative = kRelative, double absolute = kAbsolute, double extra = 0,
+                           const std::vector<double>* sizes = nullptr, const std::vector<double>* jumps = nullptr) {
   Agreement a;
   double scale = 1;
   for (size_t i = 0; i < ref.pixels(); ++i)
@@ -231,14 +239,29 @@ inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<
       continue;
     }
     if (!near.empty() && near[i]) {
-      ++a.skipped;
-      continue;
+      // With the jumps known, skip only a pixel whose jump could pass its smallest channel
+      // bound; the others are checked like any pixel.
+      bool skip = true;
+      if (jumps) {
+        double least = INFINITY;
+        for (int c = 0; c < 3; ++c) {
+          const double r = ref.rgba[4 * i + size_t(c)];
+          const double floor = sizes ? (*sizes)[3 * i + size_t(c)] : scale;
+          least = std::min(least, relative * std::abs(r) + absolute * floor + extra);
+        }
+        skip = (*jumps)[i] > least;
+      }
+      if (skip) {
+        ++a.skipped;
+        continue;
+      }
     }
     ++a.checked;
     for (int c = 0; c < 3; ++c) {
       const double r = ref.rgba[4 * i + size_t(c)], v = k.rgba[4 * i + size_t(c)];
       const double err = std::abs(v - r);
-      const double bound = relative * std::abs(r) + absolute * scale + extra;
+      const double floor = sizes ? (*sizes)[3 * i + size_t(c)] : scale;
+      const double bound = relative * std::abs(r) + absolute * floor + extra;
       a.max_abs = std::max(a.max_abs, err);
       if (std::abs(r) > 1e-3 * scale) a.max_rel = std::max(a.max_rel, err / std::abs(r));
       if (err / bound > a.worst_ratio) {
@@ -275,16 +298,22 @@ inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const 
   std::fill(k.rgba.begin(), k.rgba.end(), NAN);  // poison: every pixel must be written
   renderer.shade(g, k);
   std::vector<uint8_t> near;
+  std::vector<double> sizes, jumps;
   ReferenceOptions opt;
   opt.near_discontinuity = &near;
+  opt.term_size = &sizes;
+  opt.jump = &jumps;
   const ImageD ref = reference_shade(scene, g, opt);
-  const Agreement a = agreement(ref, k, near);
+  const Agreement a = agreement(ref, k, near, kRelative, kAbsolute, 0, &sizes, &jumps);
   EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
   EXPECT_EQ(a.nonfinite, 0u) << what;
   EXPECT_EQ(a.unwritten, 0u) << what;
-  // The skipped share must stay small for the check to mean something; each light puts a pixel
-  // near one of its discontinuities with a probability of order 1e-4 in these random scenes.
-  const double allowed = (0.02 + 1e-4 * double(scene.lights.size())) * double(g.pixels()) + 2;
+  // The skipped share must stay small for the check to mean something. Only pixels whose jump
+  // could pass their bound are skipped (agreement()). Each light puts a pixel that near one of
+  // its discontinuities with a probability of about 1e-4 in these random scenes (measured: 24 of
+  // 253 pixels at 1000 lights, 19 of 1769 at 64, 8 of 307039 at 7; printed below): allowed are
+  // twice that per light, 0.2% and 3 pixels.
+  const double allowed = (0.002 + 2e-4 * double(scene.lights.size())) * double(g.pixels()) + 3;
   EXPECT_LE(double(a.skipped), allowed) << what << ": too many pixels near discontinuities";
   std::printf("[ agree    ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g, %zu of %zu pixels skipped\n",
               what.c_str(), a.max_abs, a.max_rel, a.worst_ratio, a.skipped, g.pixels());

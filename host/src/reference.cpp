@@ -423,6 +423,8 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
   const std::size_t count = g.pixels();
   ImageD out(g.width, g.height);
   if (options.near_discontinuity) options.near_discontinuity->assign(count, 0);
+  if (options.term_size) options.term_size->assign(3 * count, 0.0);
+  if (options.jump) options.jump->assign(count, 0.0);
   const V3 E = v3(scene.eye);
   const V3 Ia = v3(scene.ambient);
 
@@ -479,21 +481,28 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     const V3 V = normalize_or(E - P, n);  // eye at the point: V = n
     const V3 kd = v3(m.kd), ks = v3(m.ks);
     V3 I = Ia * v3(m.ka) * T;
+    V3 size = I;
     double jump = 0;
     for (const Light& light : scene.lights) {
       const Incidence in = incidence(light, P, n);
-      if (options.near_discontinuity)
+      if (options.near_discontinuity || options.jump)
         jump += discontinuity_jump(light, m, P, n, V, T, in, eye_distance, options.margin);
       if (in.factor == 0) continue;
       const double NdotL = dot(n, in.L);
       const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
       const V3 Ip = v3(light.intensity);
       I = I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
+      if (options.term_size) size = size + in.factor * (Ip * (kd * T + ks + ks * S));
     }
     px[0] = I.x, px[1] = I.y, px[2] = I.z;
+    if (options.term_size) {
+      double* z = &(*options.term_size)[3 * i];
+      z[0] = std::fabs(size.x), z[1] = std::fabs(size.y), z[2] = std::fabs(size.z);
+    }
     // A jump below 1e-6 of the pixel's value is within any stated bound: not worth skipping.
     if (options.near_discontinuity && jump > 1e-6 * std::max(max_abs(I), 1e-300))
       (*options.near_discontinuity)[i] = 1;
+    if (options.jump) (*options.jump)[i] = jump;
   }
   return out;
 }
