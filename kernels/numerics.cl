@@ -237,7 +237,7 @@ inline ALWAYS_INLINE floatN pow_one_minus_int(floatN t, const int S) {
   const int top = 31 - clz(S);  // the highest set bit
   const int first_plain = min(top - 1, 2);
   floatN h = c, l = c_lo;
-  if (__builtin_constant_p(S)) {
+  if (IS_CONSTANT(S)) {
     // A compile-time S: written out (S <= 4096, bit 12), so that every test folds away. LLVM
     // did not unroll the loop below for a constant S, and its counter cost a tenth of a frame.
     POW_STEP(11) POW_STEP(10) POW_STEP(9) POW_STEP(8) POW_STEP(7) POW_STEP(6)

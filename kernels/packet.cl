@@ -19,7 +19,24 @@
 
 // Functions whose compile-time arguments select their code (a light loop's model and
 // shininess) must be inlined for those branches to fold; PoCL otherwise calls them.
+// -DNO_ALWAYS_INLINE=1 leaves them to the compiler: always-inlining a function with restrict or
+// struct-return parameters leaves llvm.experimental.noalias.scope.decl calls even in
+// unoptimised code, which an IR interpreter may lack (oclgrind 21.10: docs/ROBUSTNESS-CHECKS.md).
+#if defined(NO_ALWAYS_INLINE) && NO_ALWAYS_INLINE
+#define ALWAYS_INLINE
+#else
 #define ALWAYS_INLINE __attribute__((always_inline))
+#endif
+
+// Whether x is a compile-time constant, to pick an unrolled form of code whose result is the
+// same either way. -DNO_CONSTANT_P=1 answers no: unoptimised code keeps __builtin_constant_p as
+// the llvm.is.constant intrinsic, which an IR interpreter may lack (oclgrind 21.10 with
+// -cl-opt-disable: docs/ROBUSTNESS-CHECKS.md).
+#if defined(NO_CONSTANT_P) && NO_CONSTANT_P
+#define IS_CONSTANT(x) 0
+#else
+#define IS_CONSTANT(x) __builtin_constant_p(x)
+#endif
 
 #define CLS_CAT_(a, b) a##b
 #define CLS_CAT(a, b) CLS_CAT_(a, b)
@@ -57,8 +74,11 @@ typedef CLS_CAT(int, LANES) intN;
 // any() and all() test each lane's top bit. PoCL's any() on 16 lanes branched lane by lane
 // (some 40 instructions, and ten tests per packet); clang's vector reductions of the same bits
 // are a few branch-free instructions. The masks here are 0 or -1 per lane, so the top bit of
-// the OR (AND) over the lanes is any (all).
-#if defined(__clang__) && defined(__has_builtin)
+// the OR (AND) over the lanes is any (all). -DNO_VECTOR_REDUCE=1 keeps any() and all() (and
+// count_lanes() sums lane by lane), for an implementation whose compiler has the builtins but
+// which cannot run the llvm.vector.reduce intrinsics they become (oclgrind 21.10:
+// docs/ROBUSTNESS-CHECKS.md).
+#if !(defined(NO_VECTOR_REDUCE) && NO_VECTOR_REDUCE) && defined(__clang__) && defined(__has_builtin)
 #if __has_builtin(__builtin_reduce_or) && __has_builtin(__builtin_reduce_and)
 #define ANY(m) (__builtin_reduce_or(m) < 0)
 #define ALL(m) (__builtin_reduce_and(m) < 0)
@@ -132,6 +152,13 @@ inline int count_lanes(intN m, int count) { return count > 0 && m != 0; }
 #endif
 inline ALWAYS_INLINE int count_lanes(intN m, int count) {
   intN ones = (m & 1) & (LANE_IDS < count);
+#if defined(NO_VECTOR_REDUCE) && NO_VECTOR_REDUCE
+  // The same sum lane by lane: oclgrind 21.10 takes a vector's .hi half as uninitialised.
+  int o[LANES], sum = 0;
+  VSTOREI(ones, 0, o);
+  for (int k = 0; k < LANES; ++k) sum += o[k];
+  return sum;
+#endif
 #if LANES == 16
   const int8 s8 = ones.lo + ones.hi;
   const int4 s4 = s8.lo + s8.hi;
