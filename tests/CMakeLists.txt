@@ -24,3 +24,29 @@ clshade_test(test_precision test_precision.cpp)
 add_test(NAME cli_version COMMAND clshade-cli --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "^clshade ${PROJECT_VERSION}\n$")
 clshade_test(test_cache test_cache.cpp)
+
+# Labels and quick subsets (docs/ROBUSTNESS-CHECKS.md). The binaries labelled `slow` build dozens
+# of kernel variants on PoCL, or check against the double reference on large frames: minutes
+# each, several times that under the sanitizers. With CLSHADE_TEST_SUBSETS (set by
+# scripts/check_sanitizers.sh, which runs `ctest -LE slow`) each also gets a NAME_quick entry, a
+# --gtest_filter subset that still takes every host path its binary covers (host and device
+# G-buffers, in place and copied planes, culling, uploads, rebuilds, asynchronous frames and
+# their counters, the CLI's commands and its error paths) with few kernel builds.
+option(CLSHADE_TEST_SUBSETS "Also register the quick subsets of the slow test binaries" OFF)
+set(CLSHADE_QUICK_test_kernel
+  "KernelSpecialised.FeaturesDerivedFromTheScene:KernelErrors.*:KernelContext.*:KernelDeviceBuffers.*:KernelCulling.TileStatistics:KernelCulling.CutoffMustBeFiniteAndNonNegative:KernelExtreme.FarFromOrigin")
+set(CLSHADE_QUICK_test_frames
+  "FrameLoop.MovingLightsEyeAndColoursAgreeWithoutRebuildOrNewBuffers:FrameLoop.HostWrappersKeyedByAddress:FrameLoop.CopiedHostBuffersReused:FrameLoop.InvalidUpdateChangesNothing:FrameAsync.*:FrameQueue.*")
+set(CLSHADE_QUICK_test_precision
+  "Precision.NamesRoundTrip:Precision.FastModeKeepsBackgroundAndNonFiniteRules")
+set(CLSHADE_QUICK_test_cache
+  "ProgramCache.CorruptOrTruncatedEntryIsRebuilt:ProgramCache.OffMeansNoFiles")
+set(CLSHADE_QUICK_test_cli
+  "Cli.*:-Cli.RenderEachPrecision:Cli.KernelMatchesReferenceOnGolden:Cli.RenderCullingStats:Cli.DepthGBufferRendersWithinTheKernelBound:Cli.RenderPngWithStats")
+foreach(name test_kernel test_frames test_precision test_cache test_cli)
+  set_tests_properties(${name} PROPERTIES LABELS slow)
+  if(CLSHADE_TEST_SUBSETS)
+    add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})
+    set_tests_properties(${name}_quick PROPERTIES LABELS quick)
+  endif()
+endforeach()

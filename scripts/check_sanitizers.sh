@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Builds the library, the CLI and the tests with AddressSanitizer and UndefinedBehaviorSanitizer
+# (GCC) in build-asan, without the benchmarks, and runs the test suite with every report fatal
+# (docs/ROBUSTNESS-CHECKS.md). Usage: scripts/check_sanitizers.sh [BUILD_DIR] (default: build-asan).
+#
+# The subset: every test binary runs whole except test_kernel and test_frames, the two `slow`
+# ones (minutes: PoCL compiles dozens of kernel variants, which the sanitizers do not make
+# faster, and the double reference, which they make slower). Those run as test_kernel_quick and
+# test_frames_quick, --gtest_filter subsets defined in tests/CMakeLists.txt that still go through
+# every host path of the renderer (host and device G-buffers, in place and copied planes,
+# culling, uploads and rebuilds, asynchronous frames and their counters, errors); the variety of
+# kernel variants they leave out is the kernels' business, which ASan does not see (PoCL runs
+# them uninstrumented) and scripts/check_oclgrind.sh checks.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build-asan}
+jobs=${CLSHADE_JOBS:-$(nproc)}
+flags="-fsanitize=address,undefined -fno-omit-frame-pointer"
+
+start=$SECONDS
+# RelWithDebInfo at -O1 -g1 (line tables): 2.6 times faster to compile than its -O2 -g with the
+# sanitizers (tests/test_scene_io.cpp: 48 s against 124 s of CPU), with the same file:line
+# stacks; -O1 is what ASan's documentation suggests.
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DCLSHADE_BUILD_BENCH=OFF -DCLSHADE_INSTALL=OFF -DCLSHADE_TEST_SUBSETS=ON -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
+cmake --build "$build" -j"$jobs"
+built=$SECONDS
+
+# Any report fails: ASan stops at the first error (halt_on_error), LeakSanitizer runs at exit
+# with the suppressions of PoCL's and LLVM's own allocations and one OpenImageIO leak
+# (tests/lsan.supp), UBSan
+# stops at the first error with a stack.
+export ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1
+export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+# The program caches (clshade's and PoCL's) are the user's: after CI's plain ctest run they hold
+# every kernel the subset builds, which halves its time; cold, every kernel is built here.
+# The bounded budget: the `slow` label is left out, and each test has at most 240 s.
+ctest --test-dir "$build" --output-on-failure -LE slow --timeout 240
+echo "check_sanitizers: build $((built - start)) s, tests $((SECONDS - built)) s"
