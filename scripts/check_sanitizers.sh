@@ -3,14 +3,14 @@
 # (GCC) in build-asan, without the benchmarks, and runs the test suite with every report fatal
 # (docs/ROBUSTNESS-CHECKS.md). Usage: scripts/check_sanitizers.sh [BUILD_DIR] (default: build-asan).
 #
-# The subset: every test binary runs whole except test_kernel and test_frames, the two `slow`
-# ones (minutes: PoCL compiles dozens of kernel variants, which the sanitizers do not make
-# faster, and the double reference, which they make slower). Those run as test_kernel_quick and
-# test_frames_quick, --gtest_filter subsets defined in tests/CMakeLists.txt that still go through
-# every host path of the renderer (host and device G-buffers, in place and copied planes,
-# culling, uploads and rebuilds, asynchronous frames and their counters, errors); the variety of
-# kernel variants they leave out is the kernels' business, which ASan does not see (PoCL runs
-# them uninstrumented) and scripts/check_oclgrind.sh checks.
+# The subset: every test binary runs, the five labelled `slow` (test_kernel, test_frames,
+# test_precision, test_cache, test_cli: minutes each under the sanitizers, mostly PoCL compiling
+# kernel variants inside the process and the double reference on large frames) as NAME_quick
+# --gtest_filter subsets defined in tests/CMakeLists.txt, which keep every host path of the
+# renderer and the CLI (host and device G-buffers, in place and copied planes, culling, frame
+# loops, asynchronous frames and their counters, the error paths) and drop their repetition
+# over kernel variants. The kernels themselves run uninstrumented in PoCL; their variety is
+# scripts/check_oclgrind.sh's business.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-asan}

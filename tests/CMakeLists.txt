@@ -36,7 +36,7 @@ option(CLSHADE_TEST_SUBSETS "Also register the quick subsets of the slow test bi
 set(CLSHADE_QUICK_test_kernel
   "KernelSpecialised.FeaturesDerivedFromTheScene:KernelErrors.*:KernelContext.*:KernelDeviceBuffers.*:KernelCulling.TileStatistics:KernelCulling.CutoffMustBeFiniteAndNonNegative:KernelExtreme.FarFromOrigin")
 set(CLSHADE_QUICK_test_frames
-  "FrameLoop.MovingLightsEyeAndColoursAgreeWithoutRebuildOrNewBuffers:FrameLoop.HostWrappersKeyedByAddress:FrameLoop.CopiedHostBuffersReused:FrameLoop.InvalidUpdateChangesNothing:FrameAsync.*:FrameQueue.*")
+  "FrameLoop.MovingLightsEyeAndColoursAgreeWithoutRebuildOrNewBuffers:FrameLoop.HostWrappersKeyedByAddress:FrameLoop.CopiedHostBuffersReused:FrameAsync.CountersOfOverlappingFramesAndDeviceErrors:FrameQueue.*")
 set(CLSHADE_QUICK_test_precision
   "Precision.NamesRoundTrip:Precision.FastModeKeepsBackgroundAndNonFiniteRules")
 set(CLSHADE_QUICK_test_cache
