@@ -45,10 +45,12 @@ set(CLSHADE_QUICK_test_precision
 # PoCL's own cache state, not a finding; not yet understood (docs/ROBUSTNESS-CHECKS.md).
 set(CLSHADE_QUICK_test_cache
   "ProgramCache.OffMeansNoFiles")
-set(CLSHADE_QUICK_test_degenerate "Degenerate.*")
 set(CLSHADE_QUICK_test_cli
   "Cli.*:-Cli.RenderEachPrecision:Cli.KernelMatchesReferenceOnGolden:Cli.RenderCullingStats:Cli.DepthGBufferRendersWithinTheKernelBound:Cli.RenderPngWithStats")
-foreach(name test_kernel test_frames test_precision test_cache test_cli test_degenerate)
+# test_degenerate is one test that builds a kernel per case and mode: slow under the
+# sanitizers, no subset.
+set_tests_properties(test_degenerate PROPERTIES LABELS slow)
+foreach(name test_kernel test_frames test_precision test_cache test_cli)
   set_tests_properties(${name} PROPERTIES LABELS slow)
   if(CLSHADE_TEST_SUBSETS)
     add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})
