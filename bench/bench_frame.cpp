@@ -486,8 +486,9 @@ void BM_FmaCeiling(benchmark::State& state) {
 // The sweep (--sweep, issue 8): light counts at 1080p, 720p and 2160p, each specular model and
 // light type, with the ceilings, the OpenMP peer and the double reference in the same run.
 // Each result is also a share of the floor that bounds it: bytes (kBytesPerPixel at the copy
-// ceiling) or the light loop's operations (kOpsPerPixelLight lane-operations at half the FMA
-// ceiling's flops: an FMA is 2 flops), whichever is larger (docs/BENCHMARKS.md).
+// ceiling) or the light loop's operations (kOpsPerPixelLight lane-operations at two per FMA
+// slot, i.e. the FMA ceiling's flops as operations: the cores issue adds, logic and selects on
+// other ports beside the FMAs), whichever is larger (docs/BENCHMARKS.md).
 
 constexpr double kOpsPerPixelLight = 60;  // perf annotate, specialised Phong loop: docs/BENCHMARKS.md
 
@@ -564,7 +565,7 @@ void BM_Sweep(benchmark::State& state, SweepCase c, int index, int total) {
   state.counters["GB_per_s"] = pixels * kBytesPerPixel / (r.ms * 1e-3) / 1e9;
   if (g_copy_gbs > 0 && g_fma_gflops > 0) {
     const double bytes_ms = pixels * kBytesPerPixel / (g_copy_gbs * 1e9) * 1e3;
-    const double ops_ms = pixels * c.lights * kOpsPerPixelLight / (g_fma_gflops / 2 * 1e9) * 1e3;
+    const double ops_ms = pixels * c.lights * kOpsPerPixelLight / (g_fma_gflops * 1e9) * 1e3;
     r.floor_ms = std::max(bytes_ms, ops_ms);
     r.bound = bytes_ms >= ops_ms ? "bytes" : "operations";
     state.counters["roof_share"] = r.floor_ms / r.ms;
@@ -627,7 +628,7 @@ void print_sweep() {
   std::printf("\n## bench_frame --sweep%s\n\n- CPU: %s; ceilings in the same run: copy %.1f GB/s, FMA %.0f GFLOP/s\n",
               g_quick ? " --quick" : "", cpu_model().c_str(), g_copy_gbs, g_fma_gflops);
   std::printf("- floor: the larger of %g bytes per pixel at the copy ceiling and %g lane-operations per pixel-light "
-              "at half the FMA ceiling's flops; the reference is one thread on a sample of rows, scaled\n\n",
+              "at two per FMA slot; the reference is one thread on a sample of rows, scaled\n\n",
               kBytesPerPixel, kOpsPerPixelLight);
   std::printf("| case | size | lights | ms | ns per pixel-light | bound | share of floor | vs OpenMP | vs reference |\n");
   std::printf("| --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: |\n");

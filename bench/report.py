@@ -236,13 +236,13 @@ def tables(report):
         if c:
             px = report["sweep"][0]["pixels"]
             floor_bytes = px * BYTES_PER_PIXEL / (c["copy_GB_per_s"] * 1e9) * 1e3
-            per_light = OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] / 2 * 1e9) * 1e3 * px
+            per_light = OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] * 1e9) * 1e3 * px
             lines.append("| floor: bytes, operations | " + " | ".join(
                 "%.2f" % max(floor_bytes, per_light * n) for n in counts) + " |")
             lines.append("\nThe floor row is the larger of the bandwidth floor (%d bytes per pixel at the copy "
-                         "ceiling) and the arithmetic floor (%d lane-operations per pixel-light at half the FMA "
-                         "ceiling's flops, one operation per lane per cycle slot)." %
-                         (BYTES_PER_PIXEL, OPS_PER_PIXEL_LIGHT))
+                         "ceiling) and the arithmetic floor (%d lane-operations per pixel-light, two per FMA slot: "
+                         "the FMA ceiling's flops in operations per second; the cores issue adds, logic and "
+                         "selects beside the FMAs)." % (BYTES_PER_PIXEL, OPS_PER_PIXEL_LIGHT))
     return "\n".join(lines) + "\n"
 
 
@@ -297,7 +297,7 @@ def plots(report, out):
         if c:
             px = report["sweep"][0]["pixels"]
             floor_bytes = px * BYTES_PER_PIXEL / (c["copy_GB_per_s"] * 1e9) * 1e3
-            per_light = OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] / 2 * 1e9) * 1e3 * px
+            per_light = OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] * 1e9) * 1e3 * px
             xs = [max(n, 0.5) for n in counts]
             ax.plot(xs, [floor_bytes] * len(xs), "k:", label="bandwidth floor (%.0f GB/s)" % c["copy_GB_per_s"])
             ax.plot(xs, [per_light * max(n, 0.5) for n in counts], "k--",
