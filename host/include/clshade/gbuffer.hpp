@@ -40,7 +40,7 @@ bool is_background(const GBuffer& g, std::size_t i);
 // IEEE half precision (binary16), rounded to nearest even: what the half-gbuffer precision mode
 // (Precision::HalfGBuffer) stores the position, normal and uv planes as. Magnitudes of 65520
 // and above become infinite, below 2^-25 zero; NaN stays NaN.
-std::uint16_t float_to_half(float x);
+std::uint16_t float_to_half(float f);
 float half_to_float(std::uint16_t h);
 // The G-buffer with its position, normal and uv planes rounded to half precision (material and
 // depth unchanged): the inputs the half-gbuffer mode's kernel sees, for comparing it with the
