@@ -27,13 +27,7 @@ cd "$(dirname "$0")/.."
 build=${1:-build}
 scenes=tests/oclgrind
 
-if ! command -v oclgrind >/dev/null; then
-  echo "check_oclgrind: installing oclgrind"
-  sudo_cmd=""
-  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
-  $sudo_cmd apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq oclgrind
-fi
+bash scripts/setup.sh oclgrind
 if [ ! -x "$build/clshade" ]; then
   cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build "$build" -j"$(nproc)" --target clshade-cli

@@ -6,19 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # The build's own dependencies (their headers), then the two tools, from Debian 12, if missing.
-bash scripts/setup.sh
-packages=(clang-tidy cppcheck)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "check_static: installing ${missing[*]}"
-  sudo_cmd=""
-  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
-  $sudo_cmd apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq "${missing[@]}"
-fi
+bash scripts/setup.sh clang-tidy cppcheck
 
 cmake -S . -B build-static -G "Unix Makefiles" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
   -DCLSHADE_BUILD_TESTS=OFF -DCLSHADE_BUILD_BENCH=OFF -DCLSHADE_INSTALL=OFF >/dev/null

@@ -5,6 +5,7 @@ packages=(
   build-essential cmake pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-c-headers opencl-clhpp-headers clinfo
   libopenimageio-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+  "$@"  # what a caller needs besides (scripts/check_*.sh, .ci/run)
 )
 missing=()
 for p in "${packages[@]}"; do
