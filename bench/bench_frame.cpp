@@ -260,19 +260,25 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
 // 4096 lights would take many minutes). Prints SPEC s.2's figures and the 8-bit sRGB steps.
 std::string cpu_model();
 
+// Rows 0, k, 2k, ... of a G-buffer with positions: the sample the double reference is run on
+// where the whole frame would take it too long.
+GBuffer every_kth_row(const GBuffer& g, int k) {
+  GBuffer rows(g.width, (g.height + k - 1) / k);
+  const size_t w = size_t(g.width);
+  for (int y = 0; y < rows.height; ++y) {
+    const size_t i = size_t(y) * w, j = size_t(y) * size_t(k) * w;
+    for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
+                       &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
+      std::copy_n((g.*plane).begin() + std::ptrdiff_t(j), w, (rows.*plane).begin() + std::ptrdiff_t(i));
+    std::copy_n(g.material.begin() + std::ptrdiff_t(j), w, rows.material.begin() + std::ptrdiff_t(i));
+  }
+  return rows;
+}
+
 int culling_accuracy() {
   const GBuffer& full = frame_gbuffer();
   constexpr int kEvery = 8;
-  GBuffer rows(full.width, (full.height + kEvery - 1) / kEvery);
-  for (int y = 0; y < rows.height; ++y)
-    for (int x = 0; x < full.width; ++x) {
-      const size_t i = size_t(y) * size_t(full.width) + size_t(x);
-      const size_t j = size_t(y * kEvery) * size_t(full.width) + size_t(x);
-      for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
-                         &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
-        (rows.*plane)[i] = (full.*plane)[j];
-      rows.material[i] = full.material[j];
-    }
+  const GBuffer rows = every_kth_row(full, kEvery);
   std::printf("culled frame against the double reference, every %dth row of %dx%d (%d rows); CPU %s\n", kEvery,
               full.width, full.height, rows.height, cpu_model().c_str());
   std::printf("| lights | lights per tile (mean) | culled | max rel | 8-bit sRGB off by 1 | off by 2+ |\n");
@@ -585,15 +591,7 @@ void BM_Sweep(benchmark::State& state, SweepCase c, int index, int total) {
   // each takes about a second), scaled to the frame.
   if (c.name == "frame" && c.lights <= (g_quick ? 16 : 4096)) {
     const int every = std::clamp(c.lights / 8, 1, 256) * std::max(1, c.height / 270);
-    GBuffer rows(g.width, (g.height + every - 1) / every);
-    for (int y = 0; y < rows.height; ++y)
-      for (int x = 0; x < g.width; ++x) {
-        const size_t i = size_t(y) * size_t(g.width) + size_t(x), j = size_t(y * every) * size_t(g.width) + size_t(x);
-        for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
-                           &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
-          (rows.*plane)[i] = (g.*plane)[j];
-        rows.material[i] = g.material[j];
-      }
+    const GBuffer rows = every_kth_row(g, every);
     const auto t0 = std::chrono::steady_clock::now();
     (void)reference_shade(scene, rows);
     r.ref_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() *

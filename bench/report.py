@@ -115,6 +115,15 @@ def ceilings(build, out):
     return c
 
 
+def floors(report):
+    """(bandwidth floor in ms, arithmetic floor in ms per light) of the sweep's frame at the
+    measured ceilings: BYTES_PER_PIXEL at the copy ceiling, OPS_PER_PIXEL_LIGHT at two
+    operations per FMA slot (the FMA ceiling's flops as operations per second)."""
+    c, px = report["ceilings"], report["sweep"][0]["pixels"]
+    return (px * BYTES_PER_PIXEL / (c["copy_GB_per_s"] * 1e9) * 1e3,
+            px * OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] * 1e9) * 1e3)
+
+
 def pareto(points):
     """The points no other point beats in both time and error, sorted by time."""
     front = []
@@ -234,9 +243,7 @@ def tables(report):
             row = {r["lights"]: r["kernel_ms"] for r in report["sweep"] if r["mode"] == m}
             lines.append("| %s | " % m + " | ".join("%.2f" % row[n] if n in row else "" for n in counts) + " |")
         if c:
-            px = report["sweep"][0]["pixels"]
-            floor_bytes = px * BYTES_PER_PIXEL / (c["copy_GB_per_s"] * 1e9) * 1e3
-            per_light = OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] * 1e9) * 1e3 * px
+            floor_bytes, per_light = floors(report)
             lines.append("| floor: bytes, operations | " + " | ".join(
                 "%.2f" % max(floor_bytes, per_light * n) for n in counts) + " |")
             lines.append("\nThe floor row is the larger of the bandwidth floor (%d bytes per pixel at the copy "
@@ -295,9 +302,7 @@ def plots(report, out):
             ax.plot([max(n, 0.5) for n, _ in rows], [t for _, t in rows], "o-", ms=3, label=mode)
         c = report["ceilings"]
         if c:
-            px = report["sweep"][0]["pixels"]
-            floor_bytes = px * BYTES_PER_PIXEL / (c["copy_GB_per_s"] * 1e9) * 1e3
-            per_light = OPS_PER_PIXEL_LIGHT / (c["fma_GFLOP_per_s"] * 1e9) * 1e3 * px
+            floor_bytes, per_light = floors(report)
             xs = [max(n, 0.5) for n in counts]
             ax.plot(xs, [floor_bytes] * len(xs), "k:", label="bandwidth floor (%.0f GB/s)" % c["copy_GB_per_s"])
             ax.plot(xs, [per_light * max(n, 0.5) for n in counts], "k--",
