@@ -90,6 +90,42 @@ typedef CLS_CAT(int, LANES) intN;
 #endif
 #endif
 
+// floor of a packet. PoCL 3.1's library floor() is a dozen instructions on AVX-512 (a round
+// trip through int with fix-ups for large and negative values); clang's elementwise builtin is
+// llvm.floor, one vrndscaleps. Both are exact, so the result is the same.
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_elementwise_floor) && LANES > 1
+#define FLOORN(x) __builtin_elementwise_floor(x)
+#endif
+#endif
+#ifndef FLOORN
+#define FLOORN(x) floor(x)
+#endif
+
+// KEEP(x): an empty asm statement that takes packet x in a vector register and gives it back,
+// so that the compiler cannot merge the shuffles before it with those after it. LLVM 15 merges
+// a transpose's rounds of one-instruction shuffles into fewer, costlier two-source permutes;
+// with this each round stays as written. Only for x86 with AVX-512 (PoCL on this CPU), where
+// "v" names the vector registers; elsewhere nothing.
+#if LANES == 16 && defined(__x86_64__) && defined(__AVX512F__) && !(defined(NO_KEEP) && NO_KEEP)
+#define KEEP(x) __asm__("" : "+v"(x))
+#else
+#define KEEP(x) ((void)0)
+#endif
+
+// Packets at 4-byte alignment, for whole-packet loads and stores in global memory where only
+// float alignment is known: one unaligned access each. PoCL 3.1's vload16 and vstore16 are
+// split into two or three narrower ones (seen in the disassembly).
+#if LANES > 1
+typedef float floatN_u __attribute__((ext_vector_type(LANES), aligned(4)));
+typedef int intN_u __attribute__((ext_vector_type(LANES), aligned(4)));
+#define GVLOADF(i, p) (((__global const floatN_u*)(p))[i])
+#define GVLOADI(i, p) (((__global const intN_u*)(p))[i])
+#else
+#define GVLOADF(i, p) ((p)[i])
+#define GVLOADI(i, p) ((p)[i])
+#endif
+
 // A 3-vector of packets: x, y and z of LANES pixels.
 typedef struct {
   floatN x, y, z;
@@ -133,7 +169,7 @@ typedef half gplane;
 #else
 typedef float gplane;
 #define GLOAD1(i, p) ((p)[i])
-#define GLOADN(i, p) VLOADF(i, p)
+#define GLOADN(i, p) GVLOADF(i, p)
 #endif
 inline floatN load_plane(__global const gplane* restrict p, int packet, int n) {
   const int base = packet * LANES;
@@ -144,7 +180,7 @@ inline floatN load_plane(__global const gplane* restrict p, int packet, int n) {
 }
 inline intN load_plane_int(__global const int* restrict p, int packet, int n) {
   const int base = packet * LANES;
-  if (base <= n - LANES) return VLOADI(packet, p);
+  if (base <= n - LANES) return GVLOADI(packet, p);
   int a[LANES];
   for (int k = 0; k < LANES; ++k) a[k] = p[min(base + k, n - 1)];
   return VLOADI(0, a);
@@ -196,17 +232,31 @@ inline ALWAYS_INLINE int count_lanes(intN m, int count) {
 inline ALWAYS_INLINE void store_rgba(__global float4* restrict out, int base, int count, floatN r, floatN g, floatN b, floatN a) {
 #if LANES == 16
   if (count == 16) {
-    const uint16 lo = (uint16)(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
-    const uint16 hi = lo + 8u;
-    const float16 rg_lo = shuffle2(r, g, lo), rg_hi = shuffle2(r, g, hi);  // r0 g0 r1 g1 ...
-    const float16 ba_lo = shuffle2(b, a, lo), ba_hi = shuffle2(b, a, hi);  // b0 a0 b1 a1 ...
-    const uint16 p0 = (uint16)(0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);
-    const uint16 p1 = p0 + 8u;
-    __global float* o = (__global float*)(out + base);
-    vstore16(shuffle2(rg_lo, ba_lo, p0), 0, o);
-    vstore16(shuffle2(rg_lo, ba_lo, p1), 1, o);
-    vstore16(shuffle2(rg_hi, ba_hi, p0), 2, o);
-    vstore16(shuffle2(rg_hi, ba_hi, p1), 3, o);
+    // A 4 x 4 transpose within each 128-bit quarter q (pixels 4q .. 4q + 3), then one of the
+    // quarters across registers: 16 shuffles, each one instruction (unpack of floats, of
+    // float pairs, vshuff32x4). KEEP holds each round in registers: without it LLVM merged
+    // the rounds into two-source permutes with a mask load each, some 60 instructions.
+    const uint16 lo = (uint16)(0, 16, 1, 17, 4, 20, 5, 21, 8, 24, 9, 25, 12, 28, 13, 29), hi = lo + 2u;
+    float16 t0 = shuffle2(r, g, lo), t1 = shuffle2(r, g, hi);  // r g r g of pixels 4q, 4q+1 | 4q+2, 4q+3
+    float16 t2 = shuffle2(b, a, lo), t3 = shuffle2(b, a, hi);
+    KEEP(t0); KEEP(t1); KEEP(t2); KEEP(t3);
+    const uint16 plo = (uint16)(0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29), phi = plo + 2u;
+    float16 u0 = shuffle2(t0, t2, plo), u1 = shuffle2(t0, t2, phi);  // pixel 4q, 4q + 1 in quarter q
+    float16 u2 = shuffle2(t1, t3, plo), u3 = shuffle2(t1, t3, phi);  // pixel 4q + 2, 4q + 3
+    KEEP(u0); KEEP(u1); KEEP(u2); KEEP(u3);
+    const uint16 q01 = (uint16)(0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23), q23 = q01 + 8u;
+    float16 v0 = shuffle2(u0, u1, q01), v1 = shuffle2(u2, u3, q01);  // quarters 0, 1 of each
+    float16 v2 = shuffle2(u0, u1, q23), v3 = shuffle2(u2, u3, q23);  // quarters 2, 3
+    KEEP(v0); KEEP(v1); KEEP(v2); KEEP(v3);
+    const uint16 even = (uint16)(0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27), odd = even + 4u;
+    float16 o0 = shuffle2(v0, v1, even), o1 = shuffle2(v0, v1, odd);  // pixels 0-3, 4-7
+    float16 o2 = shuffle2(v2, v3, even), o3 = shuffle2(v2, v3, odd);  // 8-11, 12-15
+    KEEP(o0); KEEP(o1); KEEP(o2); KEEP(o3);
+    __global floatN_u* u = (__global floatN_u*)(out + base);
+    u[0] = o0;
+    u[1] = o1;
+    u[2] = o2;
+    u[3] = o3;
     return;
   }
 #endif

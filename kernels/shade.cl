@@ -9,6 +9,17 @@
 // as (hi - P) + lo, which keeps the direction accurate when P and Q are close together far from
 // the origin (positions 1e7 from the origin, SPEC s.2), where fl(Q) - P alone would lose it all.
 
+// Software prefetch of the G-buffer planes (see shade): on for x86 CPUs with packets.
+#ifndef PREFETCH
+#if defined(__x86_64__) && LANES > 1
+#define PREFETCH 1
+#else
+#define PREFETCH 0
+#endif
+#endif
+#ifndef PF_AHEAD
+#define PF_AHEAD 16
+#endif
 // Feature switches, set by the host from what the scene uses (kernel_config.cpp).
 #ifndef HAS_PHONG
 #define HAS_PHONG 1
@@ -331,6 +342,18 @@ __kernel void shade(const int n_pixels,
     }
   }
 
+  // Software prefetch of the planes PF_AHEAD packets ahead (1 KiB per plane at 16 lanes), for the
+  // x86 CPU devices (PoCL) whose global pointers are plain addresses: each work-item reads 9 to
+  // 11 streams, more than the hardware prefetcher keeps ahead of, and the frame without lights
+  // waited on them (docs/PERFORMANCE.md). A prefetch past the end of a plane does not fault.
+#if PREFETCH
+#define PF(p) __builtin_prefetch((const void*)(size_t)((p) + (size_t)(packet + PF_AHEAD) * LANES))
+  PF(px); PF(py); PF(pz); PF(nx); PF(ny); PF(nz); PF(mat);
+#if HAS_TEXTURES
+  PF(u0); PF(v0);
+#endif
+#undef PF
+#endif
   vec3N P = v3(load_plane(px, packet, n_pixels), load_plane(py, packet, n_pixels), load_plane(pz, packet, n_pixels));
   vec3N N = v3(load_plane(nx, packet, n_pixels), load_plane(ny, packet, n_pixels), load_plane(nz, packet, n_pixels));
   intN m = load_plane_int(mat, packet, n_pixels);

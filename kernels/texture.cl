@@ -25,12 +25,12 @@
 // The coordinate wrapped into [0, 1], in float32 exactly as SPEC s.3 writes it, so that the
 // reference (which does the same in float32) picks the same nearest texel at texel edges.
 inline floatN wrap_coordinate(floatN u, intN wrap) {
-  floatN x = u - floor(u);  // repeat
+  floatN x = u - FLOORN(u);  // repeat
 #if HAS_CLAMP
   x = select(x, fmin(fmax(u, 0.0f), 1.0f), wrap == TEX_CLAMP);
 #endif
 #if HAS_MIRROR
-  const floatN w = u - 2.0f * floor(u / 2.0f);
+  const floatN w = u - 2.0f * FLOORN(u / 2.0f);
   x = select(x, select(2.0f - w, w, w < 1.0f), wrap == TEX_MIRROR);
 #endif
   return x;
@@ -47,12 +47,12 @@ inline floatN two_sum_error(floatN a, floatN b, floatN s) {
   return (a - (s - bb)) + (b - bb);
 }
 inline floatN wrap_error(floatN u, intN wrap) {
-  floatN lo = two_sum_error(u, -floor(u), u - floor(u));  // repeat
+  floatN lo = two_sum_error(u, -FLOORN(u), u - FLOORN(u));  // repeat
 #if HAS_CLAMP
   lo = select(lo, (floatN)(0.0f), wrap == TEX_CLAMP);  // clamping is exact
 #endif
 #if HAS_MIRROR
-  const floatN k = -2.0f * floor(u / 2.0f);
+  const floatN k = -2.0f * FLOORN(u / 2.0f);
   const floatN w = u + k;
   const floatN w_lo = two_sum_error(u, k, w);
   lo = select(lo, select(-w_lo, w_lo, w < 1.0f), wrap == TEX_MIRROR);  // 2 - w is exact for w in [1, 2]
@@ -78,13 +78,52 @@ inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
   const floatN p = x * size;
   const floatN e = fma(x, size, -p) + x_lo * size;
   const floatN th = p - 0.5f;
-  floatN b = floor(th);
+  floatN b = FLOORN(th);
   floatN w = (th - b) + e;
   const intN under = w < 0.0f, over = w >= 1.0f;
   b = select(select(b, b - 1.0f, under), b + 1.0f, over);
   w = select(select(w, w + 1.0f, under), w - 1.0f, over);
   *f = w;
   return TO_INTN(b);
+}
+
+// The texels at indices e (one per lane, into `texels`) as three packets R, G, B. With 16 lanes
+// the float4 texels are loaded straight into four float16 registers, lane q of register j
+// holding texel 4q + j, and transposed in registers by two rounds of shuffles (unpack of
+// floats, then of float pairs): no lane loop storing each channel to a private array and
+// reading the packets back (that loop, 14 instructions a lane, was 60% of a frame without
+// lights). The values are the texels' own, moved, not computed.
+inline ALWAYS_INLINE vec3N gather_texels(__global const float4* restrict texels, intN e) {
+#if LANES == 16
+  int k[16];
+  VSTOREI(e, 0, k);
+  float16 z0 = (float16)(texels[k[0]], texels[k[4]], texels[k[8]], texels[k[12]]);
+  float16 z1 = (float16)(texels[k[1]], texels[k[5]], texels[k[9]], texels[k[13]]);
+  float16 z2 = (float16)(texels[k[2]], texels[k[6]], texels[k[10]], texels[k[14]]);
+  float16 z3 = (float16)(texels[k[3]], texels[k[7]], texels[k[11]], texels[k[15]]);
+  KEEP(z0); KEEP(z1); KEEP(z2); KEEP(z3);
+  // Within each 128-bit quarter q: t0 = r(4q) r(4q+1) g(4q) g(4q+1), t1 = b(4q) b(4q+1) a a,
+  // t2 and t3 the same for texels 4q+2 and 4q+3.
+  const uint16 lo = (uint16)(0, 16, 1, 17, 4, 20, 5, 21, 8, 24, 9, 25, 12, 28, 13, 29);
+  const uint16 hi = lo + 2u;
+  float16 t0 = shuffle2(z0, z1, lo), t1 = shuffle2(z0, z1, hi);
+  float16 t2 = shuffle2(z2, z3, lo), t3 = shuffle2(z2, z3, hi);
+  KEEP(t0); KEEP(t1); KEEP(t2); KEEP(t3);
+  const uint16 pair_lo = (uint16)(0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29);
+  const uint16 pair_hi = pair_lo + 2u;
+  return v3(shuffle2(t0, t2, pair_lo), shuffle2(t0, t2, pair_hi), shuffle2(t1, t3, pair_lo));
+#else
+  int k[LANES];
+  float cr[LANES], cg[LANES], cb[LANES];
+  VSTOREI(e, 0, k);
+  for (int j = 0; j < LANES; ++j) {
+    const float4 c = texels[k[j]];
+    cr[j] = c.x;
+    cg[j] = c.y;
+    cb[j] = c.z;
+  }
+  return v3(VLOADF(0, cr), VLOADF(0, cg), VLOADF(0, cb));
+#endif
 }
 
 // One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
@@ -97,22 +136,19 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restr
                                           __global const gplane* restrict v_plane, int packet, int n_pixels,
                                           __global const int4* restrict tex_info,
                                           __global const float4* restrict texels) {
-  int id[LANES], off[LANES], fl[LANES];
+  int id[LANES];
   VSTOREI(tex, 0, id);
   const bool uniform = ALL(tex == id[0]);
-  intN W, H, flags;
+  intN W, H, flags, offset;
   if (uniform) {
     if (id[0] < 0) return v3s(1.0f, 1.0f, 1.0f);
     const int4 t = tex_info[id[0]];
     W = (intN)(t.x);
     H = (intN)(t.y);
     flags = (intN)(t.w);
-    for (int k = 0; k < LANES; ++k) {
-      off[k] = t.z;
-      fl[k] = t.w;
-    }
+    offset = (intN)(t.z);
   } else {
-    int w[LANES], h[LANES];
+    int w[LANES], h[LANES], off[LANES], fl[LANES];
     for (int k = 0; k < LANES; ++k) {
       const int4 t = tex_info[max(id[k], 0)];
       w[k] = t.x;
@@ -123,6 +159,7 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restr
     W = VLOADI(0, w);
     H = VLOADI(0, h);
     flags = VLOADI(0, fl);
+    offset = VLOADI(0, off);
   }
   floatN u = load_plane(u_plane, packet, n_pixels), v = load_plane(v_plane, packet, n_pixels);
   const intN wrap = (flags >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
@@ -139,8 +176,8 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restr
   // The max(., 0) is not in SPEC's formula, which assumes x >= 0: mirror's u - 2 floor(u / 2)
   // is u itself for negative u of magnitude below 2^-148 (u / 2 rounds to -0), and the texel
   // there is texel 0. The reference does the same.
-  intN i0 = TO_INTN(fmax(fmin(floor(x * Wf), Wf - 1.0f), 0.0f));
-  intN j0 = TO_INTN(fmax(fmin(floor(y * Hf), Hf - 1.0f), 0.0f));
+  intN i0 = TO_INTN(fmax(fmin(FLOORN(x * Wf), Wf - 1.0f), 0.0f));
+  intN j0 = TO_INTN(fmax(fmin(FLOORN(y * Hf), Hf - 1.0f), 0.0f));
   intN i1 = i0, j1 = j0;
   floatN fx = 0.0f, fy = 0.0f;
   bool any_linear = false;
@@ -160,41 +197,23 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restr
   }
 #endif
   // flip_y: v = 0 is the image's bottom row.
+  // Lanes without a texture read texel 0 of the buffer (there is one: this packet has a
+  // texture) and are given 1 at the end.
+  const intN none = tex < 0;
+  const intN base = offset;
   const intN r0 = select(j0, H - 1 - j0, flip);
-  int e00[LANES];
-  float cr[LANES], cg[LANES], cb[LANES];
-  VSTOREI(r0 * W + i0, 0, e00);
-  if (!any_linear) {
-    for (int k = 0; k < LANES; ++k) {
-      const float4 c = id[k] < 0 ? (float4)(1.0f) : texels[off[k] + e00[k]];
-      cr[k] = c.x;
-      cg[k] = c.y;
-      cb[k] = c.z;
-    }
-  } else {
+  vec3N c = gather_texels(texels, select(base + r0 * W + i0, (intN)(0), none));
+#if HAS_LINEAR
+  if (any_linear) {
+    // Nearest lanes of a mixed packet have i1 = i0, j1 = j0 and weights 0: mix(c, c, 0) = c.
     const intN r1 = select(j1, H - 1 - j1, flip);
-    int e01[LANES], e10[LANES], e11[LANES];
-    float wx[LANES], wy[LANES];
-    VSTOREI(r0 * W + i1, 0, e01);
-    VSTOREI(r1 * W + i0, 0, e10);
-    VSTOREI(r1 * W + i1, 0, e11);
-    VSTOREF(fx, 0, wx);
-    VSTOREF(fy, 0, wy);
-    for (int k = 0; k < LANES; ++k) {
-      float4 c = (float4)(1.0f);
-      if (id[k] >= 0) {
-        __global const float4* t = texels + off[k];
-        c = t[e00[k]];
-        if (fl[k] & TEX_LINEAR) {
-          const float4 top = mix(c, t[e01[k]], wx[k]);
-          const float4 bottom = mix(t[e10[k]], t[e11[k]], wx[k]);
-          c = mix(top, bottom, wy[k]);
-        }
-      }
-      cr[k] = c.x;
-      cg[k] = c.y;
-      cb[k] = c.z;
-    }
+    const vec3N c01 = gather_texels(texels, select(base + r0 * W + i1, (intN)(0), none));
+    const vec3N c10 = gather_texels(texels, select(base + r1 * W + i0, (intN)(0), none));
+    const vec3N c11 = gather_texels(texels, select(base + r1 * W + i1, (intN)(0), none));
+    const vec3N top = v3(mix(c.x, c01.x, fx), mix(c.y, c01.y, fx), mix(c.z, c01.z, fx));
+    const vec3N bottom = v3(mix(c10.x, c11.x, fx), mix(c10.y, c11.y, fx), mix(c10.z, c11.z, fx));
+    c = v3(mix(top.x, bottom.x, fy), mix(top.y, bottom.y, fy), mix(top.z, bottom.z, fy));
   }
-  return v3(VLOADF(0, cr), VLOADF(0, cg), VLOADF(0, cb));
+#endif
+  return v3_select(c, v3s(1.0f, 1.0f, 1.0f), none);
 }
