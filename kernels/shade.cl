@@ -145,9 +145,13 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
   // SPEC s.1's window max(0, 1 - (d/r)^4)^2 with q = (d/r)^2; l[14] = 1/r and l[15] = 1/r^2 are 0
   // without a range, which gives q = 0 and a window of exactly 1. The exact path forms q from d
   // (d^2 may overflow there).
-  const floatN q = ROBUST ? (d * l[14]) * (d * l[14]) : d2 * l[15];
-  const floatN t = fmax(fma(-q, q, 1.0f), 0.0f);
-  f = f * (t * t);
+  // A light without a range (1/r = 0) skips it: a branch the same way for every lane, cheaper than the
+  // window's five operations where (the general variant) most lights have none.
+  if (l[14] != 0.0f) {
+    const floatN q = ROBUST ? (d * l[14]) * (d * l[14]) : d2 * l[15];
+    const floatN t = fmax(fma(-q, q, 1.0f), 0.0f);
+    f = f * (t * t);
+  }
 #endif
   return f;
 }
@@ -365,18 +369,26 @@ __kernel void shade(const int n_pixels,
   P = v3_select(P, v3s(0.0f, 0.0f, 0.0f), bg);
   N = v3_select(N, v3s(0.0f, 0.0f, 1.0f), bg);
   const intN bad_material = ((m < 0) | (m >= n_materials)) & (bg == 0);
-  // Background lanes (and the error lanes) take the material of the packet's first surface lane,
-  // so that a packet at a silhouette against the sky still has one material: their result is
-  // replaced at the end anyway.
+  // Background lanes (and the error lanes) take the material of one of the packet's surface
+  // lanes, so that a packet at a silhouette against the sky still has one material: their result
+  // is replaced at the end anyway.
   const intN skip = bg | bad_material;
   const bool any_skip = ANY(skip);
   if (any_skip) {
+#if LANES > 1 && !(defined(NO_VECTOR_REDUCE) && NO_VECTOR_REDUCE) && defined(__clang__) && defined(__has_builtin) && \
+    __has_builtin(__builtin_reduce_min)
+    // The least material index of the surface lanes (0 where there are none): a reduction, not
+    // a lane loop whose branches follow a silhouette's ragged edge.
+    const int least = __builtin_reduce_min(select(m, (intN)(INT_MAX), skip));
+    const int first = least == INT_MAX ? 0 : least;
+#else
     int mm[LANES], sk[LANES];
     VSTOREI(m, 0, mm);
     VSTOREI(skip, 0, sk);
     int first = 0;
     for (int k = LANES - 1; k >= 0; --k)
       if (!sk[k]) first = mm[k];
+#endif
     m = select(m, (intN)(first), skip);
   }
 
@@ -391,6 +403,13 @@ __kernel void shade(const int n_pixels,
     __global int* line = counters + 16 * (int)(get_group_id(0) & 63);
     if (count_bg) atomic_add(&line[0], count_bg);
     if (count_bad) atomic_add(&line[1], count_bad);
+  }
+
+  // A packet of sky alone (a fifth to a third of a typical frame) is written now.
+  if (ALL(bg)) {
+    store_rgba(out, base, min(LANES, n_pixels - base), (floatN)(background.x), (floatN)(background.y),
+               (floatN)(background.z), (floatN)(0.0f));
+    return;
   }
 
   int idx[LANES];
