@@ -92,8 +92,10 @@ typedef CLS_CAT(int, LANES) intN;
 
 // floor of a packet. PoCL 3.1's library floor() is a dozen instructions on AVX-512 (a round
 // trip through int with fix-ups for large and negative values); clang's elementwise builtin is
-// llvm.floor, one vrndscaleps. Both are exact, so the result is the same.
-#if defined(__has_builtin)
+// llvm.floor, one vrndscaleps. Both are exact, so the result is the same. -DNO_ELEMENTWISE=1
+// keeps floor(): an IR interpreter may lack llvm.floor on vectors (oclgrind 21.10 does:
+// docs/ROBUSTNESS-CHECKS.md).
+#if defined(__has_builtin) && !(defined(NO_ELEMENTWISE) && NO_ELEMENTWISE)
 #if __has_builtin(__builtin_elementwise_floor) && LANES > 1
 #define FLOORN(x) __builtin_elementwise_floor(x)
 #endif

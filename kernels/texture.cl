@@ -93,8 +93,11 @@ inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
 // floats, then of float pairs): no lane loop storing each channel to a private array and
 // reading the packets back (that loop, 14 instructions a lane, was 60% of a frame without
 // lights). The values are the texels' own, moved, not computed.
+// -DNO_SHUFFLE_TRANSPOSE=1 takes the lane loop at 16 lanes too: oclgrind 21.10's
+// --uninitialized check crashes on the register transpose (docs/ROBUSTNESS-CHECKS.md); the same
+// texels are read either way.
 inline ALWAYS_INLINE vec3N gather_texels(__global const float4* restrict texels, intN e) {
-#if LANES == 16
+#if LANES == 16 && !(defined(NO_SHUFFLE_TRANSPOSE) && NO_SHUFFLE_TRANSPOSE)
   int k[16];
   VSTOREI(e, 0, k);
   float16 z0 = (float16)(texels[k[0]], texels[k[4]], texels[k[8]], texels[k[12]]);

@@ -22,6 +22,10 @@
 #                        (llvm.vector.reduce.*)
 #   -DNO_CONSTANT_P=1    the constant-shininess power by its loop, not __builtin_constant_p
 #                        (llvm.is.constant); the same steps and result
+#   -DNO_ELEMENTWISE=1   floor() for packets, not __builtin_elementwise_floor (llvm.floor on
+#                        vectors); the same result
+#   -DNO_SHUFFLE_TRANSPOSE=1 texels gathered lane by lane, not transposed in registers
+#                        (--uninitialized crashes on that code); the same texels
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -35,7 +39,7 @@ fi
 
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-build_options="-cl-opt-disable -DNO_ALWAYS_INLINE=1 -DNO_VECTOR_REDUCE=1 -DNO_CONSTANT_P=1"
+build_options="-cl-opt-disable -DNO_ALWAYS_INLINE=1 -DNO_VECTOR_REDUCE=1 -DNO_CONSTANT_P=1 -DNO_ELEMENTWISE=1 -DNO_SHUFFLE_TRANSPOSE=1"
 export CLSHADE_CACHE_DIR=off   # build every variant through oclgrind, never from a stored binary
 export CLSHADE_DEVICE=oclgrind
 
