@@ -4,7 +4,7 @@ project(clshade VERSION 0.1.0 LANGUAGES CXX)
 # Three libraries (README "Targets"):
 #   clshade        (clshade::clshade) the renderer: OpenCL only
 #   clshade_io     (clshade::io)      scene, texture, G-buffer and image files: OpenImageIO, JSON
-#   clshade_tools  (clshade::tools)   ray-caster, double reference, error figures
+#   clshade_tools  (clshade::tools)   ray-caster, double reference, error figures, stability catalogue
 # and the `clshade` command over all three. Static unless BUILD_SHARED_LIBS is set.
 
 if(PROJECT_IS_TOP_LEVEL)
@@ -116,7 +116,9 @@ target_link_libraries(clshade_io PUBLIC clshade PRIVATE nlohmann_json::nlohmann_
 clshade_library(clshade_tools tools
   host/src/raycast.cpp
   host/src/reference.cpp
-  host/src/compare.cpp)
+  host/src/compare.cpp
+  host/src/stability.cpp
+  host/src/formulations.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(clshade-cli host/cli/main.cpp)

@@ -20,6 +20,7 @@ clshade_test(test_cli test_cli.cpp)
 clshade_test(test_frames test_frames.cpp)
 clshade_test(test_precision test_precision.cpp)
 clshade_test(test_degenerate test_degenerate.cpp)
+clshade_test(test_stability test_stability.cpp)
 
 # `clshade --version` prints the project's version (from the generated clshade/version.hpp).
 add_test(NAME cli_version COMMAND clshade-cli --version)

@@ -11,3 +11,4 @@
 #include "clshade/reference.hpp"
 #include "clshade/renderer.hpp"
 #include "clshade/scene.hpp"
+#include "clshade/stability.hpp"
