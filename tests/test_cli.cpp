@@ -139,7 +139,7 @@ TEST_F(Cli, TopLevelHelp) {
 }
 
 TEST_F(Cli, CommandHelp) {
-  for (const std::string cmd : {"render", "gbuffer", "reference", "compare", "devices"}) {
+  for (const std::string cmd : {"render", "gbuffer", "reference", "compare", "devices", "selftest"}) {
     for (const std::string h : {"--help", "-h"}) {
       const Result r = run({cmd, h});
       EXPECT_EQ(r.code, 0) << cmd << " " << h << ": " << r.err;
@@ -693,6 +693,48 @@ TEST_F(Cli, UnknownDeviceNamesTheDevicesAvailable) {
     EXPECT_NE(r.err.find(name), std::string::npos) << "does not name the device " << name << ": " << r.err;
     EXPECT_FALSE(fs::exists(out));
   }
+}
+
+// selftest: one line per case, variant and mode with its error, bound and verdict; exit 0 when
+// all pass; --table prints Markdown; a case that does not exist, a bad mode or device is an error.
+TEST_F(Cli, Selftest) {
+  {
+    const Result r = run({"selftest", "--case", "2,11,R1", "--variant", "general", "--random", "1", "--seed", "42"});
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+    EXPECT_NE(r.out.find("--seed 42"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("denormals: "), std::string::npos) << r.out;
+    for (const std::string id : {"2 ", "11 ", "R1 "}) {
+      const auto at = r.out.find("pass " + id);
+      ASSERT_NE(at, std::string::npos) << id << ": " << r.out;
+      const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+      EXPECT_NE(line.find("general"), std::string::npos) << line;
+      EXPECT_NE(line.find(" error "), std::string::npos) << line;
+      EXPECT_NE(line.find(" bound "), std::string::npos) << line;
+    }
+    EXPECT_EQ(r.out.find("FAIL"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("all 3 runs passed"), std::string::npos) << r.out;
+  }
+  {
+    const Result r = run({"selftest", "--table", "--case", "2", "--precision", "precise", "--variant", "general",
+                          "--random", "0"});
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.out.rfind("| case | what | condition number | bound | precise |\n", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("\n| 2 | "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("| formulation |"), std::string::npos) << r.out;
+  }
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"selftest", "--case", "99"}, std::vector<std::string>{"selftest", "--precision", "exact"},
+        std::vector<std::string>{"selftest", "--variant", "other"}, std::vector<std::string>{"selftest", "--random", "-1"},
+        std::vector<std::string>{"selftest", "--seed", "x"}, std::vector<std::string>{"selftest", "extra"}}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args[1] << ": " << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  const Result r = run({"selftest", "--device", "no-such-device", "--random", "0"});
+  EXPECT_EQ(r.code, 1);
+  expect_one_line_error(r, "no-such-device");
 }
 
 // No OpenCL platform at all (the ICD loader pointed at an empty folder of vendors): the message

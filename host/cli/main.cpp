@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -74,6 +75,8 @@ const char* kTopHelp =
     "  reference SCENE.json -o OUT.exr               shade with the double-precision scalar reference\n"
     "  compare A.exr B.exr                           error of B against the reference A (SPEC s.2)\n"
     "  devices                                       list the OpenCL devices\n"
+    "  selftest [--device SPEC]                      the stability catalogue and random scenes against the\n"
+    "                                                reference on a device (docs/NUMERICS.md)\n"
     "\n"
     "Run 'clshade COMMAND --help' for a command's options; 'clshade --version' for the version.\n";
 
@@ -135,6 +138,26 @@ const std::map<std::string, std::string> kHelp = {
      "  --json              print the figures as one JSON object\n"
      "  --error-map M.png   write each pixel's relative error (floored as above) as a colour:\n"
      "                      log10 from -8 (blue) to -2 (red); background grey, non-finite white\n"},
+    {"selftest",
+     "usage: clshade selftest [options]\n"
+     "\n"
+     "Runs the numerical-stability catalogue (docs/NUMERICS.md: grazing light, shininess to 1e6,\n"
+     "lights at the point and 1e30 away, odd normals, positions 1e7 from the origin, intensities\n"
+     "1e30, 10,000 lights, extreme texture coordinates, Cook-Torrance at its limits, denormals,\n"
+     "range windows) and random scenes on the device, each against the double reference, and\n"
+     "prints one line per case, variant and mode: its worst error, that pixel's bound, pass or\n"
+     "FAIL. Exit status 1 when any case fails.\n"
+     "\n"
+     "options:\n"
+     "  --device SPEC       OpenCL device, PLATFORM:DEVICE substrings (default: $CLSHADE_DEVICE,\n"
+     "                      else PoCL's CPU device)\n"
+     "  --precision MODE    precise (default), fast, poly-pow, schlick-pow, half-gbuffer, or all\n"
+     "  --variant V         specialised, general, or both (default)\n"
+     "  --case IDS          only these cases, comma-separated ids (1, 3b, ...; R1.. the random ones)\n"
+     "  --random N          random scenes (default 3)\n"
+     "  --seed S            their seed (default: fresh, printed)\n"
+     "  --table             print docs/NUMERICS.md's table in Markdown instead (every mode unless\n"
+     "                      --precision), then the formulations' table\n"},
     {"devices",
      "usage: clshade devices [--json]\n"
      "\n"
@@ -459,6 +482,141 @@ int cmd_devices(int argc, char** argv) {
   return 0;
 }
 
+
+std::string figure(double x) {
+  char b[32];
+  if (std::isinf(x)) return "inf";
+  std::snprintf(b, sizeof b, "%.2g", x);
+  return b;
+}
+
+int cmd_selftest(int argc, char** argv) {
+  const Args a = parse("selftest", argc, argv, {"device", "precision", "variant", "case", "random", "seed"},
+                       {"table"}, 0);
+  const bool table = a.flag("table");
+  std::vector<Precision> modes;
+  const std::string mode_arg = a.value("precision").value_or(table ? "all" : "precise");
+  if (mode_arg == "all") {
+    modes = {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow, Precision::HalfGBuffer};
+  } else {
+    Precision p = Precision::Precise;
+    if (!parse_precision(mode_arg, &p))
+      throw UsageError("selftest: --precision " + mode_arg +
+                       ": expected precise, fast, poly-pow, schlick-pow, half-gbuffer or all");
+    modes = {p};
+  }
+  const std::string variant_arg = a.value("variant").value_or("both");
+  std::vector<Variant> variants;
+  if (variant_arg == "both") variants = {Variant::General, Variant::Specialised};
+  else if (variant_arg == "general") variants = {Variant::General};
+  else if (variant_arg == "specialised") variants = {Variant::Specialised};
+  else throw UsageError("selftest: --variant " + variant_arg + ": expected specialised, general or both");
+  int random = 3;
+  if (auto v = a.value("random")) {
+    char* end = nullptr;
+    const long n = std::strtol(v->c_str(), &end, 10);
+    if (end == v->c_str() || *end != '\0' || n < 0 || n > 1000)
+      throw UsageError("selftest: --random " + *v + ": expected an integer from 0 to 1000");
+    random = int(n);
+  }
+  std::uint64_t seed = 0;
+  if (auto v = a.value("seed")) {
+    char* end = nullptr;
+    seed = std::strtoull(v->c_str(), &end, 10);
+    if (end == v->c_str() || *end != '\0' || (*v)[0] == '-')
+      throw UsageError("selftest: --seed " + *v + ": expected a non-negative integer");
+  } else {
+    std::random_device rd;
+    seed = (std::uint64_t(rd()) << 32) ^ rd();
+  }
+  std::vector<StabilityCase> cases = stability_catalogue();
+  for (auto& c : random_stability_cases(seed, random)) cases.push_back(std::move(c));
+  if (auto ids = a.value("case")) {
+    std::vector<std::string> want;
+    std::string cur;
+    for (char ch : *ids + ",") {
+      if (ch == ',') {
+        if (!cur.empty()) want.push_back(cur);
+        cur.clear();
+      } else {
+        cur += ch;
+      }
+    }
+    std::vector<StabilityCase> chosen;
+    for (const std::string& id : want) {
+      auto it = std::find_if(cases.begin(), cases.end(), [&](const StabilityCase& c) { return c.id == id; });
+      if (it == cases.end()) throw UsageError("selftest: --case " + id + ": no such case (see docs/NUMERICS.md)");
+      chosen.push_back(*it);
+    }
+    cases = std::move(chosen);
+  }
+
+  Context context(a.value("device").value_or(""));
+  const DenormalProbe probe = probe_denormals(context);
+  if (!table) {
+    std::printf("device %s (%s)\n", context.info().name.c_str(), context.info().platform.c_str());
+    std::printf("denormals: %s\n", probe.describe().c_str());
+    std::printf("random scenes: %d, --seed %llu\n", random, static_cast<unsigned long long>(seed));
+  } else {
+    std::printf("| case | what | condition number | bound |");
+    for (Precision p : modes) std::printf(" %s |", precision_name(p));
+    std::printf("\n| --- | --- | --- | --- |");
+    for (size_t i = 0; i < modes.size(); ++i) std::printf(" --- |");
+    std::printf("\n");
+  }
+  size_t failed = 0, run = 0;
+  for (const StabilityCase& c : cases) {
+    std::string row;
+    for (Precision p : modes) {
+      double max_rel = 0, worst = 0;
+      bool pass = true;
+      size_t nonfinite = 0;
+      for (Variant v : variants) {
+        const StabilityResult r = run_stability_case(context, c, v, p);
+        ++run;
+        failed += !r.pass;
+        pass = pass && r.pass;
+        max_rel = std::max(max_rel, r.max_rel);
+        worst = std::max(worst, r.worst_ratio);
+        nonfinite += r.nonfinite;
+        if (!table) {
+          std::printf("%-4s %-4s %-11s %-12s error %-8s bound %-8s (%s of it), max rel %s, %zu of %zu pixels checked%s%s\n",
+                      r.pass ? "pass" : "FAIL", c.id.c_str(), v == Variant::General ? "general" : "specialised",
+                      precision_name(p), figure(r.worst_error).c_str(), figure(r.worst_bound).c_str(),
+                      figure(r.worst_ratio).c_str(), figure(r.max_rel).c_str(), r.checked, r.pixels,
+                      r.nonfinite ? (", " + std::to_string(r.nonfinite) + " non-finite").c_str() : "",
+                      r.alpha_wrong ? (", " + std::to_string(r.alpha_wrong) + " alpha wrong").c_str() : "");
+          std::fflush(stdout);
+        }
+      }
+      char cell[96];
+      std::snprintf(cell, sizeof cell, " %s (%s)%s%s |", figure(max_rel).c_str(), figure(worst).c_str(),
+                    nonfinite ? (", " + std::to_string(nonfinite) + " non-finite").c_str() : "", pass ? "" : " FAIL");
+      row += cell;
+    }
+    if (table) {
+      char bound[160];
+      std::snprintf(bound, sizeof bound, "%.2g \\|I\\| + %.2g size%s", c.relative, c.absolute,
+                    c.absolute_pixel.empty() ? "" : " + per pixel");
+      std::printf("| %s | %s | %s | %s |%s\n", c.id.c_str(), c.name.c_str(), c.condition.c_str(), bound, row.c_str());
+      std::fflush(stdout);
+    }
+  }
+  if (table) {
+    std::printf("\n| formulation | replaces | inputs | error before | error after |\n| --- | --- | --- | --- | --- |\n");
+    for (const FormulationFigure& f : formulation_figures())
+      std::printf("| %s | `%s` | %s | %s | %s |\n", f.name.c_str(), f.naive.c_str(), f.inputs.c_str(),
+                  figure(f.before).c_str(), figure(f.after).c_str());
+    std::printf("\ndenormals: %s\n", probe.describe().c_str());
+  }
+  if (failed) {
+    std::fprintf(stderr, "clshade: selftest: %zu of %zu runs failed\n", failed, run);
+    return 1;
+  }
+  if (!table) std::printf("all %zu runs passed\n", run);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -484,6 +642,7 @@ int main(int argc, char** argv) {
     if (command == "reference") return cmd_reference(argc - 2, argv + 2);
     if (command == "compare") return cmd_compare(argc - 2, argv + 2);
     if (command == "devices") return cmd_devices(argc - 2, argv + 2);
+    if (command == "selftest") return cmd_selftest(argc - 2, argv + 2);
     std::fprintf(stderr, "clshade: unknown command '%s' (see clshade --help)\n", command.c_str());
     return 2;
   } catch (const UsageError& e) {
