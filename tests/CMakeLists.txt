@@ -48,10 +48,15 @@ set(CLSHADE_QUICK_test_cache
   "ProgramCache.OffMeansNoFiles")
 set(CLSHADE_QUICK_test_cli
   "Cli.*:-Cli.RenderEachPrecision:Cli.KernelMatchesReferenceOnGolden:Cli.RenderCullingStats:Cli.DepthGBufferRendersWithinTheKernelBound:Cli.RenderPngWithStats")
+# test_stability builds a kernel per case in the specialised variant and one per mode: the
+# quick subset keeps the host paths (the catalogue's construction, the runner on one case, the
+# denormal probe, the formulations) without the kernel builds.
+set(CLSHADE_QUICK_test_stability
+  "Stability.CatalogueCoversTheIssuesCases:Stability.ZeroBoundFails:Stability.Denormals:Stability.FormulationsBeforeAndAfter")
 # test_degenerate is one test that builds a kernel per case and mode: slow under the
 # sanitizers, no subset.
 set_tests_properties(test_degenerate PROPERTIES LABELS slow)
-foreach(name test_kernel test_frames test_precision test_cache test_cli)
+foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability)
   set_tests_properties(${name} PROPERTIES LABELS slow)
   if(CLSHADE_TEST_SUBSETS)
     add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})

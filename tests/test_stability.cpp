@@ -24,6 +24,7 @@ void print(const StabilityResult& r) {
 void check(const StabilityCase& c, Variant v, Precision p) {
   const StabilityResult r = run_stability_case(context(), c, v, p);
   print(r);
+  if (!r.judged) return;  // outside the mode's domain: printed above
   EXPECT_TRUE(r.pass) << c.id << " " << c.name << " (" << precision_name(p) << ")";
   EXPECT_EQ(r.alpha_wrong, 0u) << c.id;
   if (p != Precision::Fast) {
@@ -54,10 +55,13 @@ TEST(Stability, CataloguePrecise) {
     for (Variant v : {Variant::General, Variant::Specialised}) check(c, v, Precision::Precise);
 }
 
+// The other modes in the general variant (one kernel build per mode): the specialised variant
+// in every mode would build some 80 kernels, half an hour on a 2-core machine; the modes change
+// only the power and the build options, which test_precision checks in both variants.
 TEST(Stability, CatalogueEachMode) {
   for (const StabilityCase& c : stability_catalogue())
     for (Precision p : {Precision::Fast, Precision::PolyPow, Precision::SchlickPow, Precision::HalfGBuffer})
-      for (Variant v : {Variant::General, Variant::Specialised}) check(c, v, p);
+      check(c, Variant::General, p);
 }
 
 TEST(Stability, RandomScenes) {

@@ -146,7 +146,8 @@ const std::map<std::string, std::string> kHelp = {
      "1e30, 10,000 lights, extreme texture coordinates, Cook-Torrance at its limits, denormals,\n"
      "range windows) and random scenes on the device, each against the double reference, and\n"
      "prints one line per case, variant and mode: its worst error, that pixel's bound, pass or\n"
-     "FAIL. Exit status 1 when any case fails.\n"
+     "FAIL (n/a: outside the mode's domain, e.g. the fast mode where d^2 overflows). Exit status 1\n"
+     "when any case fails.\n"
      "\n"
      "options:\n"
      "  --device SPEC       OpenCL device, PLATFORM:DEVICE substrings (default: $CLSHADE_DEVICE,\n"
@@ -490,6 +491,16 @@ std::string figure(double x) {
   return b;
 }
 
+// A Markdown table cell: its pipes escaped.
+std::string md(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '|') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
 int cmd_selftest(int argc, char** argv) {
   const Args a = parse("selftest", argc, argv, {"device", "precision", "variant", "case", "random", "seed"},
                        {"table"}, 0);
@@ -569,19 +580,20 @@ int cmd_selftest(int argc, char** argv) {
     std::string row;
     for (Precision p : modes) {
       double max_rel = 0, worst = 0;
-      bool pass = true;
+      bool pass = true, judged = true;
       size_t nonfinite = 0;
       for (Variant v : variants) {
         const StabilityResult r = run_stability_case(context, c, v, p);
         ++run;
         failed += !r.pass;
+        judged = judged && r.judged;
         pass = pass && r.pass;
         max_rel = std::max(max_rel, r.max_rel);
         worst = std::max(worst, r.worst_ratio);
         nonfinite += r.nonfinite;
         if (!table) {
           std::printf("%-4s %-4s %-11s %-12s error %-8s bound %-8s (%s of it), max rel %s, %zu of %zu pixels checked%s%s\n",
-                      r.pass ? "pass" : "FAIL", c.id.c_str(), v == Variant::General ? "general" : "specialised",
+                      !r.judged ? "n/a " : r.pass ? "pass" : "FAIL", c.id.c_str(), v == Variant::General ? "general" : "specialised",
                       precision_name(p), figure(r.worst_error).c_str(), figure(r.worst_bound).c_str(),
                       figure(r.worst_ratio).c_str(), figure(r.max_rel).c_str(), r.checked, r.pixels,
                       r.nonfinite ? (", " + std::to_string(r.nonfinite) + " non-finite").c_str() : "",
@@ -591,21 +603,23 @@ int cmd_selftest(int argc, char** argv) {
       }
       char cell[96];
       std::snprintf(cell, sizeof cell, " %s (%s)%s%s |", figure(max_rel).c_str(), figure(worst).c_str(),
-                    nonfinite ? (", " + std::to_string(nonfinite) + " non-finite").c_str() : "", pass ? "" : " FAIL");
+                    nonfinite ? (", " + std::to_string(nonfinite) + " non-finite").c_str() : "",
+                    !judged ? " n/a" : pass ? "" : " FAIL");
       row += cell;
     }
     if (table) {
       char bound[160];
       std::snprintf(bound, sizeof bound, "%.2g \\|I\\| + %.2g size%s", c.relative, c.absolute,
                     c.absolute_pixel.empty() ? "" : " + per pixel");
-      std::printf("| %s | %s | %s | %s |%s\n", c.id.c_str(), c.name.c_str(), c.condition.c_str(), bound, row.c_str());
+      std::printf("| %s | %s | %s | %s |%s\n", c.id.c_str(), md(c.name).c_str(), md(c.condition).c_str(), bound,
+                  row.c_str());
       std::fflush(stdout);
     }
   }
   if (table) {
     std::printf("\n| formulation | replaces | inputs | error before | error after |\n| --- | --- | --- | --- | --- |\n");
     for (const FormulationFigure& f : formulation_figures())
-      std::printf("| %s | `%s` | %s | %s | %s |\n", f.name.c_str(), f.naive.c_str(), f.inputs.c_str(),
+      std::printf("| %s | `%s` | %s | %s | %s |\n", md(f.name).c_str(), md(f.naive).c_str(), md(f.inputs).c_str(),
                   figure(f.before).c_str(), figure(f.after).c_str());
     std::printf("\ndenormals: %s\n", probe.describe().c_str());
   }

@@ -204,6 +204,9 @@ std::vector<StabilityCase> distances() {
     // P at the origin and Q a float pair: Q - P = hi + lo exactly, so a light 1e-20 away is not
     // near the light-at-the-point rule (L = n) in float, which the reference's margin assumes.
     out.back().skip_near = false;
+    // d^2 = 1e40 and 1e60 overflow float: measured 49% off in the fast mode (the [0, 0, 1] light
+    // taken at full strength), outside -cl-fast-relaxed-math's finite-math assumption.
+    out.back().fast_math_domain = d < 1e19;
   }
   return out;
 }
@@ -487,6 +490,9 @@ StabilityCase denormals() {
               "denormals is exact), so nothing is skipped.",
               s, px);
   result.skip_near = false;
+  // Measured: the fast mode (-cl-fast-relaxed-math) flushes them, so a normal of length 1e-40
+  // takes no light there: outside that mode's domain.
+  result.fast_math_domain = false;
   return result;
 }
 
@@ -724,6 +730,10 @@ StabilityResult run_stability_case(Context& context, const StabilityCase& c, Var
   if (res.nonfinite == 0 && res.alpha_wrong == 0) res.worst_ratio = worst_finite;
   const double worst = res.alpha_wrong > 0 || (res.nonfinite > 0 && mb.finite) ? INFINITY : worst_finite;
   res.pass = worst <= 1.0;
+  if (precision == Precision::Fast && !c.fast_math_domain) {
+    res.judged = false;
+    res.pass = true;  // reported, not judged
+  }
   return res;
 }
 

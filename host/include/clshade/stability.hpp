@@ -38,6 +38,10 @@ struct StabilityCase {
   // directions exact in float (a light on the axis, the point at the origin), so every pixel
   // is checked.
   bool skip_near = true;
+  // False where the case's intermediates leave float's finite range (d^2 of a light 1e20 away):
+  // outside the fast mode's domain (-cl-fast-relaxed-math assumes finite values), where that
+  // mode is run and reported but not judged.
+  bool fast_math_domain = true;
 };
 
 // The named cases, deterministic (no seed).
@@ -65,12 +69,15 @@ struct StabilityResult {
   double worst_error = 0, worst_bound = 0;  // at that pixel and channel
   std::size_t pixels = 0, checked = 0, skipped = 0, nonfinite = 0, alpha_wrong = 0;
   bool pass = false;
+  bool judged = true;  // false: outside the mode's domain (StabilityCase::fast_math_domain)
 };
 
 // Shades the case with a renderer of `variant` and `precision` on `context` (image poisoned
 // with NaN first) and checks it. The half-gbuffer mode is checked against the reference on the
 // half-rounded inputs (rounded_to_half).
 StabilityResult run_stability_case(Context& context, const StabilityCase& c, Variant variant, Precision precision);
+
+// CLSHADE_STABILITY_DEBUG set: each pixel and channel over its bound is printed to stderr.
 
 // What the device does with a float32 denormal (1e-40f): kept or flushed, by a small kernel of
 // its own built without and with -cl-denorms-are-zero (clshade's kernels take no extra build
