@@ -244,6 +244,25 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
 // type, so no loop branches on it; a type the scene lacks is compiled out.
 // The point lights are all n_point of the array, or, where `indexed`, the n_point listed in
 // point_index (a tile's list, cull.cl), in the same order; the spots likewise.
+// Blocked summation. Each light's terms go into a block's partial sums (d, s below), and a
+// block's sums into the packet's totals when the next light's index in the scene's array (not
+// in a tile's list) passes a multiple of SUM_BLOCK. The plain sum of n non-negative terms can
+// lose (n - 1) u of the total, 6e-4 at 10,000 lights where a bright light comes first (the
+// stability catalogue's case 6b measured 6.3e-5 lost); blocked, at most (SUM_BLOCK - 1 + n /
+// SUM_BLOCK) u: 1.3e-5 at 10,000. Up to SUM_BLOCK lights it is the plain sum, bit for bit. The
+// blocks follow the scene's indices, so a culled tile's list, which leaves out lights whose
+// terms are exactly 0, sums each block's lights as the unculled frame does: the same bits.
+// Cost: a scalar compare per light, six additions per block.
+#ifndef SUM_BLOCK
+#define SUM_BLOCK 64
+#endif
+#define SUM_FLUSH()                           \
+  do {                                        \
+    *diffuse = v3_add(*diffuse, d);           \
+    *specular = v3_add(*specular, s);         \
+    d = s = v3s(0.0f, 0.0f, 0.0f);            \
+  } while (0)
+
 inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
                                        int n_point, __global const int* restrict point_index, bool indexed,
                                        __global const float* restrict directional_lights,
@@ -259,28 +278,52 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
   if (n_point > 0) {
     Toward w_next;
     floatN f_next = toward_light(POINT_AT(0), P, sf->n, &w_next, ROBUST, lo, hi);
-    for (int i = 0; i < n_point; ++i) {
-      __global const float* l = POINT_AT(i);
-      const Toward w = w_next;
-      const floatN f = f_next;
-      f_next = toward_light(POINT_AT(min(i + 1, n_point - 1)), P, sf->n, &w_next, ROBUST, lo, hi);
-      add_light(sf, &w, f, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+    vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
+    // Blocks of the scene's indices: [i, end) are the listed lights of one block. A tile's list
+    // finds each block's end by a scalar scan; the whole array's blocks are SUM_BLOCK long.
+    for (int i = 0; i < n_point;) {
+      int end = min(i + SUM_BLOCK, n_point);
+      if (indexed) {
+        const int block = point_index[i] / SUM_BLOCK;
+        end = i + 1;
+        while (end < n_point && point_index[end] / SUM_BLOCK == block) ++end;
+      }
+      for (; i < end; ++i) {
+        __global const float* l = POINT_AT(i);
+        const Toward w = w_next;
+        const floatN f = f_next;
+        f_next = toward_light(POINT_AT(min(i + 1, n_point - 1)), P, sf->n, &w_next, ROBUST, lo, hi);
+        add_light(sf, &w, f, l[6], l[7], l[8], &d, &s, MODEL, S);
+      }
+      SUM_FLUSH();
     }
   }
 #undef POINT_AT
 #endif
 #if HAS_DIRECTIONAL
-  for (int i = 0; i < n_directional; ++i) {
-    __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
-    Toward w;
-    w.D = v3s(l[0], l[1], l[2]);
-    w.d = w.inv = (floatN)(1.0f);
-    add_light(sf, &w, (floatN)(1.0f), l[3], l[4], l[5], diffuse, specular, MODEL, S);
+  if (n_directional > 0) {
+    vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
+    for (int i = 0; i < n_directional; ++i) {
+      if (i > 0 && i % SUM_BLOCK == 0) SUM_FLUSH();
+      __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
+      Toward w;
+      w.D = v3s(l[0], l[1], l[2]);
+      w.d = w.inv = (floatN)(1.0f);
+      add_light(sf, &w, (floatN)(1.0f), l[3], l[4], l[5], &d, &s, MODEL, S);
+    }
+    SUM_FLUSH();
   }
 #endif
 #if HAS_SPOT
+  vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
+  int block = n_spot > 0 ? (spot_indexed ? spot_index[0] : 0) / SUM_BLOCK : 0;
   for (int i = 0; i < n_spot; ++i) {
-    __global const float* l = spot_lights + (spot_indexed ? spot_index[i] : i) * SPOT_STRIDE;
+    const int k = spot_indexed ? spot_index[i] : i;
+    if (k / SUM_BLOCK != block) {
+      SUM_FLUSH();
+      block = k / SUM_BLOCK;
+    }
+    __global const float* l = spot_lights + k * SPOT_STRIDE;
     Toward w;
     const floatN f = toward_light(l, P, sf->n, &w, ROBUST, lo, hi);
     const vec3N L = v3_scale(w.D, w.inv);
@@ -289,10 +332,12 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
     const vec3N LD = v3_add(L, v3s(l[16], l[17], l[18]));
     const floatN t = 0.5f * v3_dot(LD, LD);
     const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[20])), t <= l[19]);
-    add_light(sf, &w, f * cone, l[6], l[7], l[8], diffuse, specular, MODEL, S);
+    add_light(sf, &w, f * cone, l[6], l[7], l[8], &d, &s, MODEL, S);
   }
+  if (n_spot > 0) SUM_FLUSH();
 #endif
 }
+#undef SUM_FLUSH
 
 __kernel void shade(const int n_pixels,
                     __global const gplane* restrict px, __global const gplane* restrict py,

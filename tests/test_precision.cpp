@@ -30,27 +30,21 @@
 namespace clshade::test {
 namespace {
 
+// The bounds argued above, as the library states them (precision_bound, clshade/stability.hpp:
+// one definition, also used by `clshade selftest`).
 struct ModeBound {
   Precision precision;
   double relative, absolute, per_light;
 };
-
-const ModeBound kModes[] = {
-    {Precision::Precise, kRelative, kAbsolute, 0},
-    {Precision::Fast, 2e-4, 1e-5, 0},
-    {Precision::PolyPow, kRelative, kAbsolute, 1e-5},
-    {Precision::SchlickPow, kRelative, kAbsolute, 0.21},
-    // Against the reference on the same half-rounded inputs (rounded_to_half): the precise bound.
-    {Precision::HalfGBuffer, kRelative, kAbsolute, 0},
-};
-
-double specular_sum(const Scene& s) {
-  double ks = 0, ip = 0;
-  for (const Material& m : s.materials)
-    for (double v : m.ks) ks = std::max(ks, v);
-  for (const Light& l : s.lights) ip += std::max({l.intensity[0], l.intensity[1], l.intensity[2]});
-  return ks * ip;
+ModeBound mode_bound(Precision p) {
+  const PrecisionBound b = precision_bound(p);
+  return {p, b.relative, b.absolute, b.per_light};
 }
+const ModeBound kModes[] = {mode_bound(Precision::Precise), mode_bound(Precision::Fast),
+                            mode_bound(Precision::PolyPow), mode_bound(Precision::SchlickPow),
+                            // Against the reference on the same half-rounded inputs
+                            // (rounded_to_half): the precise bound.
+                            mode_bound(Precision::HalfGBuffer)};
 
 TEST(Precision, NamesRoundTrip) {
   for (const ModeBound& m : kModes) {

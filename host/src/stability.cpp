@@ -301,15 +301,20 @@ std::vector<StabilityCase> intensities() {
                        "to its own lights' size).",
                        s, px));
   }
-  // The plain float sum over lights: each addition rounds by up to u of the partial sum, so n
-  // terms can lose (n - 1) u of the total (Higham, Accuracy and Stability, s.4.2): 6e-4 at
-  // n = 10,000, when a bright light comes first and the others are each below u of it.
-  const double sum_bound = kRel + 10000 * kU;
+  // The sum over lights: each addition rounds by up to u of the partial sum, so a plain sum of
+  // n terms can lose (n - 1) u of the total (Higham, Accuracy and Stability, s.4.2): 6e-4 at
+  // n = 10,000, when a bright light comes first and the others are each below u of it. The
+  // kernels sum in blocks of 64 lights of the scene's array (shade.cl, SUM_BLOCK), which bounds
+  // the loss by (63 + n / 64) u: 220 u = 1.3e-5 at n = 10,000. Measured before the blocks:
+  // 6.3e-5 lost in case 6b, 9.9e-6 in 6c.
+  constexpr int kSumBlock = 64;
+  const double sum_bound = kRel + (kSumBlock - 1 + 10000.0 / kSumBlock + 1) * kU;
   const char* sum_argument =
-      "A sum of non-negative terms has condition number 1; the kernel's plain float sum adds each light with one "
-      "rounding of the partial sum, so n terms can lose up to (n - 1) u of the total (Higham s.4.2): 6e-4 at "
-      "n = 10,000, reached when a bright light comes first and each later one is below u of it. The bound is the "
-      "stated one plus that: 2e-5 + 1e4 u relative. The case measures how much is lost (docs/NUMERICS.md).";
+      "A sum of non-negative terms has condition number 1; a plain float sum of n terms can lose up to (n - 1) u "
+      "of the total (Higham s.4.2): 6e-4 at n = 10,000, reached when a bright light comes first and each later one "
+      "is below u of it (measured 6.3e-5 before the kernels summed in blocks). The kernels sum blocks of 64 lights "
+      "and then the blocks: at most (63 + n / 64) u, 220 u = 1.3e-5 at n = 10,000. The bound is the stated one plus "
+      "that: 2e-5 + 220 u relative.";
   {
     Scene s = base_scene({0.3, 0.4, 5});
     s.ambient = {0, 0, 0};
@@ -325,7 +330,7 @@ std::vector<StabilityCase> intensities() {
     for (int m = 0; m < 2; ++m)
       for (int i = 0; i < 17; ++i) px.add({0.05 * i - 0.4, 0.02 * i, 0}, {0.01 * i, -0.005 * i, 1}, m);
     StabilityCase c = make("6b", 6, "10,000 lights: one of 1 first, then 9,999 of 1e-8 (each below u of it)",
-                           "1; the plain sum's error up to (n - 1) u = 6e-4", sum_argument, s, px);
+                           "1; the blocked sum's error up to (63 + n / 64) u = 1.3e-5", sum_argument, s, px);
     c.relative = sum_bound;
     out.push_back(std::move(c));
   }
@@ -344,7 +349,7 @@ std::vector<StabilityCase> intensities() {
     for (int m = 0; m < 2; ++m)
       for (int i = 0; i < 17; ++i) px.add({0.05 * i - 0.4, 0.02 * i, 0}, {0.01 * i, -0.005 * i, 1}, m);
     StabilityCase c = make("6c", 6, "10,000 lights of intensity 1e-8 .. 1 (log-uniform), in random order",
-                           "1; the plain sum's error up to (n - 1) u = 6e-4", sum_argument, s, px);
+                           "1; the blocked sum's error up to (63 + n / 64) u = 1.3e-5", sum_argument, s, px);
     c.relative = sum_bound;
     out.push_back(std::move(c));
   }
