@@ -18,6 +18,7 @@ clshade_test(test_texture test_texture.cpp)
 clshade_test(test_kernel test_kernel.cpp)
 clshade_test(test_cli test_cli.cpp)
 clshade_test(test_frames test_frames.cpp)
+clshade_test(test_slices test_slices.cpp)
 clshade_test(test_precision test_precision.cpp)
 clshade_test(test_degenerate test_degenerate.cpp)
 

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdlib>
 
+#include <unistd.h>
+
 #include "kernel_source.hpp"
 
 namespace clshade {
@@ -81,6 +83,31 @@ bool matches(const DeviceInfo& di, const std::string& spec) {
 
 }  // namespace
 
+std::size_t host_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 0;
+  return std::size_t(pages) * std::size_t(page);
+}
+
+void Context::init_limits(const ContextOptions& o) {
+  auto lowered = [](std::size_t device, std::size_t option) { return option > 0 ? std::min(device, option) : device; };
+  DeviceLimits& l = limits_;
+  const auto alloc = clshade::info<CL_DEVICE_MAX_MEM_ALLOC_SIZE, cl_ulong>(device_, "clGetDeviceInfo(CL_DEVICE_MAX_MEM_ALLOC_SIZE)");
+  l.max_alloc_bytes = lowered(std::size_t(alloc), o.max_alloc_bytes);
+  l.max_launch_pixels = lowered(kMaxLaunchPixels, o.max_launch_pixels);
+  const std::size_t host = host_memory_bytes();
+  l.max_host_bytes = host > 0 ? lowered(host, o.max_host_bytes) : o.max_host_bytes;
+  l.max_work_group_size =
+      clshade::info<CL_DEVICE_MAX_WORK_GROUP_SIZE, size_t>(device_, "clGetDeviceInfo(CL_DEVICE_MAX_WORK_GROUP_SIZE)");
+  l.local_mem_bytes = std::size_t(
+      clshade::info<CL_DEVICE_LOCAL_MEM_SIZE, cl_ulong>(device_, "clGetDeviceInfo(CL_DEVICE_LOCAL_MEM_SIZE)"));
+  l.constant_bytes = std::size_t(clshade::info<CL_DEVICE_MAX_CONSTANT_BUFFER_SIZE, cl_ulong>(
+      device_, "clGetDeviceInfo(CL_DEVICE_MAX_CONSTANT_BUFFER_SIZE)"));
+  l.base_align_bytes = std::max<std::size_t>(
+      1, clshade::info<CL_DEVICE_MEM_BASE_ADDR_ALIGN, cl_uint>(device_, "clGetDeviceInfo(CL_DEVICE_MEM_BASE_ADDR_ALIGN)") / 8);
+  l.fp64 = clshade::info<CL_DEVICE_DOUBLE_FP_CONFIG, cl_device_fp_config>(device_, "clGetDeviceInfo(CL_DEVICE_DOUBLE_FP_CONFIG)") != 0;
+}
+
 std::vector<DeviceInfo> list_devices() {
   std::vector<DeviceInfo> out;
   for (const auto& p : platforms())
@@ -91,7 +118,7 @@ std::vector<DeviceInfo> list_devices() {
   return out;
 }
 
-Context::Context(const std::string& spec_arg) {
+Context::Context(const std::string& spec_arg, const ContextOptions& options) {
   std::string spec = spec_arg;
   if (spec.empty()) {
     if (const char* env = std::getenv("CLSHADE_DEVICE")) spec = env;
@@ -137,13 +164,15 @@ Context::Context(const std::string& spec_arg) {
   check(err, "clCreateContext");
   queue_ = cl::CommandQueue(context_, device_, CL_QUEUE_PROFILING_ENABLE, &err);
   check(err, "clCreateCommandQueue");
+  init_limits(options);
 }
 
-Context::Context(cl::Context context, cl::Device device, cl::CommandQueue queue)
+Context::Context(cl::Context context, cl::Device device, cl::CommandQueue queue, const ContextOptions& options)
     : context_(std::move(context)), device_(std::move(device)), queue_(std::move(queue)) {
   cl_platform_id pid = nullptr;
   check(device_.getInfo(CL_DEVICE_PLATFORM, &pid), "clGetDeviceInfo(CL_DEVICE_PLATFORM)");
   info_ = describe(cl::Platform(pid, true), device_);
+  init_limits(options);
 }
 
 cl::Program Context::program(const std::string& options, double* build_ms, ProgramSource* source) {

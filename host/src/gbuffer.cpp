@@ -4,16 +4,26 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <vector>
 
+#include "clshade/context.hpp"
+#include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 
 namespace clshade {
 
 void GBuffer::resize(int w, int h) {
+  // Refused before anything is allocated (or changed) where the planes would not fit the host's
+  // memory: 10 float planes and the material plane, 44 bytes a pixel.
+  const std::size_t n = std::size_t(w > 0 ? w : 0) * std::size_t(h > 0 ? h : 0);
+  const std::size_t host = host_memory_bytes(), need = n * (10 * sizeof(float) + sizeof(int32_t));
+  if (host > 0 && need > host)
+    throw InputError("", "gbuffer",
+                     "a " + std::to_string(w) + " x " + std::to_string(h) + " G-buffer needs " + std::to_string(need) +
+                         " bytes of host memory, more than the host's " + std::to_string(host));
   width = w;
   height = h;
-  std::size_t n = pixels();
   for (std::vector<float>* plane : {&px, &py, &pz, &nx, &ny, &nz, &u0, &v0, &u1, &v1}) plane->assign(n, 0.0f);
   material.assign(n, 0);
   depth.clear();  // absent unless a depth file or positions_from_depth() puts it there

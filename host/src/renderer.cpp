@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <numeric>
 #include <bit>
 #include <cfloat>
 #include <cmath>
@@ -116,6 +117,7 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
         "CL_QUEUE_PROPERTIES; clshade orders its uploads, launches and read-backs by the queue and needs an "
         "in-order queue (make the Context with a queue created without that property)");
   validate_scene(scene);
+  check_lights(scene.lights);
   const char* host_buffers = std::getenv("CLSHADE_HOST_BUFFERS");
   in_place_ = context.is_cpu() && !(host_buffers && std::string(host_buffers) == "copy");
   stats_.device = context.info().platform + ": " + context.info().name;
@@ -174,6 +176,22 @@ void Renderer::use_config(const KernelConfig& config) {
   size_t max_group = 0;
   check(kernel.getWorkGroupInfo(context_.device(), CL_KERNEL_WORK_GROUP_SIZE, &max_group),
         "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
+  // Device limits, checked rather than assumed: the group sizes are the smaller of the host's
+  // choice, the kernel's CL_KERNEL_WORK_GROUP_SIZE and the device's CL_DEVICE_MAX_WORK_GROUP_SIZE;
+  // the kernels declare no __local or __constant memory, but a compiler may still take local
+  // memory for a kernel (CL_KERNEL_LOCAL_MEM_SIZE), which must fit the device's.
+  const DeviceLimits& lim = context_.limits();
+  max_group = std::min(max_group, lim.max_work_group_size);
+  cull_group = std::max<size_t>(1, std::min(cull_group, lim.max_work_group_size));
+  for (const auto& [k, name] : {std::pair{&kernel, "shade"}, {&tile_bounds, "tile_bounds"}, {&tile_lights, "tile_lights"}}) {
+    cl_ulong local = 0;
+    check(k->getWorkGroupInfo(context_.device(), CL_KERNEL_LOCAL_MEM_SIZE, &local),
+          "clGetKernelWorkGroupInfo(CL_KERNEL_LOCAL_MEM_SIZE)");
+    if (local > lim.local_mem_bytes)
+      throw Error(std::string("kernel ") + name + " needs " + std::to_string(local) +
+                  " bytes of local memory, more than the device's CL_DEVICE_LOCAL_MEM_SIZE of " +
+                  std::to_string(lim.local_mem_bytes));
+  }
   // Nothing has changed yet: a failure above leaves the renderer as it was.
   kernel_ = kernel;
   tile_bounds_ = tile_bounds;
@@ -183,6 +201,10 @@ void Renderer::use_config(const KernelConfig& config) {
   work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 32 : 64, max_group));
   launched_ = false;
   stats_.lanes = config_.lanes;
+  stats_.work_group_size = work_group_size_;
+  stats_.max_alloc_bytes = lim.max_alloc_bytes;
+  stats_.max_launch_pixels = lim.max_launch_pixels;
+  stats_.fp64 = lim.fp64;
   stats_.build_options = options;
   stats_.build_ms = build_ms;
   stats_.program_source = source == Context::ProgramSource::Built    ? "built"
@@ -209,8 +231,36 @@ void Renderer::adopt_config(const Scene& scene) {
   }
 }
 
+// The scene's arrays are buffers: each must fit the device's largest allocation. Checked before
+// anything changes. The lights' message names the count and the most the device holds.
+void Renderer::check_lights(const std::vector<Light>& lights) const {
+  size_t point = 0, directional = 0, spot = 0;
+  for (const Light& l : lights)
+    ++(l.type == LightType::Directional                   ? directional
+       : l.type == LightType::Point || l.cutoff_deg == 180 ? point
+                                                          : spot);
+  const size_t max_alloc = context_.limits().max_alloc_bytes;
+  auto fits = [&](size_t count, size_t stride, const char* what) {
+    const size_t each = stride * sizeof(float);
+    if (count * each > max_alloc)
+      throw Error(std::to_string(count) + " " + what + " need " + std::to_string(count * each) +
+                  " bytes, more than the device's largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " +
+                  std::to_string(max_alloc) + " bytes: at most " + std::to_string(max_alloc / each) + " per launch");
+  };
+  fits(point, kPointStride, "point lights");
+  fits(directional, kDirectionalStride, "directional lights");
+  fits(spot, kSpotStride, "spot lights");
+  // The culling planes hold both, padded to 16 each: 4 floats a point light, 9 a spot.
+  const size_t planes = ((point + 15) / 16 * 16 * 4 + (spot + 15) / 16 * 16 * 9) * sizeof(float);
+  if (planes > max_alloc)
+    throw Error(std::to_string(point) + " point lights and " + std::to_string(spot) + " spots need " +
+                std::to_string(planes) + " bytes of culling planes, more than the device's largest allocation "
+                "(CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " + std::to_string(max_alloc) + " bytes");
+}
+
 void Renderer::update(const Scene& scene) {
   validate_scene(scene);
+  check_lights(scene.lights);
   adopt_config(scene);
   scene_.materials = scene.materials;
   upload_lights(scene.lights);
@@ -232,6 +282,7 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
   Scene s = scene_;
   s.lights = lights;
   detail::check_fields(s, s.source);
+  check_lights(lights);
   const std::vector<int> old_cases = config_.case_of;
   adopt_config(s);
   upload_lights(lights);
@@ -347,7 +398,13 @@ void Renderer::set_frame_constants(const Scene& scene) {
 // into the array's buffer, made again, twice as large or as needed, if it is too small.
 void Renderer::write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what) {
   if (array.capacity < bytes || array.buffer() == nullptr) {
-    const std::size_t capacity = std::max({bytes, min_bytes, 2 * array.capacity});
+    // Grown geometrically, but within the device's largest allocation.
+    const std::size_t max_alloc = context_.limits().max_alloc_bytes;
+    if (bytes > max_alloc)
+      throw Error(std::string(what) + ": " + std::to_string(bytes) +
+                  " bytes, more than the device's largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " +
+                  std::to_string(max_alloc) + " bytes");
+    const std::size_t capacity = std::max(bytes, std::min({std::max(min_bytes, 2 * array.capacity), max_alloc}));
     cl_int err = CL_SUCCESS;
     cl::Buffer b(context_.context(), CL_MEM_READ_ONLY, capacity, nullptr, &err);
     check(err, what);
@@ -490,11 +547,14 @@ Image Renderer::shade(const GBuffer& gbuffer) {
   return image;
 }
 
-// Plane k of a host G-buffer (10: material, 11: the image) as a device buffer. In place: a
-// CL_MEM_USE_HOST_PTR buffer over the caller's memory, made again when its address or size
-// changes. Otherwise a device buffer, made again when a larger one is needed.
-const cl::Buffer& Renderer::host_plane(int k, const void* ptr, std::size_t bytes, cl_mem_flags access) {
-  HostPlane& p = host_planes_[size_t(k)];
+// Plane k of a host G-buffer (10: material, 11: the image) of slice `slice` as a device buffer.
+// In place: a CL_MEM_USE_HOST_PTR buffer over the caller's memory (the slice's rows of it), made
+// again when its address or size changes. Otherwise a device buffer, made again when a larger
+// one is needed (the copied path uses slice 0's for every slice).
+const cl::Buffer& Renderer::host_plane(std::size_t slice, int k, const void* ptr, std::size_t bytes,
+                                       cl_mem_flags access) {
+  if (host_planes_.size() <= slice) host_planes_.resize(slice + 1);
+  HostPlane& p = host_planes_[slice][size_t(k)];
   const bool keep = in_place_ ? p.ptr == ptr && p.bytes == bytes : p.bytes >= bytes;
   if (keep && p.buffer() != nullptr) return p.buffer;
   cl_int err = CL_SUCCESS;
@@ -509,6 +569,38 @@ const cl::Buffer& Renderer::host_plane(int k, const void* ptr, std::size_t bytes
   return p.buffer;
 }
 
+// Rows per launch of a width x height frame: all of them where the frame fits one launch's
+// pixels (ContextOptions::max_launch_pixels, at most kMaxLaunchPixels), the device's largest
+// allocation for the image's 16 bytes a pixel where the renderer makes the frame's buffers
+// (`own_buffers`), and for the culling lists of its tiles; else the most rows that fit, a
+// multiple of `quantum` (itself a multiple of the culling tile's 16 rows).
+int Renderer::slice_rows(int width, int height, std::size_t quantum, bool own_buffers) const {
+  const DeviceLimits& lim = context_.limits();
+  const size_t w = size_t(width);
+  size_t pixels = std::min(lim.max_launch_pixels, kMaxLaunchPixels);
+  if (own_buffers) pixels = std::min(pixels, lim.max_alloc_bytes / (4 * sizeof(float)));
+  size_t rows = pixels / w;
+  size_t band_bytes = 0;  // the culling buffers of one band of kCullTile rows
+  if (will_cull()) {
+    const size_t band_tiles = (w - 1) / kCullTile + 1;
+    const size_t per_tile = std::max(size_t((n_point_ > 0) + (n_spot_ > 0)) * kMaxTileLights * sizeof(cl_int),
+                                     6 * sizeof(cl_float));
+    band_bytes = band_tiles * per_tile;
+    rows = std::min(rows, lim.max_alloc_bytes / band_bytes * size_t(kCullTile));
+  }
+  if (rows >= size_t(height)) return height;
+  rows = rows / quantum * quantum;
+  if (rows == 0)
+    throw Error("a frame " + std::to_string(width) + " pixels wide cannot be sliced: its smallest slice of " +
+                std::to_string(quantum) + " rows has " + std::to_string(quantum * w) + " pixels (a launch takes " +
+                std::to_string(lim.max_launch_pixels) + ") and needs " +
+                std::to_string(quantum * w * (own_buffers ? 16 : 0)) + " bytes of image and " +
+                std::to_string(quantum / kCullTile * band_bytes) +
+                " of culling lists per buffer (CL_DEVICE_MAX_MEM_ALLOC_SIZE " + std::to_string(lim.max_alloc_bytes) +
+                ")");
+  return int(rows);
+}
+
 void Renderer::shade(const GBuffer& g, Image& image) {
   collect();
   const size_t n = g.pixels();
@@ -517,7 +609,24 @@ void Renderer::shade(const GBuffer& g, Image& image) {
     if (p->size() != n) throw InputError("", "gbuffer", "a plane does not hold width * height values");
   if (g.material.size() != n) throw InputError("", "gbuffer", "the material plane does not hold width * height values");
   if (n == 0) throw InputError("", "gbuffer", "an empty G-buffer (width and height must be at least 1)");
-  if (n > size_t(INT32_MAX) - 64) throw InputError("", "gbuffer", "more than 2^31 pixels");
+  const bool half = config_.precision == Precision::HalfGBuffer;
+  // The host memory the frame needs, checked before anything is allocated: its planes (the
+  // caller's), its image and, in the half-gbuffer mode, the half planes.
+  {
+    const size_t limit = context_.limits().max_host_bytes;
+    const size_t gbuffer_bytes = n * (10 * sizeof(float) + sizeof(int32_t) + g.depth.size() / n * sizeof(float));
+    const size_t image_bytes = n * 4 * sizeof(float), half_bytes = half ? n * 10 * sizeof(std::uint16_t) : 0;
+    const size_t need = gbuffer_bytes + image_bytes + half_bytes;
+    if (limit > 0 && need > limit)
+      throw InputError("", "gbuffer",
+                       "a " + std::to_string(g.width) + " x " + std::to_string(g.height) + " frame needs " +
+                           std::to_string(need) + " bytes of host memory (G-buffer " + std::to_string(gbuffer_bytes) +
+                           ", image " + std::to_string(image_bytes) +
+                           (half ? ", half planes " + std::to_string(half_bytes) : std::string()) +
+                           "), more than the host's " + std::to_string(limit));
+  }
+  const int rows = slice_rows(g.width, g.height, kCullTile, true);
+  const size_t slices = (size_t(g.height) + size_t(rows) - 1) / size_t(rows);
   if (image.width != g.width || image.height != g.height || image.rgba.size() != n * 4) {
     image.width = g.width;
     image.height = g.height;
@@ -527,7 +636,6 @@ void Renderer::shade(const GBuffer& g, Image& image) {
   const cl::CommandQueue& q = context_.queue();
   // The half-gbuffer mode: the float planes rounded to half into the renderer's own staging,
   // kept from frame to frame (used in place on a CPU device like the caller's planes).
-  const bool half = config_.precision == Precision::HalfGBuffer;
   if (half)
     for (int k = 0; k < 10; ++k) {
       std::vector<std::uint16_t>& h = half_planes_[size_t(k)];
@@ -535,39 +643,57 @@ void Renderer::shade(const GBuffer& g, Image& image) {
       const std::vector<float>& f = *planes[k];
       for (size_t i = 0; i < n; ++i) h[i] = float_to_half(f[i]);
     }
-  cl::Buffer in[11];
-  for (int k = 0; k < 11; ++k) {
-    const void* data = k == 10 ? static_cast<const void*>(g.material.data())
-                       : half  ? static_cast<const void*>(half_planes_[size_t(k)].data())
-                               : static_cast<const void*>(planes[k]->data());
-    const size_t bytes = n * (k == 10 ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float));
-    in[k] = host_plane(k, data, bytes, CL_MEM_READ_ONLY);
-    // The caller's memory may hold a new frame. In place this write's source is the buffer's own
-    // host memory: OpenCL's way to say the host changed it (a no-op on PoCL's CPU device, which
-    // uses that memory itself). Otherwise it is the copy to the device.
-    check(q.enqueueWriteBuffer(in[k], CL_FALSE, 0, bytes, data), "clEnqueueWriteBuffer(G-buffer plane)");
-  }
-  const size_t out_bytes = n * 4 * sizeof(float);
-  const cl::Buffer& out = host_plane(11, image.rgba.data(), out_bytes, CL_MEM_WRITE_ONLY);
-
+  if (host_planes_.size() < (in_place_ ? slices : 1)) host_planes_.resize(in_place_ ? slices : 1);
+  const size_t w = size_t(g.width);
+  cl::Event image_read;  // the copied path's last read of the image
   try {
-    Slot& slot = launch(g.width, g.height, in, out, nullptr, true);
+    Slot& slot = begin_frame(rows, slices);
+    for (size_t s = 0; s < slices; ++s) {
+      const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
+      const size_t first = row0 * w, m = h * w;
+      const size_t slot_index = in_place_ ? s : 0;
+      cl::Buffer in[11];
+      for (int k = 0; k < 11; ++k) {
+        const size_t value = k == 10 ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float);
+        const char* base = k == 10 ? reinterpret_cast<const char*>(g.material.data())
+                           : half  ? reinterpret_cast<const char*>(half_planes_[size_t(k)].data())
+                                   : reinterpret_cast<const char*>(planes[k]->data());
+        const void* data = base + first * value;
+        const size_t bytes = m * value;
+        in[k] = host_plane(slot_index, k, data, bytes, CL_MEM_READ_ONLY);
+        // The caller's memory may hold a new frame. In place this write's source is the buffer's
+        // own host memory: OpenCL's way to say the host changed it (a no-op on PoCL's CPU device,
+        // which uses that memory itself). Otherwise it is the copy of the slice to the device.
+        check(q.enqueueWriteBuffer(in[k], CL_FALSE, 0, bytes, data), "clEnqueueWriteBuffer(G-buffer plane)");
+      }
+      float* out_data = image.rgba.data() + first * 4;
+      const cl::Buffer& out = host_plane(slot_index, 11, out_data, m * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
+      launch_slice(slot, g.width, int(h), in, out, nullptr);
+      // Copied: the slice's rows back before the next slice's kernel writes the buffer (the
+      // queue is in order).
+      if (!in_place_)
+        check(q.enqueueReadBuffer(out, CL_FALSE, 0, m * 4 * sizeof(float), out_data, nullptr, &image_read),
+              "clEnqueueReadBuffer(image)");
+    }
+    end_frame(slot, n, true);
     wait_read(slot);
+    wait_for(image_read, "clEnqueueReadBuffer(image)");
   } catch (...) {
-    // The writes above may still read the caller's memory: not after this returns.
+    // The writes above may still read the caller's memory, and reads write it: not after this returns.
     context_.queue().finish();
     throw;
   }
   if (in_place_) {
     // Mapping a CL_MEM_USE_HOST_PTR buffer makes the host memory current: no copy on PoCL.
-    cl_int err = CL_SUCCESS;
-    cl::Event unmapped;
-    void* p = q.enqueueMapBuffer(out, CL_TRUE, CL_MAP_READ, 0, out_bytes, nullptr, nullptr, &err);
-    check(err, "clEnqueueMapBuffer(image)");
-    check(q.enqueueUnmapMemObject(out, p, nullptr, &unmapped), "clEnqueueUnmapMemObject(image)");
-    wait_for(unmapped, "clEnqueueUnmapMemObject(image)");
-  } else {
-    check(q.enqueueReadBuffer(out, CL_TRUE, 0, out_bytes, image.rgba.data()), "clEnqueueReadBuffer(image)");
+    for (size_t s = 0; s < slices; ++s) {
+      const HostPlane& p = host_planes_[s][11];
+      cl_int err = CL_SUCCESS;
+      cl::Event unmapped;
+      void* mapped = q.enqueueMapBuffer(p.buffer, CL_TRUE, CL_MAP_READ, 0, p.bytes, nullptr, nullptr, &err);
+      check(err, "clEnqueueMapBuffer(image)");
+      check(q.enqueueUnmapMemObject(p.buffer, mapped, nullptr, &unmapped), "clEnqueueUnmapMemObject(image)");
+      wait_for(unmapped, "clEnqueueUnmapMemObject(image)");
+    }
   }
   collect();
 }
@@ -575,7 +701,6 @@ void Renderer::shade(const GBuffer& g, Image& image) {
 void Renderer::check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const {
   if (g.width <= 0 || g.height <= 0) throw InputError("", "gbuffer", "width and height must be at least 1");
   const size_t n = size_t(g.width) * size_t(g.height);
-  if (n > size_t(INT32_MAX) - 64) throw InputError("", "gbuffer", "more than 2^31 pixels");
   const bool own_uv1 = g.u1() != nullptr && g.v1() != nullptr;
   const cl::Buffer list[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
                                own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
@@ -602,47 +727,100 @@ void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba) {
   collect();
   cl::Buffer planes[11];
   check_device_gbuffer(g, rgba, planes);
-  wait_read(launch(g.width, g.height, planes, rgba, nullptr, true));
+  wait_read(launch_device(g, planes, rgba, nullptr, true));
   collect();
 }
 
 cl::Event Renderer::enqueue(const DeviceGBuffer& g, const cl::Buffer& rgba, const std::vector<cl::Event>& wait) {
   cl::Buffer planes[11];
   check_device_gbuffer(g, rgba, planes);
-  return launch(g.width, g.height, planes, rgba, &wait, false).kernel;
+  return launch_device(g, planes, rgba, &wait, false).kernel;
 }
 
-Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba,
-                                 const std::vector<cl::Event>* wait, bool sync) {
-  const size_t n = size_t(width) * size_t(height);
-  // A full ring: the oldest frame's counters are read (and kept for collect()) first.
+// A frame of the caller's device buffers: one launch where it fits, else slices over
+// sub-buffers whose origins (row0 * width * bytes a value, for 2-, 4- and 16-byte values) are
+// multiples of CL_DEVICE_MEM_BASE_ADDR_ALIGN, as clCreateSubBuffer requires.
+Renderer::Slot& Renderer::launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba,
+                                        const std::vector<cl::Event>* wait, bool sync) {
+  const size_t w = size_t(g.width), n = w * size_t(g.height);
+  const size_t value_bytes = config_.precision == Precision::HalfGBuffer ? 2 : 4;
+  const size_t align = context_.limits().base_align_bytes;
+  size_t quantum = kCullTile;
+  for (size_t v : {value_bytes, sizeof(cl_int), 4 * sizeof(float)}) quantum = std::lcm(quantum, align / std::gcd(align, w * v));
+  const int rows = slice_rows(g.width, g.height, quantum, false);
+  const size_t slices = (size_t(g.height) + size_t(rows) - 1) / size_t(rows);
+  Slot& slot = begin_frame(rows, slices);
+  if (slices == 1) {
+    launch_slice(slot, g.width, g.height, planes, rgba, wait);
+  } else {
+    for (size_t s = 0; s < slices; ++s) {
+      const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
+      cl::Buffer sub[11], out;
+      auto region = [&](const cl::Buffer& parent, size_t value, const char* what) {
+        const cl_buffer_region r{row0 * w * value, h * w * value};
+        cl_int err = CL_SUCCESS;
+        cl::Buffer whole = parent;
+        cl::Buffer b = whole.createSubBuffer(0, CL_BUFFER_CREATE_TYPE_REGION, &r, &err);
+        check(err, what);
+        ++stats_.buffers_created;
+        return b;
+      };
+      for (int k = 0; k < 11; ++k)
+        sub[k] = region(planes[k], k == 10 ? sizeof(cl_int) : value_bytes, "clCreateSubBuffer(G-buffer plane)");
+      out = region(rgba, 4 * sizeof(float), "clCreateSubBuffer(image)");
+      launch_slice(slot, g.width, int(h), sub, out, s == 0 ? wait : nullptr);
+    }
+  }
+  end_frame(slot, n, sync);
+  return slot;
+}
+
+// A frame's first step: its slot (a full ring's oldest frame folded first), its counters zeroed
+// (every slice adds to them) and the statistics that launch_slice() adds to.
+Renderer::Slot& Renderer::begin_frame(int rows, std::size_t slices) {
   Slot& slot = (*slots_)[launched_frames_ % kFramesInFlight];
   if (launched_frames_ - collected_frames_ == kFramesInFlight) fold(slot);
-
-  const cl::CommandQueue& q = context_.queue();
   const cl_int zero = 0;
-  check(q.enqueueFillBuffer(slot.counters, zero, 0, sizeof(slot.lines)), "clEnqueueFillBuffer(counters)");
+  check(context_.queue().enqueueFillBuffer(slot.counters, zero, 0, sizeof(slot.lines)), "clEnqueueFillBuffer(counters)");
+  const bool cull = will_cull();
+  stats_.culled = cull;
+  stats_.tiles = 0;
+  stats_.tile_capacity = cull ? std::min<size_t>(size_t(n_point_), kMaxTileLights) : 0;
+  stats_.spot_tile_capacity = cull ? std::min<size_t>(size_t(n_spot_), kMaxTileLights) : 0;
+  stats_.slices = slices;
+  stats_.slice_rows = rows;
+  slot.cull = slot.cull_end = cl::Event();
+  slot.kernels.clear();
+  slot.n_point = n_point_;
+  slot.n_spot = n_spot_;
+  slot.start = std::chrono::steady_clock::now();
+  return slot;
+}
+
+// One launch over `rows` rows (the planes and image given from the slice's first row): the
+// culling kernels where the frame is culled, then the shading kernel. Slices are whole bands
+// of culling tiles (but for the last), so each slice's tiles are the frame's.
+void Renderer::launch_slice(Slot& slot, int width, int rows, const cl::Buffer* planes, const cl::Buffer& rgba,
+                            const std::vector<cl::Event>* wait) {
+  const size_t n = size_t(width) * size_t(rows);
+  const cl::CommandQueue& q = context_.queue();
 
   // Light culling: per tile, the box of its positions, then the point lights and spots that
   // reach it (kernels/cull.cl), both on the device ahead of the shading kernel in the in-order
   // queue.
-  const bool cull = culling_ && any_reach_ && n_point_ + n_spot_ > 0;
-  const size_t tiles = size_t((width - 1) / kCullTile + 1) * size_t((height - 1) / kCullTile + 1);
-  const size_t cap_point = std::min<size_t>(size_t(n_point_), kMaxTileLights);
-  const size_t cap_spot = std::min<size_t>(size_t(n_spot_), kMaxTileLights);
+  const bool cull = stats_.culled;
+  const size_t tiles = size_t((width - 1) / kCullTile + 1) * size_t((rows - 1) / kCullTile + 1);
+  const size_t cap_point = stats_.tile_capacity, cap_spot = stats_.spot_tile_capacity;
   const size_t list_ints = tiles * ((n_point_ > 0 ? kMaxTileLights : 0) + (n_spot_ > 0 ? kMaxTileLights : 0));
-  stats_.culled = cull;
-  stats_.tiles = cull ? tiles : 0;
-  stats_.tile_capacity = cull ? cap_point : 0;
-  stats_.spot_tile_capacity = cull ? cap_spot : 0;
+  if (cull) stats_.tiles += tiles;
   const std::vector<cl::Event>* shade_wait = wait && !wait->empty() ? wait : nullptr;
-  slot.cull = slot.cull_end = cl::Event();
-  slot.n_point = n_point_;
-  slot.n_spot = n_spot_;
   if (cull) {
     cl_int err = CL_SUCCESS;
+    // Grown geometrically, but never past the device's largest allocation (slice_rows() keeps
+    // a slice's lists within it).
+    const size_t max_alloc = context_.limits().max_alloc_bytes;
     if (tile_box_tiles_ < tiles) {
-      const size_t grown = std::max(tiles, 2 * tile_box_tiles_);
+      const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, max_alloc / (6 * sizeof(cl_float))));
       tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 6 * sizeof(cl_float), nullptr, &err);
       check(err, "clCreateBuffer(tile boxes)");
       tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 2 * sizeof(cl_int), nullptr, &err);
@@ -651,7 +829,7 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
       stats_.buffers_created += 2;
     }
     if (tile_list_ints_ < list_ints) {
-      const size_t grown = std::max(list_ints, 2 * tile_list_ints_);
+      const size_t grown = std::max(list_ints, std::min(2 * tile_list_ints_, max_alloc / sizeof(cl_int)));
       tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
       check(err, "clCreateBuffer(tile lists)");
       tile_list_ints_ = grown;
@@ -660,15 +838,16 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
     cl_uint b = 0;
     auto barg = [&](const auto& value) { check(tile_bounds_.setArg(b++, value), "clSetKernelArg(tile_bounds)"); };
     barg(cl_int(width));
-    barg(cl_int(height));
+    barg(cl_int(rows));
     for (int k = 0; k < 6; ++k) barg(planes[k]);
     barg(tile_box_);
     // Groups of 64 tiles, set (as for the shading kernel) rather than left to a runtime that
     // may put thousands of work-items' private arrays on one thread's stack; the global size
     // is padded and the extra items return.
     const size_t cull_global = (tiles + cull_group_ - 1) / cull_group_ * cull_group_;
+    cl::Event bounds, lists;
     check(q.enqueueNDRangeKernel(tile_bounds_, cl::NullRange, cl::NDRange(cull_global), cl::NDRange(cull_group_),
-                                 shade_wait, &slot.cull),
+                                 shade_wait, &bounds),
           "clEnqueueNDRangeKernel(tile_bounds)");
     cl_uint c = 0;
     auto carg = [&](const auto& value) { check(tile_lights_.setArg(c++, value), "clSetKernelArg(tile_lights)"); };
@@ -683,8 +862,10 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
     carg(tile_lists_);
     carg(slot.counters);
     check(q.enqueueNDRangeKernel(tile_lights_, cl::NullRange, cl::NDRange(cull_global), cl::NDRange(cull_group_),
-                                 nullptr, &slot.cull_end),
+                                 nullptr, &lists),
           "clEnqueueNDRangeKernel(tile_lights)");
+    if (slot.cull() == nullptr) slot.cull = bounds;
+    slot.cull_end = lists;
     shade_wait = nullptr;  // the in-order queue runs the shading after both
   }
 
@@ -725,18 +906,22 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
   const size_t local = std::min(work_group_size_, packets);
   const size_t global = (packets + local - 1) / local * local;
-  slot.start = std::chrono::steady_clock::now();
-  cl::Event kernel, read;
+  cl::Event kernel;
   check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local), shade_wait, &kernel),
         "clEnqueueNDRangeKernel(shade)");
-  // Non-blocking: the counts land in the slot, which lives on the heap until the destructor has
-  // waited for this read.
-  const cl_int read_err =
-      q.enqueueReadBuffer(slot.counters, CL_FALSE, 0, sizeof(slot.lines), slot.lines, nullptr, &read);
+  slot.kernels.push_back(kernel);
   slot.kernel = kernel;
+}
+
+// A frame's last step: the counters read back (non-blocking, into the slot, which lives on the
+// heap until the destructor has waited for this read) and the frame counted as launched.
+void Renderer::end_frame(Slot& slot, std::size_t pixels, bool sync) {
+  cl::Event read;
+  const cl_int read_err =
+      context_.queue().enqueueReadBuffer(slot.counters, CL_FALSE, 0, sizeof(slot.lines), slot.lines, nullptr, &read);
   slot.read = read;
   slot.frame = size_t(++launched_frames_);
-  slot.pixels = n;
+  slot.pixels = pixels;
   slot.materials = stats_.materials;
   slot.first = !launched_;
   slot.sync = sync;
@@ -745,13 +930,12 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
   launched_ = true;
   stats_.frames = slot.frame;
   if (read_err != CL_SUCCESS) {
-    // The kernel was enqueued: wait for it so that the slot can be taken again.
-    kernel.wait();
+    // The kernels were enqueued: wait for them so that the slot can be taken again.
+    for (const cl::Event& k : slot.kernels) k.wait();
     slot.pending = false;
     ++collected_frames_;
     check(read_err, "clEnqueueReadBuffer(counters)");
   }
-  return slot;
 }
 
 // Waits for a frame's kernel and counters. A frame that failed on the device is collected (it
@@ -759,7 +943,7 @@ Renderer::Slot& Renderer::launch(int width, int height, const cl::Buffer* planes
 void Renderer::wait_read(Slot& slot) {
   if (slot.waited) return;
   try {
-    wait_for(slot.kernel, "clEnqueueNDRangeKernel(shade)");
+    for (const cl::Event& k : slot.kernels) wait_for(k, "clEnqueueNDRangeKernel(shade)");
     wait_for(slot.read, "clEnqueueReadBuffer(counters)");
   } catch (...) {
     slot.pending = false;
@@ -785,10 +969,11 @@ void Renderer::fold(Slot& slot) {
   stats_.background_pixels = size_t(slot.counts[0]);
   cl_ulong queued = 0, t0 = 0, t1 = 0;
   stats_.kernel_ms = 0;
-  const cl::Event& k = slot.kernel;
-  const bool profiled = k.getProfilingInfo(CL_PROFILING_COMMAND_QUEUED, &queued) == CL_SUCCESS &&
-                        k.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0) == CL_SUCCESS &&
-                        k.getProfilingInfo(CL_PROFILING_COMMAND_END, &t1) == CL_SUCCESS;
+  // From the first slice's kernel to the last one's.
+  const cl::Event& k0 = slot.kernels.front();
+  const bool profiled = k0.getProfilingInfo(CL_PROFILING_COMMAND_QUEUED, &queued) == CL_SUCCESS &&
+                        k0.getProfilingInfo(CL_PROFILING_COMMAND_START, &t0) == CL_SUCCESS &&
+                        slot.kernel.getProfilingInfo(CL_PROFILING_COMMAND_END, &t1) == CL_SUCCESS;
   // With culling, from the start of its first kernel: the frame's device time is all three.
   cl_ulong c0 = 0;
   if (profiled && slot.cull() != nullptr && slot.cull.getProfilingInfo(CL_PROFILING_COMMAND_START, &c0) == CL_SUCCESS)

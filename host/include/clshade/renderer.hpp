@@ -72,6 +72,16 @@ struct FrameStats {
   std::size_t surface_tiles = 0, tile_lights_min = 0, tile_lights_max = 0;
   double tile_lights_mean = 0, culled_share = 0;
   double cull_ms = 0;  // building the boxes and lists on the device (profiling events; else 0)
+  // Slicing (docs/ROBUSTNESS.md): the last frame was shaded in `slices` launches of `slice_rows`
+  // rows (the last one may be shorter); 1 and the frame's height where it fit one launch. The
+  // counters above (pixels, background pixels, tiles, the tile statistics) are the frame's, summed
+  // over its slices; kernel_ms runs from the first slice's first kernel to the last one's end.
+  std::size_t slices = 0;
+  int slice_rows = 0;
+  // The device's limits the renderer works within (Context::limits(), options applied).
+  std::size_t max_alloc_bytes = 0, max_launch_pixels = 0;
+  std::size_t work_group_size = 0;  // work-items per group of the shading kernel
+  bool fp64 = false;                // the device has double precision (the kernels need none)
   // The scene's reaches: point and spot lights with a range, or with a finite reach from the
   // light cutoff's budget (set_light_cutoff), and the shortest and longest reach among them.
   std::size_t lights_with_reach = 0;
@@ -167,6 +177,15 @@ class Renderer {
   // made once (again only when a larger G-buffer comes) and written each frame. Throws
   // InputError if a surface pixel's material index is out of range. First collects the frames
   // that enqueue() left outstanding, so it throws their errors (collect()) before shading.
+  //
+  // Frames of any size the host holds: a frame whose image would exceed the device's largest
+  // allocation, or whose pixels exceed a launch's (Context::limits()), is shaded in slices of
+  // whole rows, a multiple of the culling tile's 16 rows: the same image, bit for bit. In place,
+  // each slice has its own buffers over the planes at its row (kept from frame to frame like the
+  // whole planes'); copied, one set of slice-sized device buffers takes each slice in turn. A
+  // frame whose G-buffer, image (and half planes) need more than the host's memory
+  // (DeviceLimits::max_host_bytes) throws InputError (key "gbuffer") naming the bytes, before
+  // anything is allocated or enqueued.
   Image shade(const GBuffer& gbuffer);
   // The same into `image` (resized if its size differs): a caller that shades many frames
   // keeps one image, and tests poison it before the launch.
@@ -175,6 +194,9 @@ class Renderer {
   // Device buffers in and out, no copy: `rgba` must hold width * height float4 (RGBA). Waits
   // for the kernel to finish. Throws InputError if a surface pixel's material index is out of
   // range (the pixel is shaded with material 0 meanwhile). Collects outstanding frames first.
+  // A frame beyond a launch's pixels is shaded in slices over sub-buffers of the caller's
+  // (clCreateSubBuffer, made per frame and counted in buffers_created), whose heights are
+  // multiples of 16 rows that also put each slice's origin on CL_DEVICE_MEM_BASE_ADDR_ALIGN.
   void shade(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba);
 
   // --- Asynchronous frames ---------------------------------------------------------------------
@@ -200,7 +222,9 @@ class Renderer {
   //  - A command that fails on the device (a negative execution status) throws CLError from the
   //    call that waits for it: collect(), shade(), enqueue() reusing its slot, or update() /
   //    set_lights() waiting for an upload's staging memory.
-  // Returns the event of the kernel; waiting for it does not collect the statistics.
+  // Returns the event of the kernel (of the last slice's, for a sliced frame: the queue is in
+  // order, so the whole of `rgba` is written when it completes); waiting for it does not collect
+  // the statistics.
   cl::Event enqueue(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, const std::vector<cl::Event>& wait = {});
   // Waits for every outstanding frame, folds their counters into stats() (pixels, background,
   // kernel time: the latest frame's) and throws as said above. Returns stats().
@@ -230,7 +254,8 @@ class Renderer {
     cl::Buffer counters;
     cl_int lines[kCounterLines * kCounterStride] = {};
     cl_int counts[2] = {0, 0};  // background pixels, bad material indices: the lines summed
-    cl::Event kernel, read;
+    cl::Event kernel, read;             // the last slice's kernel; the counters' read-back
+    std::vector<cl::Event> kernels;     // every slice's kernel, first to last
     cl::Event cull;      // the first culling kernel where the frame was culled: kernel_ms starts there
     cl::Event cull_end;  // the last culling kernel
     int n_point = 0, n_spot = 0;  // the frame's light counts, for the tile statistics
@@ -260,10 +285,17 @@ class Renderer {
   void upload_cull_planes();  // after the lights, materials and textures are in
   void set_frame_constants(const Scene& scene);
   void write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what);
-  const cl::Buffer& host_plane(int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
+  const cl::Buffer& host_plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
   void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const;
-  Slot& launch(int width, int height, const cl::Buffer* planes, const cl::Buffer& rgba,
-               const std::vector<cl::Event>* wait, bool sync);
+  void check_lights(const std::vector<Light>& lights) const;  // against the device's largest allocation
+  bool will_cull() const { return culling_ && any_reach_ && n_point_ + n_spot_ > 0; }
+  int slice_rows(int width, int height, std::size_t quantum, bool own_buffers) const;
+  Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba,
+                      const std::vector<cl::Event>* wait, bool sync);
+  Slot& begin_frame(int rows, std::size_t slices);
+  void launch_slice(Slot& slot, int width, int rows, const cl::Buffer* planes, const cl::Buffer& rgba,
+                    const std::vector<cl::Event>* wait);
+  void end_frame(Slot& slot, std::size_t pixels, bool sync);
   void wait_read(Slot& slot);
   void fold(Slot& slot);
   void wait_all() noexcept;
@@ -297,7 +329,8 @@ class Renderer {
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
 
-  std::array<HostPlane, 12> host_planes_;  // 10 float planes, material, image
+  // Per slice (one for an unsliced frame, and on the copied path): 10 float planes, material, image.
+  std::vector<std::array<HostPlane, 12>> host_planes_;
   std::array<std::vector<std::uint16_t>, 10> half_planes_;  // the half-gbuffer mode's planes
   std::unique_ptr<std::array<Slot, kFramesInFlight>> slots_;  // on the heap: reads land there
   unsigned long long launched_frames_ = 0, collected_frames_ = 0;
