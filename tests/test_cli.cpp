@@ -194,7 +194,7 @@ TEST_F(Cli, RenderPngWithStats) {
   const clshade::ImageD img = clshade::read_image(out);
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 480);
-  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "variant", "constant shininess", "program", "first launch", "kernel time"})
+  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "variant", "constant shininess", "program", "first launch", "kernel time", "device limits", "fp64"})
     EXPECT_NE(r.out.find(word), std::string::npos) << "no \"" << word << "\" in\n" << r.out;
   EXPECT_NE(r.out.find("307200"), std::string::npos) << r.out;
   // Nothing but the image in the folder: no temporary left behind.

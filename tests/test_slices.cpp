@@ -252,6 +252,23 @@ TEST(Slices, LightsBeyondTheAllocationLimitRefused) {
   EXPECT_NO_THROW(renderer.shade(g));
 }
 
+// A scene array beyond the largest allocation (a texture's texels here): an Error naming the
+// buffer, its bytes and the limit.
+TEST(Slices, TexelsBeyondTheAllocationLimitRefused) {
+  Random r("SlicesTexels");
+  Scene s = culled_scene(r, 2);
+  s.textures[0] = random_texture(r, 64, 64);  // 65536 bytes of float4 texels
+  Context small = limited({.max_alloc_bytes = 16384});
+  try {
+    Renderer renderer(small, s);
+    FAIL() << "65536 bytes of texels fit 16384";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("texels"), std::string::npos) << m;
+    EXPECT_NE(m.find("CL_DEVICE_MAX_MEM_ALLOC_SIZE) of 16384"), std::string::npos) << m;
+  }
+}
+
 // A frame so wide that its smallest slice (16 rows) exceeds a launch's pixels: an Error that
 // names the slice's pixels and the limit.
 TEST(Slices, TooWideToSliceRefused) {

@@ -318,6 +318,11 @@ int cmd_render(int argc, char** argv) {
               {"tile_lights_max", s.tile_lights_max},
               {"culled_share", s.culled_share},
               {"cull_ms", s.cull_ms},
+              {"slices", s.slices},
+              {"slice_rows", s.slice_rows},
+              {"max_alloc_bytes", s.max_alloc_bytes},
+              {"work_group_size", s.work_group_size},
+              {"fp64", s.fp64},
               {"lights_with_reach", s.lights_with_reach},
               {"reach_min", s.reach_min},
               {"reach_max", s.reach_max},
@@ -335,6 +340,9 @@ int cmd_render(int argc, char** argv) {
     std::printf("lights             %zu\n", s.lights);
     std::printf("materials          %zu\n", s.materials);
     std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
+    std::printf("device limits      largest allocation %zu bytes, %zu work-items per group, fp64 %s\n",
+                s.max_alloc_bytes, s.work_group_size, s.fp64 ? "yes" : "no (not needed)");
+    if (s.slices > 1) std::printf("slices             %zu of %d rows\n", s.slices, s.slice_rows);
     std::printf("%s", renderer.config().describe().c_str());
     std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",
                 s.program_source.c_str(), s.build_ms, s.first_launch_ms);
