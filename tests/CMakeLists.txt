@@ -64,3 +64,9 @@ foreach(name test_kernel test_frames test_precision test_cache test_cli test_sta
     set_tests_properties(${name}_quick PROPERTIES LABELS quick)
   endif()
 endforeach()
+
+# Minutes each on a 2-core machine (README): ctest -j2 starts the longest first, so that two
+# kernel compilations (one thread each in PoCL's LLVM) overlap instead of one waiting at the end.
+set_tests_properties(test_kernel PROPERTIES COST 600)
+set_tests_properties(test_stability PROPERTIES COST 330)
+set_tests_properties(test_precision test_degenerate test_frames test_cli PROPERTIES COST 120)
