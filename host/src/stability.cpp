@@ -370,7 +370,7 @@ StabilityCase textures() {
       t.filter = f;
       t.wrap = w;
       t.flip_y = s.textures.size() % 2 == 0;
-      t.texels.resize(8 * 4 * 4);
+      t.texels.resize(std::size_t{8} * 4 * 4);
       for (double& v : t.texels) v = r.uniform(0.05, 1);
       s.textures.push_back(t);
     }
@@ -464,7 +464,7 @@ StabilityCase denormals() {
   t.height = 4;
   t.filter = Filter::Linear;
   t.wrap = Wrap::Mirror;
-  t.texels.assign(4 * 4 * 4, 0.5);
+  t.texels.assign(std::size_t{4} * 4 * 4, 0.5);
   for (std::size_t i = 0; i < t.texels.size(); i += 5) t.texels[i] = 1e-40;
   s.textures.push_back(t);
   Material a = material(SpecularModel::Phong, 20);
@@ -649,8 +649,7 @@ PrecisionBound precision_bound(Precision p) {
     case Precision::Fast: return {2e-4, 1e-5, 0, false};
     case Precision::PolyPow: return {kRel, kAbs, 1e-5, true};
     case Precision::SchlickPow: return {kRel, kAbs, 0.21, true};
-    case Precision::HalfGBuffer: return {kRel, kAbs, 0, true};
-    default: return {kRel, kAbs, 0, true};
+    default: return {kRel, kAbs, 0, true};  // precise, and half-gbuffer against half-rounded inputs
   }
 }
 
