@@ -54,10 +54,14 @@ set(CLSHADE_QUICK_test_cli
 # denormal probe, the formulations) without the kernel builds.
 set(CLSHADE_QUICK_test_stability
   "Stability.CatalogueCoversTheIssuesCases:Stability.ZeroBoundFails:Stability.Denormals:Stability.FormulationsBeforeAndAfter")
+# test_slices: the refusals and limits, and one sliced host frame against one launch (the
+# slicing path); the device, half and copied frames are left out (240 s under ASan in full).
+set(CLSHADE_QUICK_test_slices
+  "Slices.HostFrameSameBytesAsOneLaunch:Slices.TooLargeForHostRefusedBeforeAllocating:Slices.GBufferLargerThanHostRefused:Slices.LightsBeyondTheAllocationLimitRefused:Slices.TexelsBeyondTheAllocationLimitRefused:Slices.TooWideToSliceRefused:Slices.LimitsCheckedAndReported")
 # test_degenerate is one test that builds a kernel per case and mode: slow under the
 # sanitizers, no subset.
 set_tests_properties(test_degenerate PROPERTIES LABELS slow)
-foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability)
+foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability test_slices)
   set_tests_properties(${name} PROPERTIES LABELS slow)
   if(CLSHADE_TEST_SUBSETS)
     add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})
