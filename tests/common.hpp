@@ -44,6 +44,22 @@ inline Context& context() {
   return c;
 }
 
+// A device image of `pixels` RGBA floats filled with NaN, so that a pixel the kernel misses
+// shows; and its contents read back.
+inline cl::Buffer poisoned_output(size_t pixels) {
+  cl_int err = CL_SUCCESS;
+  cl::Buffer out(context().context(), CL_MEM_READ_WRITE, pixels * 16, nullptr, &err);
+  EXPECT_EQ(err, CL_SUCCESS);
+  const cl_float nan = NAN;
+  EXPECT_EQ(context().queue().enqueueFillBuffer(out, nan, 0, pixels * 16), CL_SUCCESS);
+  return out;
+}
+inline std::vector<float> read_back(const cl::Buffer& out, size_t pixels) {
+  std::vector<float> v(pixels * 4);
+  EXPECT_EQ(context().queue().enqueueReadBuffer(out, CL_TRUE, 0, v.size() * 4, v.data()), CL_SUCCESS);
+  return v;
+}
+
 // A host G-buffer copied into device buffers, as a caller that rasterises on the device holds it.
 inline DeviceGBuffer upload_gbuffer(const GBuffer& g) {
   const cl::Context& ctx = context().context();

@@ -76,21 +76,6 @@ struct DeviceCopy {
   }
 };
 
-cl::Buffer poisoned_output(size_t pixels) {
-  cl_int err = CL_SUCCESS;
-  cl::Buffer out(context().context(), CL_MEM_READ_WRITE, pixels * 16, nullptr, &err);
-  EXPECT_EQ(err, CL_SUCCESS);
-  const cl_float nan = NAN;
-  EXPECT_EQ(context().queue().enqueueFillBuffer(out, nan, 0, pixels * 16), CL_SUCCESS);
-  return out;
-}
-
-std::vector<float> read_back(const cl::Buffer& out, size_t pixels) {
-  std::vector<float> v(pixels * 4);
-  EXPECT_EQ(context().queue().enqueueReadBuffer(out, CL_TRUE, 0, v.size() * 4, v.data()), CL_SUCCESS);
-  return v;
-}
-
 size_t background_count(const GBuffer& g) {
   size_t n = 0;
   for (size_t i = 0; i < g.pixels(); ++i) n += is_background(g, i);

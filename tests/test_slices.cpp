@@ -59,21 +59,6 @@ void expect_same_counters(const FrameStats& sliced, const FrameStats& whole, con
   EXPECT_EQ(sliced.culled_share, whole.culled_share) << what;
 }
 
-std::vector<float> read_back(const cl::Buffer& out, size_t pixels) {
-  std::vector<float> v(pixels * 4);
-  EXPECT_EQ(context().queue().enqueueReadBuffer(out, CL_TRUE, 0, v.size() * 4, v.data()), CL_SUCCESS);
-  return v;
-}
-
-cl::Buffer poisoned_output(size_t pixels) {
-  cl_int err = CL_SUCCESS;
-  cl::Buffer out(context().context(), CL_MEM_READ_WRITE, pixels * 16, nullptr, &err);
-  EXPECT_EQ(err, CL_SUCCESS);
-  const cl_float nan = NAN;
-  EXPECT_EQ(context().queue().enqueueFillBuffer(out, nan, 0, pixels * 16), CL_SUCCESS);
-  return out;
-}
-
 // A 100 x 70 frame in slices of 16 rows (16, 16, 16, 16, 6), by the launch's pixel limit and by
 // the allocation limit (the image's 16 bytes a pixel, and the culling lists of a band of tiles),
 // in place and copied, culling on and off, frame after frame: the bytes of one launch.
