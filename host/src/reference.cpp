@@ -357,6 +357,31 @@ Incidence incidence(const Light& light, V3 P, V3 n) {
 }
 
 
+// How much a highlight that depends on H = (L + V) / |L + V| changes per radian that H turns, as
+// a share of the highlight: H is ill-conditioned where L and V nearly oppose (back faces, double
+// grazing; a front face lit from the front has |L + V| >= n.L + n.V). Float32's rounding of L and
+// V, a few u each, turns H by a few u / |L + V|, which the highlight's sharpness amplifies:
+// Blinn-Phong's c^s (c = n.H = cos theta) changes by s tan(theta) of itself per radian; Beckmann's
+// exp(-tan^2 theta / m^2) / cos^4 theta by 2 tan(theta) / (m^2 cos^2 theta) + 4 tan(theta).
+// The caller adds an eighth of this, times the highlight, to the pixel's term size: the test
+// rule's absolute coefficient (1e-6, some 17 u) then allows H about 2 u / |L + V| of rounding
+// (L and V rounded about once each after their normalisation, then summed). Measured: the
+// stability catalogue's random scene R2 (seed 17072336804443302973, half-gbuffer inputs) has a
+// Blinn-Phong pixel at |L + V| = 1.2e-3, s = 6, whose highlight was 1e-4 off: 0.4 u / |L + V|.
+// (Weighing this as a "likely error" among the jumps, as was done before, let that pixel fail.)
+double halfway_sensitivity(const Material& m, V3 n, V3 L, V3 V) {
+  if (m.specular != SpecularModel::BlinnPhong && m.specular != SpecularModel::CookTorrance) return 0;
+  const double lv = length(L + V);
+  if (!(lv > 0)) return 0;  // L + V = 0: a jump (discontinuity_jump), S = 0
+  const double c = dot(n, (1.0 / lv) * (L + V));
+  if (!(c > 0)) return 0;  // S = 0 where n.H <= 0
+  const double tan_theta = std::sqrt(std::max(1.0 - c * c, 0.0)) / c;
+  const double rel = m.specular == SpecularModel::BlinnPhong
+                         ? m.shininess * tan_theta
+                         : 2.0 * tan_theta / (std::max(m.roughness * m.roughness, 1e-300) * c * c) + 4.0 * tan_theta;
+  return rel / lv;  // per radian, over |L + V|
+}
+
 // How much this light's term could jump if float32 inputs put the pixel on the other side of a
 // discontinuity of the model within `margin` (see ReferenceOptions): 0 where it is not near one.
 // The caller flags the pixel only where the jump is not negligible against the pixel's value,
@@ -384,26 +409,10 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
   if (in.factor == 0) return 0;  // unlit by this light (outside its cone: checked above)
   double jump = 0;
   if (std::fabs(dot(n, in.L)) < margin) jump = std::max(jump, in.factor * ip * spec);  // S = 0 at n.L <= 0
-  // H undefined at L + V = 0, and ill-conditioned near it: float32's rounding of L and V (6e-8)
-  // turns H by 6e-8 / |L + V|, which s (or 2 / m^2) amplifies. Front-facing pixels lit from the
-  // front have |L + V| >= n.L + n.V; only back faces and double grazing come near.
-  // The highlight's relative error is then about s_eff theta 6e-8 / |L + V|, with theta the angle
-  // between n and H and s_eff the exponent's sharpness (s, or 2 / m^2 for Beckmann). That
-  // error, times the highlight, counts with the jumps against the pixel's value.
+  // H undefined at L + V = 0: S jumps to 0 there. Near it H is ill-conditioned, which is not a
+  // jump but a larger error: halfway_sensitivity() adds it to the pixel's term size instead.
   if (m.specular == SpecularModel::BlinnPhong || m.specular == SpecularModel::CookTorrance) {
-    const double lv = length(in.L + V);
-    if (lv < margin) {
-      jump = std::max(jump, in.factor * ip * spec);
-    } else {
-      const V3 H = (1.0 / lv) * (in.L + V);
-      const double theta = std::acos(std::clamp(dot(n, H), -1.0, 1.0));
-      const double sharpness = m.specular == SpecularModel::BlinnPhong
-                                   ? m.shininess
-                                   : 2.0 / std::max(m.roughness * m.roughness, 1e-300);
-      // The likely error, not a jump: weighted 1/10 so that it flags the pixel where it passes
-      // 1e-5 of the pixel's value, half the tests' relative bound (2e-5).
-      jump += 0.1 * sharpness * theta * 6e-8 / lv * in.factor * ip * spec;
-    }
+    if (length(in.L + V) < margin) jump = std::max(jump, in.factor * ip * spec);
   }
   if (m.specular == SpecularModel::CookTorrance && std::fabs(dot(n, V)) < margin)
     jump = std::max(jump, in.factor * ip * spec);  // D F G / (4 n.V) does not go to 0 as n.V -> 0
@@ -492,7 +501,8 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
       const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
       const V3 Ip = v3(light.intensity);
       I = I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
-      if (options.term_size) size = size + in.factor * (Ip * (kd * T + ks + ks * S));
+      if (options.term_size)
+        size = size + in.factor * (Ip * (kd * T + ks + (1.0 + halfway_sensitivity(m, n, in.L, V) / 8.0) * (ks * S)));
     }
     px[0] = I.x, px[1] = I.y, px[2] = I.z;
     if (options.term_size) {

@@ -18,8 +18,10 @@ struct ReferenceOptions {
   double margin = 1e-4;
   // When set, each pixel gets 3 values (R, G, B): the sum of its terms' sizes without their
   // cosines, Ia ka T + sum over lights of a Ip (kd T + ks (1 + S)) (a the light's attenuation,
-  // window and cone; S at most 1 for Phong and Blinn-Phong, Cook-Torrance's own): what a float
-  // evaluation's absolute error is relative to, pixel by pixel (tests/common.hpp's bound).
+  // window and cone; S at most 1 for Phong and Blinn-Phong, Cook-Torrance's own), the highlights
+  // of Blinn-Phong and Cook-Torrance weighted up by their halfway vector's conditioning where L
+  // and V nearly oppose (reference.cpp, halfway_sensitivity): what a float evaluation's absolute
+  // error is relative to, pixel by pixel (tests/common.hpp's bound).
   std::vector<double>* term_size = nullptr;
   // When set, each pixel gets the largest change its value could make across the
   // discontinuities within `margin` (0 where there are none): with near_discontinuity's flag,
