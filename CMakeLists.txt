@@ -51,20 +51,17 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 set(CLSHADE_GENERATED_INCLUDE ${PROJECT_BINARY_DIR}/generated/include)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${CLSHADE_GENERATED_INCLUDE}/clshade/version.hpp @ONLY)
 
-# Kernels: the .cl files are embedded as strings at build time; no file lookup at run time.
-set(CLSHADE_KERNELS
-  kernels/packet.cl
-  kernels/numerics.cl
-  kernels/texture.cl
-  kernels/brdf.cl
-  kernels/shade.cl
-  kernels/cull.cl)
+# Kernels: the .cl files are embedded as one string at build time, their #include lines resolved
+# (cmake/embed_kernels.cmake); no file lookup at run time. CLSHADE_KERNEL_ROOTS hold the
+# __kernel functions and include the rest; kernels/layout.h is also the host's (renderer.cpp).
+set(CLSHADE_KERNEL_ROOTS shade.cl cull.cl)
+file(GLOB CLSHADE_KERNEL_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cl ${PROJECT_SOURCE_DIR}/kernels/*.h)
 set(EMBEDDED_CPP ${PROJECT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(
   OUTPUT ${EMBEDDED_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${EMBEDDED_CPP} -DSRC_DIR=${PROJECT_SOURCE_DIR}
-          "-DFILES=${CLSHADE_KERNELS}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
-  DEPENDS ${CLSHADE_KERNELS} cmake/embed_kernels.cmake
+          "-DROOTS=${CLSHADE_KERNEL_ROOTS}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${CLSHADE_KERNEL_FILES} cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
@@ -99,6 +96,8 @@ clshade_library(clshade clshade
   host/src/renderer.cpp
   ${EMBEDDED_CPP})
 target_link_libraries(clshade PUBLIC OpenCL::OpenCL)
+# kernels/layout.h, the scene arrays' records, is the host's as well; not installed.
+target_include_directories(clshade PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 
 # Files: scenes (JSON), textures, G-buffer EXRs, output images. OpenImageIO and nlohmann_json are
 # private (no public header names them); a static build still needs them at the consumer's link.

@@ -1,10 +1,9 @@
 // brdf.cl: SPEC s.1's specular terms S for one light, given unit n, L, V (and H = (L + V) / |L + V|
 // where used). Each returns S before the "zero where n.L <= 0" rule, which the caller applies.
 
-#define SPEC_NONE 0
-#define SPEC_PHONG 1
-#define SPEC_BLINN_PHONG 2
-#define SPEC_COOK_TORRANCE 3
+#include "layout.h"  // the model ids, SPEC_
+#include "packet.cl"
+#include "numerics.cl"
 
 // 1 - a.b for unit a, b, as |a - b|^2 / 2: no cancellation where a.b is close to 1, which is
 // where a highlight's x^s is decided (see pow_one_minus). Clamped to [0, 1]: a.b <= 0 gives 1.

@@ -16,30 +16,57 @@
 // budget's reach adds less than the budget at each pixel: the image moves by at most the
 // number of such lights left out times the budget.
 //
+#include "layout.h"  // CULL_TILE, the culling planes, the counter lines
+#include "packet.cl"  // gplane, GLOAD1, GAT, FINITE1
+#include "gbuffer.cl"  // the input layouts
+
 // Both kernels run one work-item per tile: a few thousand per frame; on a CPU their loops are
 // scalar, and they cost a fraction of one light's pass over the frame.
 
 __kernel void tile_bounds(const int width, const int height, __global const gplane* restrict px,
                           __global const gplane* restrict py, __global const gplane* restrict pz,
                           __global const gplane* restrict nx, __global const gplane* restrict ny,
-                          __global const gplane* restrict nz, __global float* restrict bounds) {
+                          __global const gplane* restrict nz, __global float* restrict bounds,
+                          const float4 eye_hi, const float4 eye_lo, const float16 recon_hi, const float16 recon_lo,
+                          const int row0, const int frame_height) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
   const size_t item = get_global_id(0);
   if (item >= (size_t)tiles_x * (size_t)tiles_y) return;
   const int tile = (int)item;
   const int x0 = (tile % tiles_x) * CULL_TILE, y0 = (tile / tiles_x) * CULL_TILE;
   const int x1 = min(x0 + CULL_TILE, width), y1 = min(y0 + CULL_TILE, height);
+  CHANNELS_OF(py, pz);
+  CHANNELS_OF(ny, nz);
   // FLT_MAX rather than infinities: the fast mode's finite-math-only may assume no infinity.
   float3 lo = (float3)(FLT_MAX), hi = (float3)(-FLT_MAX);
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
       const size_t i = (size_t)y * (size_t)width + (size_t)x;
-      const float3 p = (float3)(GLOAD1(i, px), GLOAD1(i, py), GLOAD1(i, pz));
-      const float3 n = (float3)(GLOAD1(i, nx), GLOAD1(i, ny), GLOAD1(i, nz));
+#if POSITION_FROM == 0
+      const float3 p = (float3)(GLOAD1(GAT(i), px), GLOAD1(GAT(i), py), GLOAD1(GAT(i), pz));
+      const bool depth_bg = false;
+#else
+      // Position from depth: the shading kernel's operations, one pixel at a time (gbuffer.cl).
+      float rh[16], rl[16];
+      vstore16(recon_hi, 0, rh);
+      vstore16(recon_lo, 0, rl);
+      const float z = GLOAD1(GAT(i), px);
+      float3 p;
+      DEPTH_POSITION(float, z, (float)x, (float)(y + row0), (float)width, (float)frame_height, rh, rl, eye_hi, eye_lo,
+                     p.x, p.y, p.z);
+      const bool depth_bg = DEPTH_BACKGROUND(float, z);
+#endif
+#if OCT_NORMALS
+      // A finite pair is a surface's normal (the encoding has no zero); the test below needs
+      // only that.
+      const float3 n = (float3)(GLOAD1(GAT(i), nx), GLOAD1(GAT(i), ny), 1.0f);
+#else
+      const float3 n = (float3)(GLOAD1(GAT(i), nx), GLOAD1(GAT(i), ny), GLOAD1(GAT(i), nz));
+#endif
       // SPEC s.1's background: no light reaches it, so it does not widen the box.
       const bool background = !(FINITE1(p.x) && FINITE1(p.y) && FINITE1(p.z) && FINITE1(n.x) &&
                                 FINITE1(n.y) && FINITE1(n.z)) ||
-                              (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f);
+                              (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f) || depth_bg;
       if (background) continue;
       lo = fmin(lo, p);
       hi = fmax(hi, p);
@@ -63,10 +90,8 @@ __kernel void tile_bounds(const int width, const int height, __global const gpla
 // gives (renderer.cpp); w is the spot's cutoff widened by the kernel's rounding of its cone
 // test (renderer.cpp), so that a spot the cone test leaves out adds exactly +0.
 //
-// The frame's statistics go to the shading kernel's counter lines (renderer.hpp), slots 2-6 of
-// line (tile & 63): [2] lights listed where not -1, [3] surface tiles, [4] and [7] tiles whose
-// point and spot counts are -1, [5] and [6] the fewest (as 2^30 minus it) and most lights a
-// surface tile's pixels take.
+// The frame's statistics go to the shading kernel's counter lines (layout.h's C_ slots) of
+// line tile & (COUNTER_LINES - 1).
 
 // Keeps lights whose sphere of radius `reach` reaches the box [lo, hi]: the distance from the
 // light to the box, less a slack for the rounding of the light's and the box's coordinates
@@ -129,7 +154,7 @@ __kernel void tile_lights(const int n_tiles, __global const float* restrict boun
   // passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
   // which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
   const int padded_spot = (n_spot + 15) / 16 * 16;
-  __global const float* sp = planes + 4 * padded_point;
+  __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
   const float3 c = 0.5f * (lo + hi);
   const float R = 0.5f * length(hi - lo) * (1.0f + 1e-6f);
   int m = 0;
@@ -155,11 +180,11 @@ __kernel void tile_lights(const int n_tiles, __global const float* restrict boun
   counts[2 * tile] = np;
   counts[2 * tile + 1] = ns;
   const int shaded = (np < 0 ? n_point : np) + (ns < 0 ? n_spot : ns);
-  __global int* line = counters + 16 * (tile & 63);
-  atomic_add(&line[2], max(np, 0) + max(ns, 0));
-  atomic_add(&line[3], 1);
-  if (np < 0) atomic_add(&line[4], 1);
-  if (ns < 0) atomic_add(&line[7], 1);
-  atomic_max(&line[5], (1 << 30) - shaded);
-  atomic_max(&line[6], shaded);
+  __global int* line = counters + COUNTER_STRIDE * (tile & (COUNTER_LINES - 1));
+  atomic_add(&line[C_LISTED], max(np, 0) + max(ns, 0));
+  atomic_add(&line[C_SURFACE_TILES], 1);
+  if (np < 0) atomic_add(&line[C_POINT_FULL], 1);
+  if (ns < 0) atomic_add(&line[C_SPOT_FULL], 1);
+  atomic_max(&line[C_FEWEST], (1 << 30) - shaded);
+  atomic_max(&line[C_MOST], shaded);
 }

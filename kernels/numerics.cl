@@ -1,6 +1,8 @@
 // numerics.cl: the few places where float32 needs care to stay finite and close to the double
 // reference over SPEC s.2's extreme inputs. Each function says what it guards against.
 
+#include "packet.cl"
+
 // The precision mode's switches (kernel_config.cpp sets them): POW_MODE 0 precise, 1 poly-pow,
 // 2 schlick-pow; FAST_MATH 1 with -cl-fast-relaxed-math.
 #ifndef POW_MODE

@@ -48,11 +48,15 @@
 // -1 per lane for a vector).
 #define FINITE1(x) ((as_int(x) & 0x7f800000) != 0x7f800000)
 #define FINITE(x) ((CLS_CAT(as_int, LANES_SUFFIX)(x) & 0x7f800000) != 0x7f800000)
+// Reinterpreting a packet's bits (for byte packing: shifts of unsigned words are defined).
+#define AS_UINTN(x) CLS_CAT(as_uint, LANES_SUFFIX)(x)
+#define AS_INTN(x) CLS_CAT(as_int, LANES_SUFFIX)(x)
 
 #if LANES == 1
 #define LANES_SUFFIX
 typedef float floatN;
 typedef int intN;
+typedef uint uintN;
 #define VLOADF(i, p) ((p)[i])
 #define VLOADI(i, p) ((p)[i])
 #define VSTOREF(v, i, p) ((p)[i] = (v))
@@ -65,6 +69,7 @@ typedef int intN;
 #define LANES_SUFFIX LANES
 typedef CLS_CAT(float, LANES) floatN;
 typedef CLS_CAT(int, LANES) intN;
+typedef CLS_CAT(uint, LANES) uintN;
 #define VLOADF(i, p) CLS_CAT(vload, LANES)(i, p)
 #define VLOADI(i, p) CLS_CAT(vload, LANES)(i, p)
 #define VSTOREF(v, i, p) CLS_CAT(vstore, LANES)(v, i, p)
@@ -173,11 +178,20 @@ typedef float gplane;
 #define GLOAD1(i, p) ((p)[i])
 #define GLOADN(i, p) GVLOADF(i, p)
 #endif
+// GSTRIDE: values from one pixel to the next in a float plane. 1 for planes; 4 where the
+// G-buffer is three interleaved half RGBA targets (gbuffer.cl), each "plane" pointer then
+// pointing at its channel of its target's first pixel. GAT(i): pixel i's value in a plane.
+#ifndef GSTRIDE
+#define GSTRIDE 1
+#endif
+#define GAT(i) ((size_t)(i) * GSTRIDE)
 inline floatN load_plane(__global const gplane* restrict p, int packet, int n) {
   const int base = packet * LANES;
+#if GSTRIDE == 1
   if (base <= n - LANES) return GLOADN(packet, p);  // not base + LANES <= n, which can overflow
+#endif
   float a[LANES];
-  for (int k = 0; k < LANES; ++k) a[k] = GLOAD1(min(base + k, n - 1), p);
+  for (int k = 0; k < LANES; ++k) a[k] = GLOAD1(GAT(min(base + k, n - 1)), p);
   return VLOADF(0, a);
 }
 inline intN load_plane_int(__global const int* restrict p, int packet, int n) {

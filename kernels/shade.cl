@@ -9,6 +9,14 @@
 // as (hi - P) + lo, which keeps the direction accurate when P and Q are close together far from
 // the origin (positions 1e7 from the origin, SPEC s.2), where fl(Q) - P alone would lose it all.
 
+#include "layout.h"  // the scene arrays' records: POINT_STRIDE, LP_POS_HI, M_KA, ...
+#include "packet.cl"
+#include "numerics.cl"
+#include "gbuffer.cl"
+#include "texture.cl"
+#include "brdf.cl"
+#include "output.cl"
+
 // Software prefetch of the G-buffer planes (see shade): on for x86 CPUs with packets.
 #ifndef PREFETCH
 #if defined(__x86_64__) && LANES > 1
@@ -61,16 +69,6 @@
 #define N_CASES 0
 #endif
 
-// Layouts of the host's arrays (renderer.cpp writes them).
-#define POINT_STRIDE 16  // pos_hi[3] pos_lo[3] Ip[3] c1 c2 c3 f_const is_const 1/range 1/range^2
-#define DIRECTIONAL_STRIDE 8  // L[3] Ip[3]
-#define SPOT_STRIDE 24   // point's 16, then D[3] (unit, travel direction), t_cut, exponent
-#define CULL_TILE 16     // light-culling tiles of CULL_TILE x CULL_TILE pixels (cull.cl)
-#define MAT_STRIDE 24    // ka[3] kd[3] ks[3] s model tex0 tex1 w lit inv_m2 ct_norm f0[3] case
-
-enum { M_KA = 0, M_KD = 3, M_KS = 6, M_S = 9, M_MODEL = 10, M_TEX0 = 11, M_TEX1 = 12, M_MIX = 13,
-       M_LIT = 14, M_INV_M2 = 15, M_CT_NORM = 16, M_F0 = 17, M_CASE = 20 };
-
 // The light loop is compiled once per way a packet can be shaded (shade_lights' MODEL and S):
 // with one specular model or several (SPEC_MIXED: per-lane selects), with the shininess read at
 // run time (S_RUNTIME) or a compile-time constant.
@@ -121,7 +119,8 @@ typedef struct {
 // L = n, a light 1e30 away is scaled before its length is taken).
 inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N n, Toward* w, const int ROBUST,
                                          floatN* lo, floatN* hi) {
-  const vec3N D = v3_add(v3_sub(v3s(l[0], l[1], l[2]), P), v3s(l[3], l[4], l[5]));
+  const vec3N D = v3_add(v3_sub(v3s(l[LP_POS_HI], l[LP_POS_HI + 1], l[LP_POS_HI + 2]), P),
+                               v3s(l[LP_POS_LO], l[LP_POS_LO + 1], l[LP_POS_LO + 2]));
   floatN d, d2 = 0.0f;
   if (ROBUST) {
     w->D = direction_to(D, n, &d);
@@ -137,18 +136,19 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
     w->d = d;
   }
 #if CONST_ATTENUATION
-  floatN f = (floatN)(l[12]);
+  floatN f = (floatN)(l[LP_F_CONST]);
 #else
-  floatN f = l[13] != 0.0f ? (floatN)(l[12]) : attenuation(d, l[9], l[10], l[11]);
+  floatN f = l[LP_IS_CONST] != 0.0f ? (floatN)(l[LP_F_CONST])
+                                         : attenuation(d, l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2]);
 #endif
 #if HAS_RANGE
-  // SPEC s.1's window max(0, 1 - (d/r)^4)^2 with q = (d/r)^2; l[14] = 1/r and l[15] = 1/r^2 are 0
+  // SPEC s.1's window max(0, 1 - (d/r)^4)^2 with q = (d/r)^2; LP_INV_RANGE = 1/r and LP_INV_RANGE2 = 1/r^2 are 0
   // without a range, which gives q = 0 and a window of exactly 1. The exact path forms q from d
   // (d^2 may overflow there).
   // A light without a range (1/r = 0) skips it: a branch the same way for every lane, cheaper than the
   // window's five operations where (the general variant) most lights have none.
-  if (l[14] != 0.0f) {
-    const floatN q = ROBUST ? (d * l[14]) * (d * l[14]) : d2 * l[15];
+  if (l[LP_INV_RANGE] != 0.0f) {
+    const floatN q = ROBUST ? (d * l[LP_INV_RANGE]) * (d * l[LP_INV_RANGE]) : d2 * l[LP_INV_RANGE2];
     const floatN t = fmax(fma(-q, q, 1.0f), 0.0f);
     f = f * (t * t);
   }
@@ -293,7 +293,7 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
         const Toward w = w_next;
         const floatN f = f_next;
         f_next = toward_light(POINT_AT(min(i + 1, n_point - 1)), P, sf->n, &w_next, ROBUST, lo, hi);
-        add_light(sf, &w, f, l[6], l[7], l[8], &d, &s, MODEL, S);
+        add_light(sf, &w, f, l[LP_IP], l[LP_IP + 1], l[LP_IP + 2], &d, &s, MODEL, S);
       }
       SUM_FLUSH();
     }
@@ -307,9 +307,9 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
       if (i > 0 && i % SUM_BLOCK == 0) SUM_FLUSH();
       __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
       Toward w;
-      w.D = v3s(l[0], l[1], l[2]);
+      w.D = v3s(l[LD_L], l[LD_L + 1], l[LD_L + 2]);
       w.d = w.inv = (floatN)(1.0f);
-      add_light(sf, &w, (floatN)(1.0f), l[3], l[4], l[5], &d, &s, MODEL, S);
+      add_light(sf, &w, (floatN)(1.0f), l[LD_IP], l[LD_IP + 1], l[LD_IP + 2], &d, &s, MODEL, S);
     }
     SUM_FLUSH();
   }
@@ -329,10 +329,10 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
     const vec3N L = v3_scale(w.D, w.inv);
     // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
     // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
-    const vec3N LD = v3_add(L, v3s(l[16], l[17], l[18]));
+    const vec3N LD = v3_add(L, v3s(l[LS_DIR], l[LS_DIR + 1], l[LS_DIR + 2]));
     const floatN t = 0.5f * v3_dot(LD, LD);
-    const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[20])), t <= l[19]);
-    add_light(sf, &w, f * cone, l[6], l[7], l[8], &d, &s, MODEL, S);
+    const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[LS_EXPONENT])), t <= l[LS_T_CUT]);
+    add_light(sf, &w, f * cone, l[LP_IP], l[LP_IP + 1], l[LP_IP + 2], &d, &s, MODEL, S);
   }
   if (n_spot > 0) SUM_FLUSH();
 #endif
@@ -345,7 +345,7 @@ __kernel void shade(const int n_pixels,
                     __global const gplane* restrict ny, __global const gplane* restrict nz,
                     __global const gplane* restrict u0, __global const gplane* restrict v0,
                     __global const gplane* restrict u1, __global const gplane* restrict v1,
-                    __global const int* restrict mat, __global float4* restrict out,
+                    __global const int* restrict mat, __global uchar* restrict out,
                     __global const float* restrict point_lights, const int n_point_all,
                     __global const float* restrict directional_lights, const int n_directional,
                     __global const float* restrict spot_lights, const int n_spot_all,
@@ -354,7 +354,9 @@ __kernel void shade(const int n_pixels,
                     const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
                     __global int* restrict counters, const int width, const int culled,
                     __global const int* restrict tile_counts, __global const int* restrict tile_lists,
-                    const int tile_stride, const int spot_offset) {
+                    const int tile_stride, const int spot_offset, const int out_format,
+                    __global const float* restrict srgb_table, const float16 recon_hi, const float16 recon_lo,
+                    const int row0, const int frame_height) {
   // The work-item is tested against the packet count before anything is multiplied: the last
   // work-group is padded, and a padded item's packet * LANES could pass 2^31 on a frame near
   // the host's limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
@@ -362,6 +364,13 @@ __kernel void shade(const int n_pixels,
   if (n_pixels <= 0 || item >= (size_t)((n_pixels - 1) / LANES + 1)) return;
   const int packet = (int)item;
   const int base = packet * LANES;
+  CHANNELS_OF(py, pz);  // interleaved targets: each plane at its channel (gbuffer.cl)
+  CHANNELS_OF(ny, nz);
+#if GSTRIDE == 4
+  v0 += 1;
+  u1 += 2;
+  v1 += 3;
+#endif
 
   // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
   // and the packet lies in one tile (always, where the width is a multiple of LANES), else all
@@ -396,21 +405,45 @@ __kernel void shade(const int n_pixels,
   // 11 streams, more than the hardware prefetcher keeps ahead of, and the frame without lights
   // waited on them (docs/PERFORMANCE.md). A prefetch past the end of a plane does not fault.
 #if PREFETCH
-#define PF(p) __builtin_prefetch((const void*)(size_t)((p) + (size_t)(packet + PF_AHEAD) * LANES))
+#define PF(p) __builtin_prefetch((const void*)(size_t)((p) + GAT((size_t)(packet + PF_AHEAD) * LANES)))
   PF(px); PF(py); PF(pz); PF(nx); PF(ny); PF(nz); PF(mat);
 #if HAS_TEXTURES
   PF(u0); PF(v0);
 #endif
 #undef PF
 #endif
+#if POSITION_FROM == 0
   vec3N P = v3(load_plane(px, packet, n_pixels), load_plane(py, packet, n_pixels), load_plane(pz, packet, n_pixels));
+#else
+  // Position from depth (gbuffer.cl): the px plane holds the depth.
+  vec3N P;
+  intN depth_bg;
+  {
+    float rh[16], rl[16];
+    vstore16(recon_hi, 0, rh);
+    vstore16(recon_lo, 0, rl);
+    const floatN z = load_plane(px, packet, n_pixels);
+    floatN xs, ys;
+    packet_pixels(base, width, row0, &xs, &ys);
+    DEPTH_POSITION(floatN, z, xs, ys, (float)width, (float)frame_height, rh, rl, eye_hi, eye_lo, P.x, P.y, P.z);
+    depth_bg = DEPTH_BACKGROUND(floatN, z);
+  }
+#endif
+#if OCT_NORMALS
+  vec3N N = octahedral_decode(load_plane(nx, packet, n_pixels), load_plane(ny, packet, n_pixels));
+#else
   vec3N N = v3(load_plane(nx, packet, n_pixels), load_plane(ny, packet, n_pixels), load_plane(nz, packet, n_pixels));
+#endif
   intN m = load_plane_int(mat, packet, n_pixels);
 
   // SPEC s.1: background where N is zero or P or N is not finite. Those lanes are given a
   // harmless surface so that nothing below makes NaNs; their result is replaced at the end.
   const intN finite = FINITE(P.x) & FINITE(P.y) & FINITE(P.z) & FINITE(N.x) & FINITE(N.y) & FINITE(N.z);
+#if POSITION_FROM == 0
   const intN bg = (finite == 0) | ((N.x == 0.0f) & (N.y == 0.0f) & (N.z == 0.0f));
+#else
+  const intN bg = (finite == 0) | ((N.x == 0.0f) & (N.y == 0.0f) & (N.z == 0.0f)) | depth_bg;
+#endif
   P = v3_select(P, v3s(0.0f, 0.0f, 0.0f), bg);
   N = v3_select(N, v3s(0.0f, 0.0f, 1.0f), bg);
   const intN bad_material = ((m < 0) | (m >= n_materials)) & (bg == 0);
@@ -445,15 +478,15 @@ __kernel void shade(const int n_pixels,
   if (any_skip) {
     const int count = min(LANES, n_pixels - base);
     const int count_bg = count_lanes(bg, count), count_bad = count_lanes(bad_material, count);
-    __global int* line = counters + 16 * (int)(get_group_id(0) & 63);
-    if (count_bg) atomic_add(&line[0], count_bg);
-    if (count_bad) atomic_add(&line[1], count_bad);
+    __global int* line = counters + COUNTER_STRIDE * (int)(get_group_id(0) & (COUNTER_LINES - 1));
+    if (count_bg) atomic_add(&line[C_BACKGROUND], count_bg);
+    if (count_bad) atomic_add(&line[C_BAD_MATERIAL], count_bad);
   }
 
   // A packet of sky alone (a fifth to a third of a typical frame) is written now.
   if (ALL(bg)) {
-    store_rgba(out, base, min(LANES, n_pixels - base), (floatN)(background.x), (floatN)(background.y),
-               (floatN)(background.z), (floatN)(0.0f));
+    store_pixels(out, out_format, srgb_table, base, min(LANES, n_pixels - base), (floatN)(background.x),
+                 (floatN)(background.y), (floatN)(background.z), (floatN)(0.0f));
     return;
   }
 
@@ -612,5 +645,5 @@ __kernel void shade(const int n_pixels,
   color = v3_select(color, v3s(background.x, background.y, background.z), bg);
   const floatN alpha = select((floatN)(1.0f), (floatN)(0.0f), bg);
 
-  store_rgba(out, base, min(LANES, n_pixels - base), color.x, color.y, color.z, alpha);
+  store_pixels(out, out_format, srgb_table, base, min(LANES, n_pixels - base), color.x, color.y, color.z, alpha);
 }

@@ -4,13 +4,8 @@
 // its first texel, flags). Texels are linear RGBA, row 0 the image's top row, already decoded.
 // Which filters and wrap modes are compiled in is decided by the host (HAS_LINEAR, ...).
 
-#define TEX_LINEAR 1
-#define TEX_WRAP_SHIFT 1
-#define TEX_WRAP_MASK 3
-#define TEX_REPEAT 0
-#define TEX_CLAMP 1
-#define TEX_MIRROR 2
-#define TEX_FLIP_Y 8
+#include "layout.h"  // the texture records' flags, TEX_
+#include "packet.cl"
 
 #ifndef HAS_LINEAR
 #define HAS_LINEAR 1

@@ -22,6 +22,7 @@
 //    random seeds, printed below): relative 2e-4 and absolute 1e-5 scale leave a factor of 25
 //    for devices whose native functions are rougher (a GPU's are 2^-22 or so; clshade selftest
 //    is the check there).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -102,7 +103,14 @@ TEST(Precision, EachModeWithinItsBound) {
                     f.max_abs, f.max_rel);
       }
       if (m.precision == Precision::Precise) precise = k;
-      if (m.precision == Precision::SchlickPow && specular_sum(s) > 0) {
+      // Schlick's power differs from x^s only in a lit Phong or Blinn-Phong highlight with s not
+      // 0 or 1 (x^1 = x / (1 - x + x)); a scene without one gives the same image (seen: round 1
+      // of CLSHADE_TEST_SEED=1, whose only specular materials were unlit or Cook-Torrance).
+      const bool has_power = std::any_of(s.materials.begin(), s.materials.end(), [](const Material& mat) {
+        return mat.lit && kernel_model_id(mat) != 0 && mat.specular != SpecularModel::CookTorrance &&
+               mat.shininess != 0 && mat.shininess != 1;
+      });
+      if (m.precision == Precision::SchlickPow && specular_sum(s) > 0 && has_power) {
         EXPECT_NE(std::memcmp(k.rgba.data(), precise.rgba.data(), k.rgba.size() * sizeof(float)), 0) << what;
       }
     }

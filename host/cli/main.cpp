@@ -96,6 +96,9 @@ const std::map<std::string, std::string> kHelp = {
      "  --layer NAME        the view layer of a multi-layer (Blender) G-buffer\n"
      "  --repeat N          shade N times after one untimed warm-up, report the median kernel time\n"
      "  --encode srgb|raw   8-bit outputs: sRGB-encode (default) or clamp only\n"
+     "  --pixel-format F    what the kernel writes: float (default, RGBA32F), half (RGBA16F, above\n"
+     "                      65504 clamped; .exr only) or srgb8 (8-bit RGBA encoded on the device,\n"
+     "                      the same bytes as the float image's PNG; .png .tif .jpg only)\n"
      "  --stats             print statistics (pixels, lights, device, build and kernel time)\n"
      "  --json              print the statistics as one JSON object on stdout\n"
      "  --variant V         specialised (default: the kernel holds only what the scene uses, integer\n"
@@ -277,7 +280,7 @@ const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif"
 int cmd_render(int argc, char** argv) {
   const Args a = parse("render", argc, argv,
                        {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant", "culling", "light-cutoff",
-                        "precision"},
+                        "precision", "pixel-format"},
                        {"stats", "json"}, 1);
   const std::string culling = a.value("culling").value_or("on");
   if (culling != "on" && culling != "off") throw UsageError("render: --culling " + culling + ": expected on or off");
@@ -297,25 +300,54 @@ int cmd_render(int argc, char** argv) {
     throw UsageError("render: --precision " + precision_arg +
                      ": expected precise, fast, poly-pow, schlick-pow or half-gbuffer");
 
+  const std::string format_arg = a.value("pixel-format").value_or("float");
+  PixelFormat format = PixelFormat::RGBA32F;
+  if (!parse_pixel_format(format_arg, &format))
+    throw UsageError("render: --pixel-format " + format_arg + ": expected float, half or srgb8");
+  const bool exr = out.size() >= 4 && (out.substr(out.size() - 4) == ".exr" || out.substr(out.size() - 4) == ".EXR");
+  if (format == PixelFormat::RGBA16F && !exr)
+    throw UsageError("render: --pixel-format half writes .exr files only, not " + out);
+  if (format == PixelFormat::SRGBA8 && exr)
+    throw UsageError("render: --pixel-format srgb8 writes 8-bit files (.png .tif .jpg), not " + out);
+  if (format == PixelFormat::SRGBA8 && encode == "raw")
+    throw UsageError("render: --pixel-format srgb8 is sRGB-encoded: --encode raw does not apply");
+
   const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);
   Context context(a.value("device").value_or(""));
-  Renderer renderer(context, scene, kernel_config(scene, context, variant, precision));
+  KernelConfig config = kernel_config(scene, context, variant, precision);
+  // A depth G-buffer (SPEC s.5) has its positions rebuilt in the kernel from the depth and the
+  // scene's camera; the half-gbuffer mode reads half position planes, which the host then makes
+  // (positions_from_depth, in double, already done by gbuffer_for).
+  if (!g.depth.empty() && scene.camera && precision != Precision::HalfGBuffer)
+    config.layout.position = GBufferLayout::Position::Depth;
+  Renderer renderer(context, scene, config);
   renderer.set_culling(culling == "on");
   renderer.set_light_cutoff(cutoff);
   Image image;
+  ImageHalf image_half;
+  Image8 image8;
+  auto shade = [&] {
+    if (format == PixelFormat::RGBA16F) renderer.shade(g, image_half);
+    else if (format == PixelFormat::SRGBA8) renderer.shade(g, image8);
+    else renderer.shade(g, image);
+  };
   std::vector<double> times;
   // With --repeat, one launch first that is not timed: PoCL compiles a kernel's work-group code
   // at its first launch (first_launch_ms reports it).
-  if (repeat > 1) renderer.shade(g, image);
+  if (repeat > 1) shade();
   for (int i = 0; i < repeat; ++i) {
-    renderer.shade(g, image);
+    shade();
     times.push_back(renderer.stats().kernel_ms);
   }
   std::sort(times.begin(), times.end());
   const size_t m = times.size() / 2;
   const double median = times.size() % 2 ? times[m] : (times[m - 1] + times[m]) / 2;
-  quietly([&] { write_image(image, out, encode == "raw" ? Encoding::Raw : Encoding::SRGB); });
+  quietly([&] {
+    if (format == PixelFormat::RGBA16F) write_image(image_half, out);
+    else if (format == PixelFormat::SRGBA8) write_image(image8, out);
+    else write_image(image, out, encode == "raw" ? Encoding::Raw : Encoding::SRGB);
+  });
 
   const FrameStats& s = renderer.stats();
   if (a.flag("json")) {
@@ -331,6 +363,7 @@ int cmd_render(int argc, char** argv) {
               {"build_options", s.build_options},
               {"variant", variant_name},
               {"precision", precision_name(precision)},
+              {"pixel_format", pixel_format_name(format)},
               {"build_ms", s.build_ms},
               {"program_source", s.program_source},
               {"first_launch_ms", s.first_launch_ms},

@@ -1,5 +1,7 @@
 // The host G-buffer's own functions (gbuffer.hpp), in the core library; reading and writing
 // EXR files is gbuffer_io.cpp's (the io library).
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -69,6 +71,47 @@ GBuffer rounded_to_half(const GBuffer& g) {
   for (std::vector<float>* p : {&r.px, &r.py, &r.pz, &r.nx, &r.ny, &r.nz, &r.u0, &r.v0, &r.u1, &r.v1})
     for (float& v : *p) v = half_to_float(float_to_half(v));
   return r;
+}
+
+std::array<float, 2> octahedral_encode(double x, double y, double z) {
+  const double l1 = std::abs(x) + std::abs(y) + std::abs(z);
+  if (!std::isfinite(l1) || l1 == 0) return {NAN, NAN};
+  double u = x / l1, v = y / l1;
+  if (z < 0) {
+    const double fu = (1 - std::abs(v)) * (u >= 0 ? 1 : -1), fv = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
+    u = fu;
+    v = fv;
+  }
+  return {float(u), float(v)};
+}
+
+std::array<double, 3> octahedral_decode(float u, float v) {
+  const double z = 1 - std::abs(double(u)) - std::abs(double(v));
+  const double t = std::max(-z, 0.0);
+  return {u + (u >= 0 ? -t : t), v + (v >= 0 ? -t : t), z};
+}
+
+GBuffer with_octahedral_normals(const GBuffer& g) {
+  GBuffer o = g;
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    const std::array<float, 2> e = octahedral_encode(g.nx[i], g.ny[i], g.nz[i]);
+    o.nx[i] = e[0];
+    o.ny[i] = e[1];
+  }
+  o.nz.clear();
+  return o;
+}
+
+GBuffer with_decoded_normals(const GBuffer& g) {
+  GBuffer o = g;
+  o.nz.resize(g.pixels());
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    const std::array<double, 3> n = octahedral_decode(g.nx[i], g.ny[i]);
+    o.nx[i] = float(n[0]);
+    o.ny[i] = float(n[1]);
+    o.nz[i] = float(n[2]);
+  }
+  return o;
 }
 
 bool is_background(const GBuffer& g, std::size_t i) {

@@ -16,6 +16,23 @@ int encode_srgb8(double linear) {
   return int(std::lround(linear_to_srgb(linear) * 255.0));
 }
 
+std::size_t bytes_per_pixel(PixelFormat format) {
+  return format == PixelFormat::SRGBA8 ? 4 : format == PixelFormat::RGBA16F ? 8 : 16;
+}
+
+const char* pixel_format_name(PixelFormat format) {
+  return format == PixelFormat::SRGBA8 ? "srgb8" : format == PixelFormat::RGBA16F ? "half" : "float";
+}
+
+bool parse_pixel_format(const std::string& name, PixelFormat* out) {
+  for (PixelFormat f : {PixelFormat::RGBA32F, PixelFormat::RGBA16F, PixelFormat::SRGBA8})
+    if (name == pixel_format_name(f)) {
+      *out = f;
+      return true;
+    }
+  return false;
+}
+
 ImageD to_double(const Image& image) {
   ImageD d;
   d.width = image.width;

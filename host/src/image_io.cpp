@@ -102,6 +102,37 @@ void write_image(const Image& image, const std::string& path, Encoding encoding)
   detail::write_image_whole(path, f.oiio_name, spec, bytes.data());
 }
 
+void write_image(const Image8& image, const std::string& path) {
+  OutputFormat f;
+  if (!output_format(path, f) || f.float_rgba)
+    throw Error("cannot write " + path + ": 8-bit sRGB pixels go to .png .jpg .jpeg .tif or .tiff");
+  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != image.pixels() * 4)
+    throw Error("cannot write " + path + ": the image is empty or its pixel data does not match its size");
+  std::vector<uint8_t> rgb;
+  const uint8_t* data = image.rgba.data();
+  if (f.channels == 3) {
+    rgb.resize(image.pixels() * 3);
+    for (std::size_t i = 0; i < image.pixels(); ++i)
+      for (std::size_t c = 0; c < 3; ++c) rgb[3 * i + c] = image.rgba[4 * i + c];
+    data = rgb.data();
+  }
+  OIIO::ImageSpec spec(image.width, image.height, f.channels, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // as write_image(Image) says
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  detail::write_image_whole(path, f.oiio_name, spec, data);
+}
+
+void write_image(const ImageHalf& image, const std::string& path) {
+  OutputFormat f;
+  if (!output_format(path, f) || !f.float_rgba) throw Error("cannot write " + path + ": half pixels go to .exr");
+  if (image.width <= 0 || image.height <= 0 || image.rgba.size() != image.pixels() * 4)
+    throw Error("cannot write " + path + ": the image is empty or its pixel data does not match its size");
+  OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
+  spec.attribute("compression", "zip");
+  spec.attribute("oiio:ColorSpace", "Linear");
+  detail::write_image_whole(path, f.oiio_name, spec, image.rgba.data());
+}
+
 ImageD read_image(const std::string& path) {
   // Values as stored: OIIO would otherwise premultiply unassociated alpha (PNG, some TIFFs).
   detail::check_input_file(path, "image", 8, 65536 * detail::kMiB);

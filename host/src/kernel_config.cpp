@@ -9,7 +9,12 @@
 #include "clshade/error.hpp"
 
 namespace clshade {
+namespace layout {
+#include "layout.h"  // the kernels' model ids (SPEC_)
+}  // namespace layout
 namespace {
+
+using namespace layout;
 
 int lanes_for(const Context& context) {
   if (const char* env = std::getenv("CLSHADE_LANES"); env && *env) {
@@ -26,20 +31,24 @@ int lanes_for(const Context& context) {
   return 1;
 }
 
-// The kernel's model id of a material: none where ks = 0, whose specular term adds nothing
-// (ks * S with S finite), so such a material never pays for a specular model.
+// The kernel's model id of a material (kernels/layout.h's SPEC_ ids): none where ks = 0, whose
+// specular term adds nothing (ks * S with S finite), so such a material never pays for a
+// specular model.
 int model_id(const Material& m) {
-  if (m.ks == Vec3{0, 0, 0}) return 0;
+  if (m.ks == Vec3{0, 0, 0}) return SPEC_NONE;
   switch (m.specular) {
-    case SpecularModel::Phong: return 1;
-    case SpecularModel::BlinnPhong: return 2;
-    case SpecularModel::CookTorrance: return 3;
-    default: return 0;
+    case SpecularModel::Phong: return SPEC_PHONG;
+    case SpecularModel::BlinnPhong: return SPEC_BLINN_PHONG;
+    case SpecularModel::CookTorrance: return SPEC_COOK_TORRANCE;
+    default: return SPEC_NONE;
   }
 }
 
 const char* model_name(int id) {
-  return id == 1 ? "phong" : id == 2 ? "blinn-phong" : id == 3 ? "cook-torrance" : "none";
+  return id == SPEC_PHONG           ? "phong"
+         : id == SPEC_BLINN_PHONG   ? "blinn-phong"
+         : id == SPEC_COOK_TORRANCE ? "cook-torrance"
+                                    : "none";
 }
 
 constexpr int kMaxCases = 8;  // kernels/shade.cl's switch has this many constant cases
@@ -65,7 +74,11 @@ std::string KernelConfig::build_options() const {
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
     << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton
     << " -DPOW_MODE=" << (precision == Precision::PolyPow ? 1 : precision == Precision::SchlickPow ? 2 : 0)
-    << " -DFAST_MATH=" << (precision == Precision::Fast) << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer);
+    << " -DFAST_MATH=" << (precision == Precision::Fast)
+    << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer || layout.interleaved_half)
+    << " -DOCT_NORMALS=" << layout.octahedral_normals << " -DGSTRIDE=" << (layout.interleaved_half ? 4 : 1)
+    << " -DPOSITION_FROM="
+    << (layout.position == GBufferLayout::Position::Depth ? 1 : layout.position == GBufferLayout::Position::DepthNDC ? 2 : 0);
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -78,6 +91,12 @@ std::string KernelConfig::describe() const {
   o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
   o << "pixels per item    " << lanes << "\n";
   o << "precision          " << precision_name(precision) << "\n";
+  o << "g-buffer layout    " << (layout.interleaved_half ? "interleaved half RGBA targets" : "float planes")
+    << (layout.octahedral_normals ? ", octahedral normals" : "")
+    << (layout.position == GBufferLayout::Position::Depth      ? ", position from depth and the scene's camera"
+        : layout.position == GBufferLayout::Position::DepthNDC ? ", position from NDC depth and an inverse view-projection"
+                                                               : "")
+    << "\n";
   o << "light rsqrt        " << (precision == Precision::Fast ? "native_rsqrt (fast)" : rsqrt_newton ? "newton (CLSHADE_RSQRT)" : "hardware") << "\n";
   o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
     << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
@@ -148,10 +167,10 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   for (size_t k = 0; k < scene.materials.size(); ++k) {
     const Material& m = scene.materials[k];
     c.unlit |= !m.lit;
-    const int model = m.lit ? model_id(m) : 0;
-    c.phong |= model == 1;
-    c.blinn_phong |= model == 2;
-    c.cook_torrance |= model == 3;
+    const int model = m.lit ? model_id(m) : int(SPEC_NONE);
+    c.phong |= model == SPEC_PHONG;
+    c.blinn_phong |= model == SPEC_BLINN_PHONG;
+    c.cook_torrance |= model == SPEC_COOK_TORRANCE;
     for (int t : {m.texture0, m.texture1}) {
       if (t < 0 || t >= int(scene.textures.size())) continue;
       const Texture& tex = scene.textures[size_t(t)];
@@ -164,7 +183,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
     // An integer shininess up to the limit becomes a constant of its own loop (Phong and
     // Blinn-Phong; Cook-Torrance has no power). Materials sharing (model, shininess) share it.
     const double s = m.shininess;
-    if ((model == 1 || model == 2) && s == std::floor(s) && s >= 0 && s <= kMaxConstantShininess) {
+    if ((model == SPEC_PHONG || model == SPEC_BLINN_PHONG) && s == std::floor(s) && s >= 0 && s <= kMaxConstantShininess) {
       const KernelConfig::ConstantCase cc{model, int(s)};
       auto it = std::find(c.cases.begin(), c.cases.end(), cc);
       if (it == c.cases.end() && int(c.cases.size()) < kMaxCases) it = c.cases.insert(c.cases.end(), cc);

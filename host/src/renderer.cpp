@@ -11,20 +11,25 @@
 #include <cstring>
 #include <numbers>
 
+#include "clshade/camera.hpp"
+#include "clshade/compare.hpp"
 #include "scene_check.hpp"
 
 namespace clshade {
 namespace {
 
-// The layouts kernels/shade.cl reads (POINT_STRIDE, ...); keep the two in step.
-constexpr int kPointStride = 16, kDirectionalStride = 8, kSpotStride = 24, kMaterialStride = 24;
-// Light culling (kernels/cull.cl): its tile size (CULL_TILE there) and the longest tile list.
-constexpr int kCullTile = 16;
+// The scene arrays' records, the counter lines and the culling tile, as the kernels read them:
+// one definition, kernels/layout.h (compiled here as C++ and there as OpenCL C).
+namespace layout {
+#include "layout.h"
+}  // namespace layout
+using namespace layout;
+constexpr int kCullTile = CULL_TILE;
+// Light culling (kernels/cull.cl): the longest tile list.
 // The lists' buffer holds kMaxTileLights per tile for each of point lights and spots whatever
 // the light count, so that a frame with more lights allocates nothing (32 MiB at 1080p, where
 // the scene has both); a tile reached by more takes every light of that type.
 constexpr std::size_t kMaxTileLights = 512;
-constexpr int kTexLinear = 1, kTexWrapShift = 1, kTexFlipY = 8;
 // The first capacity of the scene's arrays, in elements: a scene may gain this many lights of a
 // type, or materials, before a buffer is made again (then capacities double).
 constexpr std::size_t kMinLights = 16, kMinMaterials = 8;
@@ -48,22 +53,30 @@ float exponent_to_float(double s) {
   return s > 0 && s < 2 * double(FLT_MIN) ? 2 * FLT_MIN : to_float_clamped(s);
 }
 
-void push_position_and_attenuation(std::vector<float>& out, const Light& l) {
-  float hi[3], lo[3];
-  for (int k = 0; k < 3; ++k) split(l.position[size_t(k)], hi[k], lo[k]);
-  out.insert(out.end(), {hi[0], hi[1], hi[2], lo[0], lo[1], lo[2]});
-  for (double v : l.intensity) out.push_back(to_float_clamped(v));
-  for (double v : l.attenuation) out.push_back(to_float_clamped(v));
+// A new record of `stride` zeros at the end of `out`: its fields are written by name.
+float* new_record(std::vector<float>& out, int stride) {
+  out.resize(out.size() + size_t(stride), 0.0f);
+  return out.data() + (out.size() - size_t(stride));
+}
+
+// The fields a point light and a spot share (LP_ in layout.h). The position relative to
+// `origin`, in double before the split (renderer.hpp, origin()).
+void write_position_and_attenuation(float* r, const Light& l, const Vec3& origin) {
+  for (int k = 0; k < 3; ++k) {
+    split(l.position[size_t(k)] - origin[size_t(k)], r[LP_POS_HI + k], r[LP_POS_LO + k]);
+    r[LP_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
+    r[LP_ATT + k] = to_float_clamped(l.attenuation[size_t(k)]);
+  }
   // Constant attenuation (c2 = c3 = 0) is one number per light, computed here in double.
   const bool constant = l.attenuation[1] == 0 && l.attenuation[2] == 0;
   const double c1 = l.attenuation[0];
-  out.push_back(float(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0)));
-  out.push_back(constant ? 1.0f : 0.0f);
+  r[LP_F_CONST] = float(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0));
+  r[LP_IS_CONST] = constant ? 1.0f : 0.0f;
   // The range window's 1 / r and 1 / r^2 (0 without a range: the window is then exactly 1).
   // Clamped to float's largest: a range below 3e-39 then still reaches d = 0 and nothing beyond.
   const double inv_r = std::isfinite(l.range) ? 1.0 / l.range : 0.0;
-  out.push_back(to_float_clamped(inv_r));
-  out.push_back(to_float_clamped(inv_r * inv_r));
+  r[LP_INV_RANGE] = to_float_clamped(inv_r);
+  r[LP_INV_RANGE2] = to_float_clamped(inv_r * inv_r);
 }
 
 Vec3 unit(const Vec3& v) {
@@ -74,9 +87,9 @@ Vec3 unit(const Vec3& v) {
 }
 
 cl_int4 texture_info(const Texture& t, int offset) {
-  const int flags = (t.filter == Filter::Linear ? kTexLinear : 0) |
-                    ((t.wrap == Wrap::Clamp ? 1 : t.wrap == Wrap::Mirror ? 2 : 0) << kTexWrapShift) |
-                    (t.flip_y ? kTexFlipY : 0);
+  const int flags = (t.filter == Filter::Linear ? TEX_LINEAR : 0) |
+                    ((t.wrap == Wrap::Clamp ? TEX_CLAMP : t.wrap == Wrap::Mirror ? TEX_MIRROR : TEX_REPEAT) << TEX_WRAP_SHIFT) |
+                    (t.flip_y ? TEX_FLIP_Y : 0);
   return cl_int4{{t.width, t.height, offset, flags}};
 }
 
@@ -98,6 +111,25 @@ void settle(Array& a, const char* what) {
   wait_for(e, what);
 }
 
+// The SRGBA8 output's thresholds (kernels/output.cl): t[k] for k = 1 .. 255 is the least float
+// that the host's encoder (encode_srgb8, the PNG writer's) takes to k or more, found by bisection
+// over the floats in [0, 1], which order as their bits: encode(lo) < k <= encode(hi) throughout.
+// t[0] = -infinity and t[256] = +infinity bound the kernel's correction steps.
+std::vector<float> srgb8_thresholds() {
+  std::vector<float> t(257);
+  t[0] = -INFINITY;
+  t[256] = INFINITY;
+  for (int k = 1; k <= 255; ++k) {
+    std::uint32_t lo = 0, hi = std::bit_cast<std::uint32_t>(1.0f);
+    while (hi - lo > 1) {
+      const std::uint32_t mid = lo + (hi - lo) / 2;
+      (encode_srgb8(double(std::bit_cast<float>(mid))) >= k ? hi : lo) = mid;
+    }
+    t[size_t(k)] = std::bit_cast<float>(hi);
+  }
+  return t;
+}
+
 bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
 
 }  // namespace
@@ -117,6 +149,7 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
         "CL_QUEUE_PROPERTIES; clshade orders its uploads, launches and read-backs by the queue and needs an "
         "in-order queue (make the Context with a queue created without that property)");
   validate_scene(scene);
+  check_layout(scene);
   check_lights(scene.lights);
   const char* host_buffers = std::getenv("CLSHADE_HOST_BUFFERS");
   in_place_ = context.is_cpu() && !(host_buffers && std::string(host_buffers) == "copy");
@@ -124,18 +157,26 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   use_config(config_);
 
   cl_int err = CL_SUCCESS;
+  {
+    static const std::vector<float> table = srgb8_thresholds();
+    srgb_table_ = cl::Buffer(context.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, table.size() * sizeof(float),
+                             const_cast<float*>(table.data()), &err);
+    check(err, "clCreateBuffer(sRGB thresholds)");
+    ++stats_.buffers_created;
+  }
   slots_ = std::make_unique<std::array<Slot, kFramesInFlight>>();
   for (Slot& s : *slots_) {
-    s.counters = cl::Buffer(context.context(), CL_MEM_READ_WRITE, sizeof(s.lines), nullptr, &err);
+    s.lines.assign(size_t(COUNTER_LINES) * COUNTER_STRIDE, 0);
+    s.counters = cl::Buffer(context.context(), CL_MEM_READ_WRITE, s.lines.size() * sizeof(cl_int), nullptr, &err);
     check(err, "clCreateBuffer(counters)");
     ++stats_.buffers_created;
   }
   scene_.materials = scene.materials;
+  set_frame_constants(scene);  // first: the eye is the lights' origin where P comes from depth
   upload_lights(scene.lights);
   upload_materials(scene.materials);
   upload_textures(scene.textures, true);
   upload_cull_planes();
-  set_frame_constants(scene);
 }
 
 Renderer::Renderer(Renderer&&) noexcept = default;
@@ -215,6 +256,7 @@ void Renderer::use_config(const KernelConfig& config) {
 KernelConfig Renderer::derive(const Scene& scene) const {
   KernelConfig c = kernel_config(scene, context_, config_.variant, config_.precision);
   c.lanes = lanes_;
+  c.layout = config_.layout;
   return c;
 }
 
@@ -247,9 +289,9 @@ void Renderer::check_lights(const std::vector<Light>& lights) const {
                   " bytes, more than the device's largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " +
                   std::to_string(max_alloc) + " bytes: at most " + std::to_string(max_alloc / each) + " per launch");
   };
-  fits(point, kPointStride, "point lights");
-  fits(directional, kDirectionalStride, "directional lights");
-  fits(spot, kSpotStride, "spot lights");
+  fits(point, POINT_STRIDE, "point lights");
+  fits(directional, DIRECTIONAL_STRIDE, "directional lights");
+  fits(spot, SPOT_STRIDE, "spot lights");
   // The culling planes hold both, padded to 16 each: 4 floats a point light, 9 a spot.
   const size_t planes = ((point + 15) / 16 * 16 * 4 + (spot + 15) / 16 * 16 * 9) * sizeof(float);
   if (planes > max_alloc)
@@ -260,14 +302,40 @@ void Renderer::check_lights(const std::vector<Light>& lights) const {
 
 void Renderer::update(const Scene& scene) {
   validate_scene(scene);
+  check_layout(scene);
   check_lights(scene.lights);
   adopt_config(scene);
   scene_.materials = scene.materials;
+  set_frame_constants(scene);
   upload_lights(scene.lights);
   upload_materials(scene.materials);
   upload_textures(scene.textures, false);
   upload_cull_planes();
-  set_frame_constants(scene);
+}
+
+// What the renderer's G-buffer layout needs (GBufferLayout): a camera for position from depth,
+// and float position planes in the modes that read positions otherwise. Checked before anything
+// changes.
+void Renderer::check_layout(const Scene& scene) const {
+  const GBufferLayout& l = config_.layout;
+  if (l.position == GBufferLayout::Position::Planes) return;
+  if (l.interleaved_half || config_.precision == Precision::HalfGBuffer)
+    throw Error("GBufferLayout: position from depth needs float planes, not half ones (interleaved targets or "
+                "the half-gbuffer mode)");
+  if (l.position == GBufferLayout::Position::Depth) {
+    if (!scene.camera)
+      throw InputError(scene.source, "camera",
+                       "missing: the renderer rebuilds P from depth (GBufferLayout::Position::Depth), which needs "
+                       "the scene's top-level \"camera\" (SPEC s.5)");
+    (void)camera_frame(scene.eye, *scene.camera, 1, 1, scene.source, "camera");  // its own checks
+  }
+}
+
+void Renderer::set_inverse_view_projection(const std::array<double, 16>& m) {
+  for (double v : m)
+    if (!std::isfinite(v)) throw InputError(scene_.source, "inverse_view_projection", "expected 16 finite numbers");
+  inverse_vp_ = m;
+  inverse_vp_set_ = true;
 }
 
 void Renderer::set_eye(const Vec3& eye) {
@@ -275,6 +343,11 @@ void Renderer::set_eye(const Vec3& eye) {
     if (!std::isfinite(v)) throw InputError(scene_.source, "eye", "expected 3 finite numbers");
   scene_.eye = eye;
   for (int k = 0; k < 3; ++k) split(eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
+  if (config_.layout.position != GBufferLayout::Position::Planes) {
+    // The lights are held relative to the eye (origin()): written again, into the same buffers.
+    upload_lights(scene_.lights);
+    upload_cull_planes();
+  }
 }
 
 void Renderer::set_lights(const std::vector<Light>& lights) {
@@ -352,33 +425,33 @@ void Renderer::upload_cull_planes() {
   // range; 0 for none.
   auto inverse = [](double reach, const float* record) {
     if (!std::isfinite(reach)) return 0.0f;
-    if (record[14] != 0.0f) return record[14];
+    if (record[LP_INV_RANGE] != 0.0f) return record[LP_INV_RANGE];
     return reach > 0 ? to_float_clamped(1.0 / reach) : FLT_MAX;
   };
   const size_t pp = (size_t(n_point_) + 15) / 16 * 16, ps = (size_t(n_spot_) + 15) / 16 * 16;
-  cull_staging_.assign(4 * pp + 9 * ps, 0.0f);
+  cull_staging_.assign(CULL_POINT_PLANES * pp + CULL_SPOT_PLANES * ps, 0.0f);
   for (size_t k = 0; k < pp; ++k) {
     const bool real = k < size_t(n_point_);
-    const float* l = real ? point_staging_.data() + k * kPointStride : nullptr;
-    for (size_t c = 0; c < 3; ++c) cull_staging_[c * pp + k] = real ? l[c] + l[3 + c] : FLT_MAX;
+    const float* l = real ? point_staging_.data() + k * POINT_STRIDE : nullptr;
+    for (size_t c = 0; c < 3; ++c) cull_staging_[c * pp + k] = real ? l[LP_POS_HI + c] + l[LP_POS_LO + c] : FLT_MAX;
     cull_staging_[3 * pp + k] = real ? inverse(point_reach[k], l) : FLT_MAX;
   }
-  float* sp = cull_staging_.data() + 4 * pp;
+  float* sp = cull_staging_.data() + CULL_POINT_PLANES * pp;
   for (size_t k = 0; k < ps; ++k) {
     const bool real = k < size_t(n_spot_);
-    const float* l = real ? spot_staging_.data() + k * kSpotStride : nullptr;
-    for (size_t c = 0; c < 3; ++c) sp[c * ps + k] = real ? l[c] + l[3 + c] : FLT_MAX;
+    const float* l = real ? spot_staging_.data() + k * SPOT_STRIDE : nullptr;
+    for (size_t c = 0; c < 3; ++c) sp[c * ps + k] = real ? l[LP_POS_HI + c] + l[LP_POS_LO + c] : FLT_MAX;
     sp[3 * ps + k] = real ? inverse(spot_reach[k], l) : FLT_MAX;
-    for (size_t c = 0; c < 3; ++c) sp[(4 + c) * ps + k] = real ? l[16 + c] : 0.0f;
+    for (size_t c = 0; c < 3; ++c) sp[(4 + c) * ps + k] = real ? l[LS_DIR + c] : 0.0f;
     // The cone widened by the kernel's rounding of t = |L + D|^2 / 2 (shade.cl: L's and D's
     // components within a few ulp, so t within 2e-7 of 1 - cos): a spot whose cone the test
     // leaves out has t > t_cut at every pixel. w = 2 asin(sqrt(t' / 2)); 180 degrees from t' >= 2.
-    const double t = real ? double(l[19]) * (1 + 1e-5) + 2e-6 : 0.0;
+    const double t = real ? double(l[LS_T_CUT]) * (1 + 1e-5) + 2e-6 : 0.0;
     const double w = t >= 2 ? std::numbers::pi : 2 * std::asin(std::sqrt(t / 2));
     sp[7 * ps + k] = real ? float(std::cos(w)) : 1.0f;
     sp[8 * ps + k] = real ? float(std::sin(w)) : 0.0f;
   }
-  write(cull_lights_, cull_staging_.data(), cull_staging_.size() * sizeof(float), kMinLights * 13 * sizeof(float),
+  write(cull_lights_, cull_staging_.data(), cull_staging_.size() * sizeof(float), kMinLights * (CULL_POINT_PLANES + CULL_SPOT_PLANES) * sizeof(float),
         "clCreateBuffer(culling planes)");
 }
 
@@ -387,6 +460,7 @@ void Renderer::set_frame_constants(const Scene& scene) {
   scene_.ambient = scene.ambient;
   scene_.background = scene.background;
   scene_.source = scene.source;
+  scene_.camera = scene.camera;
   for (int k = 0; k < 3; ++k) {
     split(scene.eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
     ambient_[k] = to_float_clamped(scene.ambient[size_t(k)]);
@@ -428,33 +502,34 @@ void Renderer::upload_lights(const std::vector<Light>& lights) {
   spots.clear();
   for (const Light& l : lights) {
     if (l.type == LightType::Directional) {
+      float* r = new_record(directionals, DIRECTIONAL_STRIDE);
       const Vec3 L = unit(l.direction);  // L = -D / |D|
-      directionals.insert(directionals.end(), {float(-L[0]), float(-L[1]), float(-L[2])});
-      for (double v : l.intensity) directionals.push_back(to_float_clamped(v));
-      directionals.resize(directionals.size() + (kDirectionalStride - 6), 0.0f);
+      for (int k = 0; k < 3; ++k) {
+        r[LD_L + k] = float(-L[size_t(k)]);
+        r[LD_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
+      }
     } else if (l.type == LightType::Point || l.cutoff_deg == 180) {
       // SPEC: a spot with cutoff 180 has factor 1 whatever its exponent: a point light.
-      push_position_and_attenuation(points, l);
-      points.resize(points.size() + (kPointStride - 16), 0.0f);
+      write_position_and_attenuation(new_record(points, POINT_STRIDE), l, origin());
     } else {
-      push_position_and_attenuation(spots, l);
+      float* r = new_record(spots, SPOT_STRIDE);
+      write_position_and_attenuation(r, l, origin());
       const Vec3 D = unit(l.direction);
-      spots.insert(spots.end(), {float(D[0]), float(D[1]), float(D[2])});
+      for (int k = 0; k < 3; ++k) r[LS_DIR + k] = float(D[size_t(k)]);
       // 1 - cos(cutoff) as 2 sin^2(cutoff / 2): no cancellation for narrow cones.
       const double half = l.cutoff_deg * std::numbers::pi / 360.0;
-      spots.push_back(float(2.0 * std::sin(half) * std::sin(half)));
-      spots.push_back(exponent_to_float(l.exponent));
-      spots.resize(spots.size() + (kSpotStride - 21), 0.0f);
+      r[LS_T_CUT] = float(2.0 * std::sin(half) * std::sin(half));
+      r[LS_EXPONENT] = exponent_to_float(l.exponent);
     }
   }
-  n_point_ = int(points.size() / kPointStride);
-  n_directional_ = int(directionals.size() / kDirectionalStride);
-  n_spot_ = int(spots.size() / kSpotStride);
-  write(point_lights_, points.data(), points.size() * sizeof(float), kMinLights * kPointStride * sizeof(float),
+  n_point_ = int(points.size() / POINT_STRIDE);
+  n_directional_ = int(directionals.size() / DIRECTIONAL_STRIDE);
+  n_spot_ = int(spots.size() / SPOT_STRIDE);
+  write(point_lights_, points.data(), points.size() * sizeof(float), kMinLights * POINT_STRIDE * sizeof(float),
         "clCreateBuffer(point lights)");
   write(directional_lights_, directionals.data(), directionals.size() * sizeof(float),
-        kMinLights * kDirectionalStride * sizeof(float), "clCreateBuffer(directional lights)");
-  write(spot_lights_, spots.data(), spots.size() * sizeof(float), kMinLights * kSpotStride * sizeof(float),
+        kMinLights * DIRECTIONAL_STRIDE * sizeof(float), "clCreateBuffer(directional lights)");
+  write(spot_lights_, spots.data(), spots.size() * sizeof(float), kMinLights * SPOT_STRIDE * sizeof(float),
         "clCreateBuffer(spot lights)");
   scene_.lights = lights;
   stats_.lights = lights.size();
@@ -466,26 +541,28 @@ void Renderer::upload_materials(const std::vector<Material>& list) {
   materials.clear();
   for (size_t k = 0; k < list.size(); ++k) {
     const Material& m = list[k];
-    for (const Vec3* c : {&m.ka, &m.kd, &m.ks})
-      for (double v : *c) materials.push_back(to_float_clamped(v));
-    materials.push_back(exponent_to_float(m.shininess));
-    materials.push_back(float(kernel_model_id(m)));
-    materials.push_back(float(m.texture0));
-    materials.push_back(float(m.texture1));
+    float* r = new_record(materials, MAT_STRIDE);
+    for (int c = 0; c < 3; ++c) {
+      r[M_KA + c] = to_float_clamped(m.ka[size_t(c)]);
+      r[M_KD + c] = to_float_clamped(m.kd[size_t(c)]);
+      r[M_KS + c] = to_float_clamped(m.ks[size_t(c)]);
+      r[M_F0 + c] = float(m.f0[size_t(c)]);
+    }
+    r[M_S] = exponent_to_float(m.shininess);
+    r[M_MODEL] = float(kernel_model_id(m));
+    r[M_TEX0] = float(m.texture0);
+    r[M_TEX1] = float(m.texture1);
     // The weight of the second slot: mix with two textures, 1 with texture1 alone, else 0.
-    const double w = (m.texture0 >= 0 && m.texture1 >= 0) ? m.mix : (m.texture1 >= 0 ? 1.0 : 0.0);
-    materials.push_back(float(w));
-    materials.push_back(m.lit ? 1.0f : 0.0f);
+    r[M_MIX] = float((m.texture0 >= 0 && m.texture1 >= 0) ? m.mix : (m.texture1 >= 0 ? 1.0 : 0.0));
+    r[M_LIT] = m.lit ? 1.0f : 0.0f;
     const double m2 = m.roughness * m.roughness;
-    materials.push_back(to_float_clamped(1.0 / m2));
-    materials.push_back(to_float_clamped(1.0 / (std::numbers::pi * m2)));
-    for (double v : m.f0) materials.push_back(float(v));
+    r[M_INV_M2] = to_float_clamped(1.0 / m2);
+    r[M_CT_NORM] = to_float_clamped(1.0 / (std::numbers::pi * m2));
     // The loop compiled for this material's constant shininess (0: the run-time one).
-    materials.push_back(float(k < config_.case_of.size() ? config_.case_of[k] : 0));
-    materials.resize(materials.size() + (kMaterialStride - 21), 0.0f);
+    r[M_CASE] = float(k < config_.case_of.size() ? config_.case_of[k] : 0);
   }
   write(materials_, materials.data(), materials.size() * sizeof(float),
-        kMinMaterials * kMaterialStride * sizeof(float), "clCreateBuffer(materials)");
+        kMinMaterials * MAT_STRIDE * sizeof(float), "clCreateBuffer(materials)");
   stats_.materials = list.size();
 }
 
@@ -571,14 +648,15 @@ const cl::Buffer& Renderer::host_plane(std::size_t slice, int k, const void* ptr
 
 // Rows per launch of a width x height frame: all of them where the frame fits one launch's
 // pixels (ContextOptions::max_launch_pixels, at most kMaxLaunchPixels), the device's largest
-// allocation for the image's 16 bytes a pixel where the renderer makes the frame's buffers
-// (`own_buffers`), and for the culling lists of its tiles; else the most rows that fit, a
+// allocation for the image's bytes where the renderer makes the frame's buffers (its bytes a
+// pixel given, else 0), and for the culling lists of its tiles; else the most rows that fit, a
 // multiple of `quantum` (itself a multiple of the culling tile's 16 rows).
-int Renderer::slice_rows(int width, int height, std::size_t quantum, bool own_buffers) const {
+int Renderer::slice_rows(int width, int height, std::size_t quantum, std::size_t own_image_bytes_per_pixel) const {
   const DeviceLimits& lim = context_.limits();
   const size_t w = size_t(width);
   size_t pixels = std::min(lim.max_launch_pixels, kMaxLaunchPixels);
-  if (own_buffers) pixels = std::min(pixels, lim.max_alloc_bytes / (4 * sizeof(float)));
+  const size_t bpp = own_image_bytes_per_pixel;
+  if (bpp > 0) pixels = std::min(pixels, lim.max_alloc_bytes / bpp);
   size_t rows = pixels / w;
   size_t band_bytes = 0;  // the culling buffers of one band of kCullTile rows
   if (will_cull()) {
@@ -594,44 +672,92 @@ int Renderer::slice_rows(int width, int height, std::size_t quantum, bool own_bu
     throw Error("a frame " + std::to_string(width) + " pixels wide cannot be sliced: its smallest slice of " +
                 std::to_string(quantum) + " rows has " + std::to_string(quantum * w) + " pixels (a launch takes " +
                 std::to_string(lim.max_launch_pixels) + ") and needs " +
-                std::to_string(quantum * w * (own_buffers ? 16 : 0)) + " bytes of image and " +
+                std::to_string(quantum * w * bpp) + " bytes of image and " +
                 std::to_string(quantum / kCullTile * band_bytes) +
                 " of culling lists per buffer (CL_DEVICE_MAX_MEM_ALLOC_SIZE " + std::to_string(lim.max_alloc_bytes) +
                 ")");
   return int(rows);
 }
 
-void Renderer::shade(const GBuffer& g, Image& image) {
-  collect();
+// The host frame's checks, before anything is allocated or written: its planes, and the host
+// memory it needs (its planes, the caller's; its image; in the half-gbuffer mode, the half planes).
+void Renderer::check_host_frame(const GBuffer& g, PixelFormat format) const {
   const size_t n = g.pixels();
+  if (config_.layout.interleaved_half)
+    throw InputError("", "gbuffer",
+                     "this renderer's layout is interleaved half RGBA targets, which only a DeviceGBuffer holds");
   const std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  if (config_.layout.octahedral_normals) planes[5] = &g.nx;  // nz is not read
+  if (config_.layout.position != GBufferLayout::Position::Planes) {
+    if (g.depth.size() != n)
+      throw InputError("", "depth",
+                       "the renderer rebuilds P from depth: the G-buffer's depth plane must hold width * height values");
+    planes[0] = planes[1] = planes[2] = &g.depth;  // px, py, pz are not read
+  }
+  if (config_.layout.position == GBufferLayout::Position::DepthNDC && !inverse_vp_set_)
+    throw InputError("", "inverse_view_projection", "not set: call set_inverse_view_projection() before the first frame");
   for (auto* p : planes)
     if (p->size() != n) throw InputError("", "gbuffer", "a plane does not hold width * height values");
   if (g.material.size() != n) throw InputError("", "gbuffer", "the material plane does not hold width * height values");
   if (n == 0) throw InputError("", "gbuffer", "an empty G-buffer (width and height must be at least 1)");
   const bool half = config_.precision == Precision::HalfGBuffer;
-  // The host memory the frame needs, checked before anything is allocated: its planes (the
-  // caller's), its image and, in the half-gbuffer mode, the half planes.
-  {
-    const size_t limit = context_.limits().max_host_bytes;
-    const size_t gbuffer_bytes = n * (10 * sizeof(float) + sizeof(int32_t) + g.depth.size() / n * sizeof(float));
-    const size_t image_bytes = n * 4 * sizeof(float), half_bytes = half ? n * 10 * sizeof(std::uint16_t) : 0;
-    const size_t need = gbuffer_bytes + image_bytes + half_bytes;
-    if (limit > 0 && need > limit)
-      throw InputError("", "gbuffer",
-                       "a " + std::to_string(g.width) + " x " + std::to_string(g.height) + " frame needs " +
-                           std::to_string(need) + " bytes of host memory (G-buffer " + std::to_string(gbuffer_bytes) +
-                           ", image " + std::to_string(image_bytes) +
-                           (half ? ", half planes " + std::to_string(half_bytes) : std::string()) +
-                           "), more than the host's " + std::to_string(limit));
+  const size_t limit = context_.limits().max_host_bytes;
+  const size_t gbuffer_bytes = n * (10 * sizeof(float) + sizeof(int32_t) + g.depth.size() / n * sizeof(float));
+  const size_t image_bytes = n * bytes_per_pixel(format), half_bytes = half ? n * 10 * sizeof(std::uint16_t) : 0;
+  const size_t need = gbuffer_bytes + image_bytes + half_bytes;
+  if (limit > 0 && need > limit)
+    throw InputError("", "gbuffer",
+                     "a " + std::to_string(g.width) + " x " + std::to_string(g.height) + " frame needs " +
+                         std::to_string(need) + " bytes of host memory (G-buffer " + std::to_string(gbuffer_bytes) +
+                         ", image " + std::to_string(image_bytes) +
+                         (half ? ", half planes " + std::to_string(half_bytes) : std::string()) +
+                         "), more than the host's " + std::to_string(limit));
+}
+
+namespace {
+template <class T>
+void fit_image(BasicImage<T>& image, int width, int height) {
+  const size_t n = size_t(width) * size_t(height) * 4;
+  if (image.width != width || image.height != height || image.rgba.size() != n) {
+    image.width = width;
+    image.height = height;
+    image.rgba.assign(n, T(0));
   }
-  const int rows = slice_rows(g.width, g.height, kCullTile, true);
+}
+}  // namespace
+
+void Renderer::shade(const GBuffer& g, Image& image) {
+  collect();
+  check_host_frame(g, PixelFormat::RGBA32F);
+  fit_image(image, g.width, g.height);
+  shade_host(g, image.rgba.data(), PixelFormat::RGBA32F);
+}
+
+void Renderer::shade(const GBuffer& g, ImageHalf& image) {
+  collect();
+  check_host_frame(g, PixelFormat::RGBA16F);
+  fit_image(image, g.width, g.height);
+  shade_host(g, image.rgba.data(), PixelFormat::RGBA16F);
+}
+
+void Renderer::shade(const GBuffer& g, Image8& image) {
+  collect();
+  check_host_frame(g, PixelFormat::SRGBA8);
+  fit_image(image, g.width, g.height);
+  shade_host(g, image.rgba.data(), PixelFormat::SRGBA8);
+}
+
+// A checked host frame into `image`, width * height pixels of `format`.
+void Renderer::shade_host(const GBuffer& g, void* image, PixelFormat format) {
+  const size_t n = g.pixels();
+  const size_t bpp = bytes_per_pixel(format);
+  const std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  if (config_.layout.octahedral_normals) planes[5] = &g.nx;  // nz is not read: any plane of the size
+  if (config_.layout.position != GBufferLayout::Position::Planes) planes[0] = planes[1] = planes[2] = &g.depth;
+  const bool half = config_.precision == Precision::HalfGBuffer;
+  frame_height_ = g.height;
+  const int rows = slice_rows(g.width, g.height, kCullTile, bpp);
   const size_t slices = (size_t(g.height) + size_t(rows) - 1) / size_t(rows);
-  if (image.width != g.width || image.height != g.height || image.rgba.size() != n * 4) {
-    image.width = g.width;
-    image.height = g.height;
-    image.rgba.assign(n * 4, 0.0f);
-  }
 
   const cl::CommandQueue& q = context_.queue();
   // The half-gbuffer mode: the float planes rounded to half into the renderer's own staging,
@@ -666,13 +792,13 @@ void Renderer::shade(const GBuffer& g, Image& image) {
         // which uses that memory itself). Otherwise it is the copy of the slice to the device.
         check(q.enqueueWriteBuffer(in[k], CL_FALSE, 0, bytes, data), "clEnqueueWriteBuffer(G-buffer plane)");
       }
-      float* out_data = image.rgba.data() + first * 4;
-      const cl::Buffer& out = host_plane(slot_index, 11, out_data, m * 4 * sizeof(float), CL_MEM_WRITE_ONLY);
-      launch_slice(slot, g.width, int(h), in, out, nullptr);
+      char* out_data = static_cast<char*>(image) + first * bpp;
+      const cl::Buffer& out = host_plane(slot_index, 11, out_data, m * bpp, CL_MEM_WRITE_ONLY);
+      launch_slice(slot, g.width, int(h), int(row0), in, out, format, nullptr);
       // Copied: the slice's rows back before the next slice's kernel writes the buffer (the
       // queue is in order).
       if (!in_place_)
-        check(q.enqueueReadBuffer(out, CL_FALSE, 0, m * 4 * sizeof(float), out_data, nullptr, &image_read),
+        check(q.enqueueReadBuffer(out, CL_FALSE, 0, m * bpp, out_data, nullptr, &image_read),
               "clEnqueueReadBuffer(image)");
     }
     end_frame(slot, n, true);
@@ -698,60 +824,83 @@ void Renderer::shade(const GBuffer& g, Image& image) {
   collect();
 }
 
-void Renderer::check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const {
+void Renderer::check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format,
+                                    cl::Buffer* planes) const {
   if (g.width <= 0 || g.height <= 0) throw InputError("", "gbuffer", "width and height must be at least 1");
   const size_t n = size_t(g.width) * size_t(g.height);
   const bool own_uv1 = g.u1() != nullptr && g.v1() != nullptr;
-  const cl::Buffer list[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
-                               own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
+  cl::Buffer list[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
+                         own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
+  const GBufferLayout& layout = config_.layout;
+  if (layout.interleaved_half) {
+    // Three targets (GBufferLayout): each passed for each of its planes, the kernel taking its
+    // channel (kernels/gbuffer.cl).
+    for (int k = 0; k < 10; ++k) list[k] = k < 3 ? g.px : k < 6 ? g.nx : g.u0;
+  } else if (layout.octahedral_normals) {
+    list[5] = g.nx;  // nz is not read
+  }
+  if (layout.position != GBufferLayout::Position::Planes) list[1] = list[2] = g.px;  // px holds the depth
+  if (layout.position == GBufferLayout::Position::DepthNDC && !inverse_vp_set_)
+    throw InputError("", "inverse_view_projection", "not set: call set_inverse_view_projection() before the first frame");
   // The kernel trusts these sizes: a short buffer would be read or written out of bounds.
   auto bytes = [](const cl::Buffer& b, const char* what) {
     size_t size = 0;
     check(b.getInfo(CL_MEM_SIZE, &size), what);
     return size;
   };
-  // Four bytes a value, but for the half-gbuffer mode's ten half planes.
-  const size_t value_bytes = config_.precision == Precision::HalfGBuffer ? 2 : 4;
+  // Four bytes a value, but for the half-gbuffer mode's ten half planes and the interleaved
+  // targets' four halves a pixel.
+  const size_t value_bytes = plane_value_bytes();
   for (int k = 0; k < 11; ++k) {
     const cl::Buffer& b = list[k];
-    if (b() == nullptr) throw InputError("", "gbuffer", "a device G-buffer plane is null (only uv1 may be)");
+    if (b() == nullptr)
+      throw InputError("", "gbuffer",
+                       layout.interleaved_half ? "a device G-buffer target (px, nx, u0) or the material plane is null"
+                                               : "a device G-buffer plane is null (only uv1 may be, and nz with octahedral normals)");
     if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * (k == 10 ? 4 : value_bytes))
-      throw InputError("", "gbuffer", "a device G-buffer plane holds fewer than width * height values");
+      throw InputError("", "gbuffer",
+                       layout.interleaved_half ? "a device G-buffer target holds fewer than width * height half RGBA pixels"
+                                               : "a device G-buffer plane holds fewer than width * height values");
     planes[k] = b;
   }
-  if (rgba() == nullptr || bytes(rgba, "clGetMemObjectInfo(image)") < n * 16)
-    throw InputError("", "rgba", "the output buffer holds fewer than width * height float4 pixels");
+  if (rgba() == nullptr || bytes(rgba, "clGetMemObjectInfo(image)") < n * bytes_per_pixel(format))
+    throw InputError("", "rgba",
+                     std::string("the output buffer holds fewer than width * height pixels of ") +
+                         std::to_string(bytes_per_pixel(format)) + " bytes (" + pixel_format_name(format) + " RGBA)");
 }
 
-void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba) {
+void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format) {
   collect();
   cl::Buffer planes[11];
-  check_device_gbuffer(g, rgba, planes);
-  wait_read(launch_device(g, planes, rgba, nullptr, true));
+  check_device_gbuffer(g, rgba, format, planes);
+  wait_read(launch_device(g, planes, rgba, format, nullptr, true));
   collect();
 }
 
-cl::Event Renderer::enqueue(const DeviceGBuffer& g, const cl::Buffer& rgba, const std::vector<cl::Event>& wait) {
+cl::Event Renderer::enqueue(const DeviceGBuffer& g, const cl::Buffer& rgba, const std::vector<cl::Event>& wait,
+                            PixelFormat format) {
   cl::Buffer planes[11];
-  check_device_gbuffer(g, rgba, planes);
-  return launch_device(g, planes, rgba, &wait, false).kernel;
+  check_device_gbuffer(g, rgba, format, planes);
+  return launch_device(g, planes, rgba, format, &wait, false).kernel;
 }
 
 // A frame of the caller's device buffers: one launch where it fits, else slices over
 // sub-buffers whose origins (row0 * width * bytes a value, for 2-, 4- and 16-byte values) are
 // multiples of CL_DEVICE_MEM_BASE_ADDR_ALIGN, as clCreateSubBuffer requires.
 Renderer::Slot& Renderer::launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba,
-                                        const std::vector<cl::Event>* wait, bool sync) {
+                                        PixelFormat format, const std::vector<cl::Event>* wait, bool sync) {
   const size_t w = size_t(g.width), n = w * size_t(g.height);
-  const size_t value_bytes = config_.precision == Precision::HalfGBuffer ? 2 : 4;
+  const size_t value_bytes = plane_value_bytes();
   const size_t align = context_.limits().base_align_bytes;
   size_t quantum = kCullTile;
-  for (size_t v : {value_bytes, sizeof(cl_int), 4 * sizeof(float)}) quantum = std::lcm(quantum, align / std::gcd(align, w * v));
-  const int rows = slice_rows(g.width, g.height, quantum, false);
+  for (size_t v : {value_bytes, sizeof(cl_int), bytes_per_pixel(format)})
+    quantum = std::lcm(quantum, align / std::gcd(align, w * v));
+  const int rows = slice_rows(g.width, g.height, quantum, 0);
   const size_t slices = (size_t(g.height) + size_t(rows) - 1) / size_t(rows);
   Slot& slot = begin_frame(rows, slices);
+  frame_height_ = g.height;
   if (slices == 1) {
-    launch_slice(slot, g.width, g.height, planes, rgba, wait);
+    launch_slice(slot, g.width, g.height, 0, planes, rgba, format, wait);
   } else {
     for (size_t s = 0; s < slices; ++s) {
       const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
@@ -767,8 +916,8 @@ Renderer::Slot& Renderer::launch_device(const DeviceGBuffer& g, const cl::Buffer
       };
       for (int k = 0; k < 11; ++k)
         sub[k] = region(planes[k], k == 10 ? sizeof(cl_int) : value_bytes, "clCreateSubBuffer(G-buffer plane)");
-      out = region(rgba, 4 * sizeof(float), "clCreateSubBuffer(image)");
-      launch_slice(slot, g.width, int(h), sub, out, s == 0 ? wait : nullptr);
+      out = region(rgba, bytes_per_pixel(format), "clCreateSubBuffer(image)");
+      launch_slice(slot, g.width, int(h), int(row0), sub, out, format, s == 0 ? wait : nullptr);
     }
   }
   end_frame(slot, n, sync);
@@ -781,7 +930,8 @@ Renderer::Slot& Renderer::begin_frame(int rows, std::size_t slices) {
   Slot& slot = (*slots_)[launched_frames_ % kFramesInFlight];
   if (launched_frames_ - collected_frames_ == kFramesInFlight) fold(slot);
   const cl_int zero = 0;
-  check(context_.queue().enqueueFillBuffer(slot.counters, zero, 0, sizeof(slot.lines)), "clEnqueueFillBuffer(counters)");
+  check(context_.queue().enqueueFillBuffer(slot.counters, zero, 0, slot.lines.size() * sizeof(cl_int)),
+        "clEnqueueFillBuffer(counters)");
   const bool cull = will_cull();
   stats_.culled = cull;
   stats_.tiles = 0;
@@ -800,10 +950,39 @@ Renderer::Slot& Renderer::begin_frame(int rows, std::size_t slices) {
 // One launch over `rows` rows (the planes and image given from the slice's first row): the
 // culling kernels where the frame is culled, then the shading kernel. Slices are whole bands
 // of culling tiles (but for the last), so each slice's tiles are the frame's.
-void Renderer::launch_slice(Slot& slot, int width, int rows, const cl::Buffer* planes, const cl::Buffer& rgba,
-                            const std::vector<cl::Event>* wait) {
+void Renderer::launch_slice(Slot& slot, int width, int rows, int row0, const cl::Buffer* planes, const cl::Buffer& rgba,
+                            PixelFormat format, const std::vector<cl::Event>* wait) {
   const size_t n = size_t(width) * size_t(rows);
   const cl::CommandQueue& q = context_.queue();
+
+  // Position from depth (kernels/gbuffer.cl): the ray's r = C + x A + y B for the whole frame's
+  // size, or the inverse view-projection as float pairs; zeros for position planes.
+  cl_float16 recon_hi{}, recon_lo{};
+  if (config_.layout.position == GBufferLayout::Position::Depth) {
+    const CameraFrame cam = camera_frame(scene_.eye, *scene_.camera, width, frame_height_, scene_.source, "camera");
+    // sx = (2 (x + 0.5) / W - 1) half_w = ax x + bx, sy = (1 - 2 (y + 0.5) / H) half_h = ay y + by
+    // (camera.cpp's ray), and r / (r . f) = f + sx right + sy up: right and up are unit and
+    // perpendicular to f. In double, each coefficient rounded to float once.
+    const double W = width, H = frame_height_;
+    const double ax = 2 * cam.half_w / W, bx = (1 / W - 1) * cam.half_w;
+    const double ay = -2 * cam.half_h / H, by = (1 - 1 / H) * cam.half_h;
+    for (size_t k = 0; k < 3; ++k) {
+      recon_hi.s[k] = float(cam.forward[k] + bx * cam.right[k] + by * cam.up[k]);
+      recon_hi.s[4 + k] = float(ax * cam.right[k]);
+      recon_hi.s[8 + k] = float(ay * cam.up[k]);
+    }
+  } else if (config_.layout.position == GBufferLayout::Position::DepthNDC) {
+    // The eye's translation folded in, in double: rows 0-2 minus E times row 3 give P - E
+    // (origin()).
+    std::array<double, 16> m = inverse_vp_;
+    for (size_t i = 0; i < 3; ++i)
+      for (size_t j = 0; j < 4; ++j) m[4 * i + j] -= scene_.eye[i] * inverse_vp_[12 + j];
+    for (size_t k = 0; k < 16; ++k) split(m[k], recon_hi.s[k], recon_lo.s[k]);
+  }
+  // The eye in the kernel's coordinates: at their origin where P comes from depth.
+  const bool eye_origin = config_.layout.position != GBufferLayout::Position::Planes;
+  const cl_float4 eye_hi = eye_origin ? cl_float4{} : cl_float4{{eye_hi_[0], eye_hi_[1], eye_hi_[2], 0}};
+  const cl_float4 eye_lo = eye_origin ? cl_float4{} : cl_float4{{eye_lo_[0], eye_lo_[1], eye_lo_[2], 0}};
 
   // Light culling: per tile, the box of its positions, then the point lights and spots that
   // reach it (kernels/cull.cl), both on the device ahead of the shading kernel in the in-order
@@ -841,6 +1020,12 @@ void Renderer::launch_slice(Slot& slot, int width, int rows, const cl::Buffer* p
     barg(cl_int(rows));
     for (int k = 0; k < 6; ++k) barg(planes[k]);
     barg(tile_box_);
+    barg(eye_hi);
+    barg(eye_lo);
+    barg(recon_hi);
+    barg(recon_lo);
+    barg(cl_int(row0));
+    barg(cl_int(frame_height_));
     // Groups of 64 tiles, set (as for the shading kernel) rather than left to a runtime that
     // may put thousands of work-items' private arrays on one thread's stack; the global size
     // is padded and the extra items return.
@@ -884,8 +1069,8 @@ void Renderer::launch_slice(Slot& slot, int width, int rows, const cl::Buffer* p
   arg(cl_int(stats_.materials));
   arg(texture_info_.buffer);
   arg(texels_.buffer);
-  arg(cl_float4{{eye_hi_[0], eye_hi_[1], eye_hi_[2], 0}});
-  arg(cl_float4{{eye_lo_[0], eye_lo_[1], eye_lo_[2], 0}});
+  arg(eye_hi);
+  arg(eye_lo);
   arg(cl_float4{{ambient_[0], ambient_[1], ambient_[2], 0}});
   arg(cl_float4{{background_[0], background_[1], background_[2], 0}});
   arg(slot.counters);
@@ -895,6 +1080,12 @@ void Renderer::launch_slice(Slot& slot, int width, int rows, const cl::Buffer* p
   arg(cull ? tile_lists_ : slot.counters);
   arg(cl_int(cull ? cap_point + cap_spot : 0));
   arg(cl_int(cull ? cap_point : 0));
+  arg(cl_int(format == PixelFormat::SRGBA8 ? OUT_SRGB8 : format == PixelFormat::RGBA16F ? OUT_HALF4 : OUT_FLOAT4));
+  arg(srgb_table_);
+  arg(recon_hi);
+  arg(recon_lo);
+  arg(cl_int(row0));
+  arg(cl_int(frame_height_));
 
   // The work-group size is set, not left to the runtime: PoCL's CPU device otherwise picks up to
   // thousands of work-items per group and keeps their private arrays (the packet's lane
@@ -918,7 +1109,8 @@ void Renderer::launch_slice(Slot& slot, int width, int rows, const cl::Buffer* p
 void Renderer::end_frame(Slot& slot, std::size_t pixels, bool sync) {
   cl::Event read;
   const cl_int read_err =
-      context_.queue().enqueueReadBuffer(slot.counters, CL_FALSE, 0, sizeof(slot.lines), slot.lines, nullptr, &read);
+      context_.queue().enqueueReadBuffer(slot.counters, CL_FALSE, 0, slot.lines.size() * sizeof(cl_int), slot.lines.data(),
+                                         nullptr, &read);
   slot.read = read;
   slot.frame = size_t(++launched_frames_);
   slot.pixels = pixels;
@@ -959,9 +1151,9 @@ void Renderer::wait_read(Slot& slot) {
 void Renderer::fold(Slot& slot) {
   wait_read(slot);
   slot.counts[0] = slot.counts[1] = 0;
-  for (int k = 0; k < kCounterLines; ++k) {
-    slot.counts[0] += slot.lines[std::size_t(k) * kCounterStride];
-    slot.counts[1] += slot.lines[std::size_t(k) * kCounterStride + 1];
+  for (int k = 0; k < COUNTER_LINES; ++k) {
+    slot.counts[0] += slot.lines[std::size_t(k) * COUNTER_STRIDE + C_BACKGROUND];
+    slot.counts[1] += slot.lines[std::size_t(k) * COUNTER_STRIDE + C_BAD_MATERIAL];
   }
   slot.pending = false;
   ++collected_frames_;
@@ -984,14 +1176,14 @@ void Renderer::fold(Slot& slot) {
   stats_.tile_lights_mean = stats_.culled_share = stats_.cull_ms = 0;
   if (slot.cull() != nullptr) {
     size_t listed = 0, overflow_point = 0, overflow_spot = 0, fewest = 0, most = 0;
-    for (int k = 0; k < kCounterLines; ++k) {
-      const cl_int* line = slot.lines + std::ptrdiff_t(k) * kCounterStride;
-      listed += size_t(line[2]);
-      stats_.surface_tiles += size_t(line[3]);
-      overflow_point += size_t(line[4]);
-      overflow_spot += size_t(line[7]);
-      fewest = std::max(fewest, size_t(line[5]));
-      most = std::max(most, size_t(line[6]));
+    for (int k = 0; k < COUNTER_LINES; ++k) {
+      const cl_int* line = slot.lines.data() + std::ptrdiff_t(k) * COUNTER_STRIDE;
+      listed += size_t(line[C_LISTED]);
+      stats_.surface_tiles += size_t(line[C_SURFACE_TILES]);
+      overflow_point += size_t(line[C_POINT_FULL]);
+      overflow_spot += size_t(line[C_SPOT_FULL]);
+      fewest = std::max(fewest, size_t(line[C_FEWEST]));
+      most = std::max(most, size_t(line[C_MOST]));
     }
     if (stats_.surface_tiles > 0) {
       const size_t all = size_t(slot.n_point) + size_t(slot.n_spot);

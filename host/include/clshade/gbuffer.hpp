@@ -5,6 +5,7 @@
 // Position or depth (SPEC s.5): a G-buffer read from a file with a depth channel and no P has the
 // `depth` plane and empty px, py, pz; positions_from_depth() fills them from the scene's camera.
 // Every other G-buffer has positions, and `depth` empty unless positions_from_depth() made them.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -46,6 +47,20 @@ float half_to_float(std::uint16_t h);
 // depth unchanged): the inputs the half-gbuffer mode's kernel sees, for comparing it with the
 // reference on the same inputs.
 GBuffer rounded_to_half(const GBuffer& g);
+
+// The octahedral encoding of a normal in two channels (GBufferLayout::octahedral_normals;
+// kernels/gbuffer.cl decodes it): the normal over its L1 length, its lower half folded onto the
+// upper one across the octahedron's edges (a sign of +1 for a zero component). Computed in
+// double and rounded to float once. A zero or non-finite normal (background) gives NaN, NaN.
+std::array<float, 2> octahedral_encode(double x, double y, double z);
+// The decoding, in double, not normalised (as the kernel's, which normalises after): the
+// direction octahedral_encode encoded, to the pair's float rounding.
+std::array<double, 3> octahedral_decode(float u, float v);
+// The G-buffer with its normals encoded (nx, ny the pair, nz empty) and the reverse (nz
+// filled; each decoded normal rounded to float): what an octahedral renderer reads, and the
+// planar G-buffer the reference takes for it.
+GBuffer with_octahedral_normals(const GBuffer& g);
+GBuffer with_decoded_normals(const GBuffer& g);
 
 // SPEC s.5: fills px, py, pz from `depth` with the scene's top-level camera and eye:
 // P = E + Z r / (r . f), r the ray-caster's ray through the pixel's centre (camera.hpp), f the

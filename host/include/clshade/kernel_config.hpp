@@ -42,6 +42,38 @@ bool parse_precision(const std::string& name, Precision* out);
 // run-time power is taken (docs/PERFORMANCE.md).
 constexpr int kMaxConstantShininess = 4096;
 
+// How the G-buffer's surface is stored, besides today's float planes (kernels/gbuffer.cl). A
+// renderer's layout is fixed when it is made (Renderer(context, scene, config)); every G-buffer
+// it shades is in that layout.
+struct GBufferLayout {
+  // Normals in two channels, octahedral encoding (octahedral_encode, gbuffer.hpp): the nx and ny
+  // planes hold the pair, nz is not read (it may be empty or null). The encoding has no zero
+  // normal: a background pixel has a non-finite position or pair (octahedral_encode gives NaN).
+  bool octahedral_normals = false;
+  // Three interleaved half-float RGBA targets, as a deferred renderer's render targets hold
+  // them (DeviceGBuffer only): `px` the position target (x, y, z; a not read), `nx` the normal
+  // target (x, y, z, or the octahedral pair in x, y), `u0` the uv target (u0, v0, u1, v1), each
+  // width * height * 4 halves; the other planes are not read and may be null. Half keeps 11
+  // bits, as the half-gbuffer precision mode: positions past 2048 from the origin have no
+  // fraction (Precision::HalfGBuffer).
+  bool interleaved_half = false;
+  // Where P comes from (kernels/gbuffer.cl), with float planes (not with interleaved targets,
+  // nor in the half-gbuffer and fp64 modes):
+  //  - Planes: px, py, pz.
+  //  - Depth: SPEC s.5's depth Z, the distance from the eye along the camera's forward axis, with
+  //    the scene's top-level `camera`: P = E + Z r / (r . f), r the ray through the pixel's centre
+  //    (camera.hpp), rebuilt in the kernel. A host GBuffer gives it in `depth`, a DeviceGBuffer
+  //    in `px`; py and pz are not read. Background: a depth that is not finite or >= 1e10.
+  //  - DepthNDC: the depth buffer's value d with an inverse view-projection matrix
+  //    (Renderer::set_inverse_view_projection), the game engines' form: P is the matrix times
+  //    (2 (x + 0.5) / W - 1, 1 - 2 (y + 0.5) / H, d, 1), divided by its w, evaluated in float
+  //    pairs so that a w that nearly cancels far from the camera keeps float's accuracy. Same
+  //    planes as Depth. Background: a d that is not finite (or a zero normal, as always).
+  enum class Position { Planes, Depth, DepthNDC };
+  Position position = Position::Planes;
+  bool operator==(const GBufferLayout&) const = default;
+};
+
 struct KernelConfig {
   int lanes = 16;  // pixels per work-item, in OpenCL vector types: 1 (GPU), 2, 4, 8 or 16
   Variant variant = Variant::General;
@@ -49,6 +81,7 @@ struct KernelConfig {
   // divider) or Newton-Raphson on the FMA pipes; CLSHADE_RSQRT=newton|hardware (default).
   bool rsqrt_newton = false;
   Precision precision = Precision::Precise;
+  GBufferLayout layout;  // kept through update() and set_lights(), like lanes
 
   // Features the scene uses; a kernel leaves out what is false. Nearest filtering and repeat
   // wrapping are the base that the others select from.
@@ -65,7 +98,7 @@ struct KernelConfig {
   // Specialised (model, shininess) pairs: material k of the scene takes loop `case_of[k]`
   // (0: the run-time loop), case i >= 1 being cases[i - 1]. Phong and Blinn-Phong only.
   struct ConstantCase {
-    int model = 0;      // 1 Phong, 2 Blinn-Phong (brdf.cl's SPEC_ ids)
+    int model = 0;      // 1 Phong, 2 Blinn-Phong (kernels/layout.h's SPEC_ ids)
     int shininess = 0;  // 0 .. kMaxConstantShininess
     bool operator==(const ConstantCase&) const = default;
   };

@@ -23,7 +23,9 @@ namespace clshade {
 // A G-buffer the caller already holds on the device, structure of arrays: each buffer holds
 // width * height values, row 0 the top row. Position, normal and uv planes are float (half in
 // the half-gbuffer precision mode, Precision::HalfGBuffer); material is int32. uv1 planes may
-// be left null: then uv1 = uv0.
+// be left null: then uv1 = uv0. The renderer's GBufferLayout (kernel_config.hpp) may say
+// otherwise: octahedral normals in nx and ny (nz null), or three interleaved half RGBA targets
+// in px, nx and u0.
 struct DeviceGBuffer {
   int width = 0;
   int height = 0;
@@ -166,6 +168,11 @@ class Renderer {
   // of such lights culled at it, plus float rounding. Throws InputError for a negative or
   // non-finite eps.
   void set_light_cutoff(double eps);
+  // The inverse view-projection matrix of the DepthNDC layout (GBufferLayout::Position),
+  // row-major: world (x, y, z, w) = m * (ndc_x, ndc_y, d, 1). Frame state, like the eye (no
+  // rebuild); must be set before the first frame of such a renderer. Throws InputError (key
+  // "inverse_view_projection") for a non-finite entry.
+  void set_inverse_view_projection(const std::array<double, 16>& m);
   double light_cutoff() const { return light_cutoff_; }
 
   // --- Synchronous frames ----------------------------------------------------------------------
@@ -190,6 +197,11 @@ class Renderer {
   // The same into `image` (resized if its size differs): a caller that shades many frames
   // keeps one image, and tests poison it before the launch.
   void shade(const GBuffer& gbuffer, Image& image);
+  // The same in the other output formats (PixelFormat, image.hpp), encoded on the device: half
+  // RGBA (above 65504 clamped) and 8-bit RGBA with sRGB colour, bit for bit write_image()'s PNG
+  // bytes for the float image.
+  void shade(const GBuffer& gbuffer, ImageHalf& image);
+  void shade(const GBuffer& gbuffer, Image8& image);
 
   // Device buffers in and out, no copy: `rgba` must hold width * height float4 (RGBA). Waits
   // for the kernel to finish. Throws InputError if a surface pixel's material index is out of
@@ -197,7 +209,8 @@ class Renderer {
   // A frame beyond a launch's pixels is shaded in slices over sub-buffers of the caller's
   // (clCreateSubBuffer, made per frame and counted in buffers_created), whose heights are
   // multiples of 16 rows that also put each slice's origin on CL_DEVICE_MEM_BASE_ADDR_ALIGN.
-  void shade(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba);
+  // `format` says what `rgba` holds: width * height pixels of bytes_per_pixel(format) each.
+  void shade(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, PixelFormat format = PixelFormat::RGBA32F);
 
   // --- Asynchronous frames ---------------------------------------------------------------------
   // Enqueues the frame on the context's queue and returns without waiting: the kernel runs after
@@ -225,7 +238,8 @@ class Renderer {
   // Returns the event of the kernel (of the last slice's, for a sliced frame: the queue is in
   // order, so the whole of `rgba` is written when it completes); waiting for it does not collect
   // the statistics.
-  cl::Event enqueue(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, const std::vector<cl::Event>& wait = {});
+  cl::Event enqueue(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, const std::vector<cl::Event>& wait = {},
+                    PixelFormat format = PixelFormat::RGBA32F);
   // Waits for every outstanding frame, folds their counters into stats() (pixels, background,
   // kernel time: the latest frame's) and throws as said above. Returns stats().
   const FrameStats& collect();
@@ -245,14 +259,12 @@ class Renderer {
     std::size_t capacity = 0;
     cl::Event written;
   };
-  // One frame's counters on the device and their host copy, in flight or collected.
-  // The kernel's two counts (background pixels, bad material indices) are spread over
-  // kCounterLines cache lines of kCounterStride ints, one per group of work-groups, so that
-  // the device's threads do not fight over one line with atomic adds (kernels/shade.cl).
-  static constexpr int kCounterLines = 64, kCounterStride = 16;
+  // One frame's counters on the device and their host copy, in flight or collected: lines of
+  // ints, one per group of work-groups, so that the device's threads do not fight over one cache
+  // line with atomic adds (their layout: kernels/layout.h, COUNTER_LINES).
   struct Slot {
     cl::Buffer counters;
-    cl_int lines[kCounterLines * kCounterStride] = {};
+    std::vector<cl_int> lines;  // sized once, at construction
     cl_int counts[2] = {0, 0};  // background pixels, bad material indices: the lines summed
     cl::Event kernel, read;             // the last slice's kernel; the counters' read-back
     std::vector<cl::Event> kernels;     // every slice's kernel, first to last
@@ -286,15 +298,30 @@ class Renderer {
   void set_frame_constants(const Scene& scene);
   void write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what);
   const cl::Buffer& host_plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
-  void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const;
+  void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format, cl::Buffer* planes) const;
+  void check_host_frame(const GBuffer& g, PixelFormat format) const;
+  void check_layout(const Scene& scene) const;  // the layout's needs of the scene (a camera)
+  // Where the kernel's coordinates have their origin. The world's for position planes. Where P
+  // comes from depth, the eye's: P - E is what depth gives (Z r, or the inverse view-projection
+  // with the eye's translation folded in), so the kernel never rounds P itself to float, and
+  // the lights are uploaded as Q - E, computed in double. A surface, its lights and the eye 1e7
+  // from the world's origin then keep the accuracy they have near it.
+  Vec3 origin() const {
+    return config_.layout.position == GBufferLayout::Position::Planes ? Vec3{0, 0, 0} : scene_.eye;
+  }
+  // Bytes a pixel of a device G-buffer's float plane: 4, 2 for half planes, 8 for a half RGBA target.
+  std::size_t plane_value_bytes() const {
+    return config_.layout.interleaved_half ? 8 : config_.precision == Precision::HalfGBuffer ? 2 : 4;
+  }
+  void shade_host(const GBuffer& g, void* image, PixelFormat format);
   void check_lights(const std::vector<Light>& lights) const;  // against the device's largest allocation
   bool will_cull() const { return culling_ && any_reach_ && n_point_ + n_spot_ > 0; }
-  int slice_rows(int width, int height, std::size_t quantum, bool own_buffers) const;
-  Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba,
+  int slice_rows(int width, int height, std::size_t quantum, std::size_t own_image_bytes_per_pixel) const;
+  Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba, PixelFormat format,
                       const std::vector<cl::Event>* wait, bool sync);
   Slot& begin_frame(int rows, std::size_t slices);
-  void launch_slice(Slot& slot, int width, int rows, const cl::Buffer* planes, const cl::Buffer& rgba,
-                    const std::vector<cl::Event>* wait);
+  void launch_slice(Slot& slot, int width, int rows, int row0, const cl::Buffer* planes, const cl::Buffer& rgba,
+                    PixelFormat format, const std::vector<cl::Event>* wait);
   void end_frame(Slot& slot, std::size_t pixels, bool sync);
   void wait_read(Slot& slot);
   void fold(Slot& slot);
@@ -312,6 +339,7 @@ class Renderer {
   float max_texel_ = 0;     // the largest R, G or B of the uploaded texels (for the cutoff)
   size_t cull_group_ = 64;  // work-group size of the culling kernels
   cl::Buffer tile_box_, tile_counts_, tile_lists_;
+  cl::Buffer srgb_table_;  // the SRGBA8 output's thresholds (kernels/output.cl), made once
   std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
   size_t work_group_size_ = 1;
   bool launched_ = false;  // the kernel in use has been launched
@@ -328,6 +356,9 @@ class Renderer {
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
+  std::array<double, 16> inverse_vp_{};  // the DepthNDC layout's matrix
+  bool inverse_vp_set_ = false;
+  int frame_height_ = 0;  // the frame being launched (slices need the whole frame's for P)
 
   // Per slice (one for an unsliced frame, and on the copied path): 10 float planes, material, image.
   std::vector<std::array<HostPlane, 12>> host_planes_;

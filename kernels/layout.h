@@ -1,0 +1,106 @@
+// layout.h: the records the host writes and the kernels read, written once. This file is
+// compiled both as OpenCL C (the kernels #include it) and as C++ (host/src/renderer.cpp and
+// kernel_config.cpp include it inside namespace clshade::layout), so it holds only enumerators
+// and the checks below: no types, no functions.
+//
+// Every scene array is float32 (an index, model id or flag is stored as a float holding a small
+// integer, exact below 2^24); lights come sorted by type into three arrays of fixed-stride
+// records. Positions are float pairs hi + lo of the scene's doubles (hi = fl(x), lo = fl(x - hi)):
+// the kernels form Q - P as (hi - P) + lo.
+#ifndef CLSHADE_LAYOUT_H
+#define CLSHADE_LAYOUT_H
+
+enum {
+  // --- A point light: POINT_STRIDE floats ------------------------------------------------------
+  LP_POS_HI = 0,      // [3] position, hi parts
+  LP_POS_LO = 3,      // [3] position, lo parts
+  LP_IP = 6,          // [3] intensity Ip (R, G, B)
+  LP_ATT = 9,         // [3] attenuation c1, c2, c3
+  LP_F_CONST = 12,    // min(1 / c1, 1), f_att where c2 = c3 = 0 (1 where c1 = 0)
+  LP_IS_CONST = 13,   // 1 where c2 = c3 = 0 (f_att is LP_F_CONST), else 0
+  LP_INV_RANGE = 14,  // 1 / range (0: no range, the window is 1)
+  LP_INV_RANGE2 = 15, // 1 / range^2
+  POINT_STRIDE = 16,
+
+  // --- A spot light: a point light's record, then its cone: SPOT_STRIDE floats -----------------
+  LS_DIR = 16,        // [3] unit travel direction D
+  LS_T_CUT = 19,      // 1 - cos(cutoff) as 2 sin^2(cutoff / 2): inside where 1 - cos_a <= this
+  LS_EXPONENT = 20,   // the cone's exponent
+  SPOT_STRIDE = 24,
+
+  // --- A directional light: DIRECTIONAL_STRIDE floats ------------------------------------------
+  LD_L = 0,           // [3] unit direction toward the light, L = -D / |D|
+  LD_IP = 3,          // [3] intensity
+  DIRECTIONAL_STRIDE = 8,
+
+  // --- A material: MAT_STRIDE floats -----------------------------------------------------------
+  M_KA = 0,           // [3] ka
+  M_KD = 3,           // [3] kd
+  M_KS = 6,           // [3] ks
+  M_S = 9,            // shininess s
+  M_MODEL = 10,       // specular model id (SPEC_ below); SPEC_NONE where ks = 0
+  M_TEX0 = 11,        // texture index of slot 0 (-1: none)
+  M_TEX1 = 12,        // texture index of slot 1 (-1: none)
+  M_MIX = 13,         // weight of slot 1: mix with both textures, 1 with slot 1 alone, else 0
+  M_LIT = 14,         // 1 lit, 0 unlit (the output is T alone)
+  M_INV_M2 = 15,      // Cook-Torrance: 1 / m^2
+  M_CT_NORM = 16,     // Cook-Torrance: 1 / (pi m^2)
+  M_F0 = 17,          // [3] Cook-Torrance: Fresnel reflectance at normal incidence
+  M_CASE = 20,        // the light loop compiled for this material (0: shininess read at run time)
+  MAT_STRIDE = 24,
+
+  // --- Specular model ids (M_MODEL) ------------------------------------------------------------
+  SPEC_NONE = 0,
+  SPEC_PHONG = 1,
+  SPEC_BLINN_PHONG = 2,
+  SPEC_COOK_TORRANCE = 3,
+
+  // --- A texture: an int4 (width, height, offset of its first float4 texel, flags) ---------------
+  TEX_LINEAR = 1,     // flag: bilinear filter (else nearest)
+  TEX_WRAP_SHIFT = 1, // flags >> TEX_WRAP_SHIFT & TEX_WRAP_MASK: the wrap mode
+  TEX_WRAP_MASK = 3,
+  TEX_REPEAT = 0,
+  TEX_CLAMP = 1,
+  TEX_MIRROR = 2,
+  TEX_FLIP_Y = 8,     // flag: v is flipped (v' = 1 - v)
+
+  // --- Light culling (cull.cl) -----------------------------------------------------------------
+  CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
+
+  // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
+  // Work-group (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
+  // device's threads do not fight over one cache line with their atomic adds.
+  COUNTER_LINES = 64,
+  COUNTER_STRIDE = 16,
+  C_BACKGROUND = 0,   // background pixels
+  C_BAD_MATERIAL = 1, // surface pixels whose material index is out of range
+  C_LISTED = 2,       // culling: lights listed, over the tiles whose lists were used
+  C_SURFACE_TILES = 3,// culling: tiles with a surface pixel
+  C_POINT_FULL = 4,   // culling: tiles whose point lights overflowed their list (all taken)
+  C_FEWEST = 5,       // culling: 2^30 minus the fewest lights a surface tile's pixels take (max)
+  C_MOST = 6,         // culling: the most lights a surface tile's pixels take (max)
+  C_SPOT_FULL = 7,    // culling: tiles whose spots overflowed their list
+
+  // --- Culling planes (renderer.cpp writes, cull.cl reads) ----------------------------------------
+  // Planes of the lights padded to a multiple of 16: the point lights' x, y, z, 1/reach, then the
+  // spots' x, y, z, 1/reach, D.x, D.y, D.z, cos w, sin w.
+  CULL_POINT_PLANES = 4,
+  CULL_SPOT_PLANES = 9,
+
+  // --- Output formats (the shading kernel's out_format argument) ----------------------------------
+  OUT_FLOAT4 = 0,     // float RGBA, 16 bytes a pixel
+  OUT_HALF4 = 1,      // half RGBA (binary16, round to nearest even), 8 bytes; above 65504 clamped
+  OUT_SRGB8 = 2       // 8-bit RGBA, RGB sRGB-encoded, alpha linear, 4 bytes: the host's PNG bytes
+};
+
+#ifdef __cplusplus
+static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == LP_IP + 3 &&
+                  LP_F_CONST == LP_ATT + 3 && LP_INV_RANGE2 < POINT_STRIDE,
+              "point light fields overlap");
+static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < SPOT_STRIDE, "a spot's record is a point's, then its cone");
+static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
+static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
+static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SPOT_FULL < COUNTER_STRIDE, "counter lines");
+#endif
+
+#endif  // CLSHADE_LAYOUT_H
