@@ -58,6 +58,7 @@ set(CLSHADE_KERNELS
   kernels/texture.cl
   kernels/brdf.cl
   kernels/shade.cl
+  kernels/shade_fp64.cl
   kernels/cull.cl)
 set(EMBEDDED_CPP ${PROJECT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(

@@ -339,6 +339,11 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
 }
 #undef SUM_FLUSH
 
+// The fp64 precision mode has its own kernel of this name (shade_fp64.cl).
+#ifndef FP64
+#define FP64 0
+#endif
+#if !FP64
 __kernel void shade(const int n_pixels,
                     __global const gplane* restrict px, __global const gplane* restrict py,
                     __global const gplane* restrict pz, __global const gplane* restrict nx,
@@ -614,3 +619,4 @@ __kernel void shade(const int n_pixels,
 
   store_rgba(out, base, min(LANES, n_pixels - base), color.x, color.y, color.z, alpha);
 }
+#endif  // !FP64
