@@ -105,7 +105,8 @@ void Context::init_limits(const ContextOptions& o) {
       device_, "clGetDeviceInfo(CL_DEVICE_MAX_CONSTANT_BUFFER_SIZE)"));
   l.base_align_bytes = std::max<std::size_t>(
       1, clshade::info<CL_DEVICE_MEM_BASE_ADDR_ALIGN, cl_uint>(device_, "clGetDeviceInfo(CL_DEVICE_MEM_BASE_ADDR_ALIGN)") / 8);
-  l.fp64 = clshade::info<CL_DEVICE_DOUBLE_FP_CONFIG, cl_device_fp_config>(device_, "clGetDeviceInfo(CL_DEVICE_DOUBLE_FP_CONFIG)") != 0;
+  l.fp64 = o.fp64 && clshade::info<CL_DEVICE_DOUBLE_FP_CONFIG, cl_device_fp_config>(
+                        device_, "clGetDeviceInfo(CL_DEVICE_DOUBLE_FP_CONFIG)") != 0;
 }
 
 std::vector<DeviceInfo> list_devices() {

@@ -65,7 +65,8 @@ std::string KernelConfig::build_options() const {
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
     << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton
     << " -DPOW_MODE=" << (precision == Precision::PolyPow ? 1 : precision == Precision::SchlickPow ? 2 : 0)
-    << " -DFAST_MATH=" << (precision == Precision::Fast) << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer);
+    << " -DFAST_MATH=" << (precision == Precision::Fast) << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer)
+    << " -DFP64=" << (precision == Precision::Fp64);
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -78,6 +79,11 @@ std::string KernelConfig::describe() const {
   o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
   o << "pixels per item    " << lanes << "\n";
   o << "precision          " << precision_name(precision) << "\n";
+  if (precision == Precision::Fp64) {
+    // shade_fp64.cl: none of the float kernel's choices below apply.
+    o << "arithmetic         double (cl_khr_fp64), one pixel at a time, every light, no culling\n";
+    return o.str();
+  }
   o << "light rsqrt        " << (precision == Precision::Fast ? "native_rsqrt (fast)" : rsqrt_newton ? "newton (CLSHADE_RSQRT)" : "hardware") << "\n";
   o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
     << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
@@ -105,13 +111,14 @@ const char* precision_name(Precision p) {
     case Precision::PolyPow: return "poly-pow";
     case Precision::SchlickPow: return "schlick-pow";
     case Precision::HalfGBuffer: return "half-gbuffer";
+    case Precision::Fp64: return "fp64";
     default: return "precise";
   }
 }
 
 bool parse_precision(const std::string& name, Precision* out) {
   for (Precision p : {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow,
-                      Precision::HalfGBuffer})
+                      Precision::HalfGBuffer, Precision::Fp64})
     if (name == precision_name(p)) {
       *out = p;
       return true;
@@ -119,11 +126,25 @@ bool parse_precision(const std::string& name, Precision* out) {
   return false;
 }
 
+bool precision_supported(const Context& context, Precision p, std::string* why) {
+  if (p != Precision::Fp64 || context.limits().fp64) return true;
+  if (why)
+    *why = std::string("precision mode fp64 needs the OpenCL extension cl_khr_fp64 (double precision), which the "
+                       "device \"") +
+           context.info().platform + ": " + context.info().name +
+           "\" lacks (CL_DEVICE_DOUBLE_FP_CONFIG is 0); the other modes compute in float32";
+  return false;
+}
+
 KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant, Precision precision) {
+  if (std::string why; !precision_supported(context, precision, &why)) throw Error(why);
   KernelConfig c;
   c.lanes = lanes_for(context);
   c.rsqrt_newton = rsqrt_newton_from_environment();
   c.precision = precision;
+  // The fp64 kernel reads every feature at run time: the general configuration, one build for
+  // every scene.
+  if (precision == Precision::Fp64) variant = Variant::General;
   c.variant = variant;
   if (variant == Variant::General) return c;  // every feature, shininess at run time
 

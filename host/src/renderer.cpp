@@ -155,6 +155,9 @@ void Renderer::wait_all() noexcept {
 
 // The program and kernel for `config`, and the statistics that describe them.
 void Renderer::use_config(const KernelConfig& config) {
+  // A configuration made by hand may ask for fp64 on a device without it (kernel_config() checks
+  // too): refused here with the reason rather than as the build's failure.
+  if (std::string why; !precision_supported(context_, config.precision, &why)) throw Error(why);
   const std::string options = config.build_options();
   double build_ms = 0;
   Context::ProgramSource source = Context::ProgramSource::Built;

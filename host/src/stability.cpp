@@ -649,6 +649,9 @@ PrecisionBound precision_bound(Precision p) {
     case Precision::Fast: return {2e-4, 1e-5, 0, false};
     case Precision::PolyPow: return {kRel, kAbs, 1e-5, true};
     case Precision::SchlickPow: return {kRel, kAbs, 0.21, true};
+    // The double kernel's error is its float inputs' (the directions of directional lights in
+    // highlights, above all) and its final rounding.
+    case Precision::Fp64: return {1e-5, 6e-8, 0, true};
     default: return {kRel, kAbs, 0, true};  // precise, and half-gbuffer against half-rounded inputs
   }
 }

@@ -27,6 +27,7 @@ struct ContextOptions {
   std::size_t max_alloc_bytes = 0;    // largest buffer: CL_DEVICE_MAX_MEM_ALLOC_SIZE
   std::size_t max_launch_pixels = 0;  // most pixels one shading launch takes: 2^31 - 65 (int indices)
   std::size_t max_host_bytes = 0;     // host memory a frame may need: the host's physical memory
+  bool fp64 = true;                   // false: the device is taken as lacking cl_khr_fp64 (tests)
 };
 
 // The limits in force (ContextOptions applied) and what the device reports.
@@ -38,7 +39,7 @@ struct DeviceLimits {
   std::size_t local_mem_bytes = 0;      // CL_DEVICE_LOCAL_MEM_SIZE
   std::size_t constant_bytes = 0;       // CL_DEVICE_MAX_CONSTANT_BUFFER_SIZE
   std::size_t base_align_bytes = 0;     // CL_DEVICE_MEM_BASE_ADDR_ALIGN, in bytes (sub-buffer origins)
-  bool fp64 = false;                    // CL_DEVICE_DOUBLE_FP_CONFIG != 0 (the kernels use no double)
+  bool fp64 = false;                    // CL_DEVICE_DOUBLE_FP_CONFIG != 0: cl_khr_fp64 (the fp64 mode needs it)
 };
 
 // The most pixels a launch can index: the shade kernel's pixel indices are int, and its last

@@ -31,11 +31,24 @@ enum class Variant { Specialised, General };
 //    on the host (float_to_half); a DeviceGBuffer's planes must then hold halves. Half keeps 11
 //    bits: positions beyond 2048 from the origin have no fraction, 65520 and beyond become
 //    infinite (background); unfit for large worlds.
-enum class Precision { Precise, Fast, PolyPow, SchlickPow, HalfGBuffer };
-// "precise", "fast", "poly-pow", "schlick-pow", "half-gbuffer"
+//  - Fp64: SPEC s.1 in double (kernels/shade_fp64.cl, -DFP64=1), written as the reference
+//    (host/src/reference.cpp) computes it, one pixel at a time, the result rounded to float once;
+//    for devices with cl_khr_fp64 (elsewhere kernel_config() and Renderer throw Error). It
+//    measures what float32 costs in accuracy: its error against the reference is only what the
+//    float inputs (G-buffer planes, the scene's parameters as the host's float arrays hold them)
+//    and the final rounding leave: typically 1e-7 relative, up to some 5e-6 in highlights lit by
+//    a directional light, whose direction is a float (precision_bound: 1e-5). Slow: scalar,
+//    every light at every pixel (no culling, so no light cutoff), and no specialisation (one
+//    kernel for every scene; the variant does not apply).
+enum class Precision { Precise, Fast, PolyPow, SchlickPow, HalfGBuffer, Fp64 };
+// "precise", "fast", "poly-pow", "schlick-pow", "half-gbuffer", "fp64"
 const char* precision_name(Precision p);
 // The mode of a name as precision_name() gives it; false for an unknown name.
 bool parse_precision(const std::string& name, Precision* out);
+// Whether `context`'s device can run mode `p` (every mode but fp64 runs everywhere; fp64 needs
+// cl_khr_fp64, DeviceLimits::fp64). Where it cannot and `why` is given, *why says so, naming the
+// device and the missing extension.
+bool precision_supported(const Context& context, Precision p, std::string* why = nullptr);
 
 // The largest integer shininess compiled as a constant: (1 - t)^s by repeated squaring costs
 // about log2(s) multiplies, against some 25 operations for the run-time power; above this the
@@ -78,7 +91,9 @@ struct KernelConfig {
 
 // The configuration for `scene` on `context`'s device: packet width from the device (its
 // preferred float vector width on a CPU, 1 on a GPU; CLSHADE_LANES overrides), features from
-// the scene. The general variant keeps every feature and reads shininess at run time.
+// the scene. The general variant keeps every feature and reads shininess at run time. The fp64
+// mode takes the general configuration whatever `variant` (its kernel reads every feature at
+// run time), and throws Error where the device lacks cl_khr_fp64 (precision_supported).
 KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant = Variant::Specialised,
                            Precision precision = Precision::Precise);
 

@@ -151,7 +151,8 @@ class Renderer {
   // Light culling by reach (on by default): per tile of 16 x 16 pixels, only the point lights
   // whose range reaches the tile's positions, and the spots whose range and cone do, are shaded;
   // the image is the same bit for bit (see kernels/cull.cl). Off: every pixel takes every light
-  // (for tests and benchmarks).
+  // (for tests and benchmarks). The fp64 precision mode never culls (its kernel takes every
+  // light at every pixel), so set_light_cutoff() has no effect there.
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }
   // The error budget for lights without a range (0, the default: none; they are never culled).
@@ -288,7 +289,9 @@ class Renderer {
   const cl::Buffer& host_plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
   void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, cl::Buffer* planes) const;
   void check_lights(const std::vector<Light>& lights) const;  // against the device's largest allocation
-  bool will_cull() const { return culling_ && any_reach_ && n_point_ + n_spot_ > 0; }
+  bool will_cull() const {
+    return culling_ && any_reach_ && n_point_ + n_spot_ > 0 && config_.precision != Precision::Fp64;
+  }
   int slice_rows(int width, int height, std::size_t quantum, bool own_buffers) const;
   Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba,
                       const std::vector<cl::Event>* wait, bool sync);
