@@ -106,7 +106,9 @@ const std::map<std::string, std::string> kHelp = {
      "  --precision MODE    precise (default), fast (-cl-fast-relaxed-math, native rsqrt),\n"
      "                      poly-pow (cheaper log2/exp2 in the specular power) or schlick-pow\n"
      "                      (Schlick's x / (s - s x + x)) or half-gbuffer (positions, normals\n"
-     "                      and uvs rounded to half); bounds in docs/MODEL.md\n"},
+     "                      and uvs rounded to half) or fp64 (double, as the reference computes:\n"
+     "                      slow, needs cl_khr_fp64; no culling, no --light-cutoff, no --variant);\n"
+     "                      bounds in docs/MODEL.md\n"},
     {"gbuffer",
      "usage: clshade gbuffer SCENE.json -o G.exr\n"
      "\n"
@@ -152,8 +154,9 @@ const std::map<std::string, std::string> kHelp = {
      "options:\n"
      "  --device SPEC       OpenCL device, PLATFORM:DEVICE substrings (default: $CLSHADE_DEVICE,\n"
      "                      else PoCL's CPU device)\n"
-     "  --precision MODE    precise (default), fast, poly-pow, schlick-pow, half-gbuffer, or all\n"
-     "  --variant V         specialised, general, or both (default)\n"
+     "  --precision MODE    precise (default), fast, poly-pow, schlick-pow, half-gbuffer, fp64, or\n"
+     "                      all (fp64 only where the device has cl_khr_fp64; a line says when not)\n"
+     "  --variant V         specialised, general, or both (default; fp64 has one kernel, general)\n"
      "  --case IDS          only these cases, comma-separated ids (1, 3b, ...; R1.. the random ones)\n"
      "  --random N          random scenes (default 3)\n"
      "  --seed S            their seed (default: fresh, printed)\n"
@@ -295,7 +298,7 @@ int cmd_render(int argc, char** argv) {
   Precision precision = Precision::Precise;
   if (!parse_precision(precision_arg, &precision))
     throw UsageError("render: --precision " + precision_arg +
-                     ": expected precise, fast, poly-pow, schlick-pow or half-gbuffer");
+                     ": expected precise, fast, poly-pow, schlick-pow, half-gbuffer or fp64");
 
   const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);
@@ -365,7 +368,7 @@ int cmd_render(int argc, char** argv) {
     std::printf("materials          %zu\n", s.materials);
     std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
     std::printf("device limits      largest allocation %zu bytes, %zu work-items per group, fp64 %s\n",
-                s.max_alloc_bytes, s.work_group_size, s.fp64 ? "yes" : "no (not needed)");
+                s.max_alloc_bytes, s.work_group_size, s.fp64 ? "yes" : "no (the fp64 mode needs it)");
     if (s.slices > 1) std::printf("slices             %zu of %d rows\n", s.slices, s.slice_rows);
     std::printf("%s", renderer.config().describe().c_str());
     std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",
@@ -382,7 +385,9 @@ int cmd_render(int argc, char** argv) {
                   s.tile_lights_min, s.tile_lights_mean, s.tile_lights_max, 100 * s.culled_share, s.cull_ms);
     } else {
       std::printf("light culling      none (%s)\n",
-                  culling == "off" ? "--culling off" : "no point or spot light has a reach");
+                  culling == "off"                     ? "--culling off"
+                  : precision == Precision::Fp64 ? "the fp64 mode takes every light at every pixel"
+                                                       : "no point or spot light has a reach");
     }
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
   } else if (repeat > 1) {
@@ -516,12 +521,13 @@ int cmd_selftest(int argc, char** argv) {
   std::vector<Precision> modes;
   const std::string mode_arg = a.value("precision").value_or(table ? "all" : "precise");
   if (mode_arg == "all") {
-    modes = {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow, Precision::HalfGBuffer};
+    modes = {Precision::Precise,    Precision::Fast,        Precision::PolyPow,
+             Precision::SchlickPow, Precision::HalfGBuffer, Precision::Fp64};
   } else {
     Precision p = Precision::Precise;
     if (!parse_precision(mode_arg, &p))
       throw UsageError("selftest: --precision " + mode_arg +
-                       ": expected precise, fast, poly-pow, schlick-pow, half-gbuffer or all");
+                       ": expected precise, fast, poly-pow, schlick-pow, half-gbuffer, fp64 or all");
     modes = {p};
   }
   const std::string variant_arg = a.value("variant").value_or("both");
@@ -571,7 +577,17 @@ int cmd_selftest(int argc, char** argv) {
   }
 
   Context context(a.value("device").value_or(""));
+  // fp64 runs only where the device has cl_khr_fp64: asked for by name, its absence is an error;
+  // within "all" it is left out, with a line (a comment under --table) that says why.
+  std::string skipped;
+  if (std::string why; !precision_supported(context, Precision::Fp64, &why) &&
+                       std::find(modes.begin(), modes.end(), Precision::Fp64) != modes.end()) {
+    if (mode_arg != "all") throw Error(why);
+    modes.erase(std::find(modes.begin(), modes.end(), Precision::Fp64));
+    skipped = "fp64: skipped: " + why;
+  }
   const DenormalProbe probe = probe_denormals(context);
+  if (!skipped.empty()) std::printf(table ? "<!-- %s -->\n" : "%s\n", skipped.c_str());
   if (!table) {
     std::printf("device %s (%s)\n", context.info().name.c_str(), context.info().platform.c_str());
     std::printf("denormals: %s\n", probe.describe().c_str());
@@ -590,7 +606,9 @@ int cmd_selftest(int argc, char** argv) {
       double max_rel = 0, worst = 0;
       bool pass = true, judged = true;
       size_t nonfinite = 0;
-      for (Variant v : variants) {
+      // The fp64 kernel is one for every scene (kernel_config: the general configuration).
+      const std::vector<Variant> one{Variant::General};
+      for (Variant v : p == Precision::Fp64 ? one : variants) {
         const StabilityResult r = run_stability_case(context, c, v, p);
         ++run;
         failed += !r.pass;
