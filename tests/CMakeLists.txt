@@ -41,7 +41,7 @@ set(CLSHADE_QUICK_test_kernel
 set(CLSHADE_QUICK_test_frames
   "FrameLoop.HostWrappersKeyedByAddress:FrameLoop.CopiedHostBuffersReused:FrameAsync.CountersOfOverlappingFramesAndDeviceErrors:FrameQueue.*")
 set(CLSHADE_QUICK_test_precision
-  "Precision.NamesRoundTrip:Precision.FastModeKeepsBackgroundAndNonFiniteRules")
+  "Precision.NamesRoundTrip:Precision.FastModeKeepsBackgroundAndNonFiniteRules:Precision.Fp64RefusedWithoutTheExtension")
 # ProgramCache.CorruptOrTruncatedEntryIsRebuilt is left out: under the sanitizers its rebuilt
 # entry came out another size than the first (427,914 against 340,531 bytes), which looks like
 # PoCL's own cache state, not a finding; not yet understood (docs/ROBUSTNESS-CHECKS.md).

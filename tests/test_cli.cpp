@@ -204,14 +204,14 @@ TEST_F(Cli, RenderPngWithStats) {
 // Every precision mode renders, says which it is, and builds its own kernel.
 TEST_F(Cli, RenderEachPrecision) {
   std::set<std::string> options;
-  for (const char* mode : {"precise", "fast", "poly-pow", "schlick-pow", "half-gbuffer"}) {
+  for (const char* mode : {"precise", "fast", "poly-pow", "schlick-pow", "half-gbuffer", "fp64"}) {
     const Result r = run({"render", kLecture, "-o", path(std::string(mode) + ".exr"), "--json", "--precision", mode});
     ASSERT_EQ(r.code, 0) << mode << ": " << r.err;
     const json j = json::parse(r.out);
     EXPECT_EQ(j.value("precision", ""), mode);
     options.insert(j.value("build_options", ""));
   }
-  EXPECT_EQ(options.size(), 5u);
+  EXPECT_EQ(options.size(), 6u);
 }
 
 // Culling's statistics: the lecture scene with a spot and a point light given ranges, one light
@@ -735,6 +735,20 @@ TEST_F(Cli, Selftest) {
   const Result r = run({"selftest", "--device", "no-such-device", "--random", "0"});
   EXPECT_EQ(r.code, 1);
   expect_one_line_error(r, "no-such-device");
+}
+
+// selftest --precision fp64 (PoCL's CPU device has cl_khr_fp64): one run per case, in the
+// general variant whatever --variant (the fp64 kernel is one for every scene).
+TEST_F(Cli, SelftestFp64) {
+  const Result r = run({"selftest", "--case", "2,R1", "--precision", "fp64", "--random", "1", "--seed", "42"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  for (const std::string id : {"2 ", "R1 "}) {
+    const auto at = r.out.find("pass " + id);
+    ASSERT_NE(at, std::string::npos) << id << ": " << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(line.find("general     fp64"), std::string::npos) << line;
+  }
+  EXPECT_NE(r.out.find("all 2 runs passed"), std::string::npos) << r.out;
 }
 
 // No OpenCL platform at all (the ICD loader pointed at an empty folder of vendors): the message

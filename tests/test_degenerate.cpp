@@ -121,7 +121,9 @@ TEST(Degenerate, RulesByValue) {
                         {Variant::Specialised, Precision::Fast, 2e-4},
                         {Variant::General, Precision::PolyPow, 2e-5 + 1e-5},
                         {Variant::Specialised, Precision::SchlickPow, 2e-5 + 0.21},
-                        {Variant::Specialised, Precision::HalfGBuffer, kRelative}};  // the inputs are exact in half
+                        {Variant::Specialised, Precision::HalfGBuffer, kRelative},  // the inputs are exact in half
+                        // Exact inputs in float: the final rounding alone (where the device has fp64).
+                        {Variant::General, Precision::Fp64, 1e-7}};
   for (const Case& c : cases()) {
     double expect[3];
     for (size_t k = 0; k < 3; ++k)
@@ -132,6 +134,7 @@ TEST(Degenerate, RulesByValue) {
         ASSERT_NEAR(ref.rgba[4 * i + k], expect[k], 1e-12 * std::abs(expect[k]) + 1e-300)
             << c.name << ": the reference, channel " << k;
     for (const Mode& m : modes) {
+      if (!precision_supported(context(), m.precision)) continue;
       // Schlick's power is exact where x is 0 or 1, which is all these cases have.
       const double rel = m.precision == Precision::SchlickPow ? 2e-5 : m.relative;
       Renderer r(context(), c.scene, kernel_config(c.scene, context(), m.variant, m.precision));

@@ -22,8 +22,42 @@
 //    random seeds, printed below): relative 2e-4 and absolute 1e-5 scale leave a factor of 25
 //    for devices whose native functions are rougher (a GPU's are 2^-22 or so; clshade selftest
 //    is the check there).
+//  - fp64: relative 1e-5, absolute 6e-8, per_light 0. The kernel is the reference's model in
+//    double on the inputs as the host's float arrays carry them: on a scene made of exactly those
+//    values the reference, rounded to float, is the kernel's image bit for bit on every channel
+//    measured (Fp64IsTheReferenceOnTheFloatInputs). What is left against the scene's own
+//    reference is what rounding the inputs to float does (u = 2^-24 each, relative), plus the
+//    final rounding (u), each measured alone in Fp64WhatEachFloatInputCosts:
+//     * the terms' factors (Ia ka T, f_att Ip kd T, f_att Ip ks S; texels, f0, attenuation
+//       coefficients): at most 4 roundings a term, every term non-negative, so 4u + u = 3e-7
+//       relative of the pixel (measured 1.6e-7);
+//     * the exponents s and e: x^s moves by u |ln x^s| x^s, at most u/e of the term without its
+//       power (measured 1.1e-7 relative);
+//     * mix: T moves by u w |B - A|, u of the texels' scale (relative u w / (1 - w): 4e-7
+//       measured); the window from float 1 / r: by up to 8 u t of the unwindowed term, small
+//       but relatively large at the window's edge (2e-7 measured); these and a grazing cosine
+//       (below) are the absolute 6e-8 = u of the image's largest value;
+//     * the directions of directional lights and spot axes, each within u of the unit vector (the
+//       lights' and eye's positions come as hi + lo, within 2^-48: nothing measurable, nor the
+//       cone's t_cut, which moves only its edge, where the reference flags pixels): a cosine
+//       moves by up to 2u absolute, and a Blinn-Phong or Cook-Torrance highlight of sharpness q
+//       (s, or 2 / m^2 for Beckmann) by about q theta u / |L + V| of itself (theta the angle
+//       from n to H), relative and without a bound of its own (Phong's is at most 0.61 sqrt(s) u
+//       of ks Ip). It is why a is 1e-5: the reference flags a pixel where its estimate of this
+//       (with float's 6e-8 for the direction's error, u here too) passes 1e-5 of the pixel's
+//       largest channel (reference.cpp, discontinuity_jump), so up to about that stays
+//       unflagged.
+//    Measured over 1000 random scenes of this file's kind (25 seeds of 40): worst error / bound
+//    0.36, a Cook-Torrance highlight of 96 at a grazing view 3.6e-6 off from a directional
+//    light's float direction; everything but the directions within 0.12 of the bound; the
+//    median of the 25 runs' worst 0.10, max relative error 1e-7 to 6e-6 per run. The bound is
+//    half the precise mode's relative one because that part is the inputs', not float32
+//    arithmetic's: the float kernels carry it too.
+#include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 
 #include "common.hpp"
 
@@ -44,7 +78,7 @@ const ModeBound kModes[] = {mode_bound(Precision::Precise), mode_bound(Precision
                             mode_bound(Precision::PolyPow), mode_bound(Precision::SchlickPow),
                             // Against the reference on the same half-rounded inputs
                             // (rounded_to_half): the precise bound.
-                            mode_bound(Precision::HalfGBuffer)};
+                            mode_bound(Precision::HalfGBuffer), mode_bound(Precision::Fp64)};
 
 TEST(Precision, NamesRoundTrip) {
   for (const ModeBound& m : kModes) {
@@ -78,6 +112,10 @@ TEST(Precision, EachModeWithinItsBound) {
     const ImageD ref_half = reference_shade(s, g_half, opt);
     Image precise;
     for (const ModeBound& m : kModes) {
+      if (std::string why; !precision_supported(context(), m.precision, &why)) {
+        std::printf("[ mode     ] %s: skipped: %s\n", precision_name(m.precision), why.c_str());
+        continue;
+      }
       const bool half = m.precision == Precision::HalfGBuffer;
       const KernelConfig config = kernel_config(s, context(), variant, m.precision);
       Renderer renderer(context(), s, config);
@@ -92,9 +130,10 @@ TEST(Precision, EachModeWithinItsBound) {
       EXPECT_EQ(a.unwritten, 0u) << what;
       std::printf("[ mode     ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g\n", what.c_str(), a.max_abs,
                   a.max_rel, a.worst_ratio);
-      EXPECT_NE(renderer.stats().build_options.find(m.precision == Precision::Fast ? "-cl-fast-relaxed-math"
-                                                    : half                          ? "-DHALF_GBUFFER=1"
-                                                                                    : "-DFAST_MATH=0"),
+      EXPECT_NE(renderer.stats().build_options.find(m.precision == Precision::Fast   ? "-cl-fast-relaxed-math"
+                                                    : half                            ? "-DHALF_GBUFFER=1"
+                                                    : m.precision == Precision::Fp64 ? "-DFP64=1"
+                                                                                      : "-DFAST_MATH=0"),
                 std::string::npos);
       if (half) {  // what the mode costs: against the reference on the float inputs
         const Agreement f = agreement(ref, k, near, m.relative, m.absolute, extra);
@@ -106,6 +145,210 @@ TEST(Precision, EachModeWithinItsBound) {
         EXPECT_NE(std::memcmp(k.rgba.data(), precise.rgba.data(), k.rgba.size() * sizeof(float)), 0) << what;
       }
     }
+  }
+}
+
+// The scene as the fp64 kernel sees it: every parameter replaced by the value the host's float
+// arrays give it (host/src/renderer.cpp's upload_lights, upload_materials, upload_textures and
+// set_frame_constants; kernels/shade_fp64.cl's reading of them). The reference on this scene and
+// the fp64 kernel then evaluate the same model on the same numbers, both in double. `what`
+// picks the kinds of parameter rounded (all by default): 1 colours (ambient, background, ka, kd,
+// ks, intensities, f0, texels), 2 attenuation coefficients, 4 directions (directional lights,
+// spot axes), 8 ranges (as 1 / float(1 / r)), 16 spot cutoffs (as t_cut = 1 - cos), 32
+// exponents (shininess, spot exponent), 64 mix, 128 roughness (as 1 / float(1 / m^2)), 256
+// light and eye positions (hi + lo).
+//
+// Every rounding goes through as_float(), not inlined: GCC 12.2 at -O2 and -O3 vectorises
+// `for (k < 3) v[k] = double(float(v[k]))` over pairs and drops the rounding of the first two
+// (seen here: x and y of a light's direction kept their double values; renderer.cpp's split()
+// met the same, docs/DECISIONS.md).
+[[gnu::noinline]] double as_float(double x) { return double(float(x)); }
+double to_float_clamped(double x) { return as_float(std::clamp(x, -double(FLT_MAX), double(FLT_MAX))); }
+double as_kernel_exponent(double s) {  // renderer.cpp's exponent_to_float
+  return s > 0 && s < 2 * double(FLT_MIN) ? 2 * double(FLT_MIN) : to_float_clamped(s);
+}
+double as_hi_lo(double x) {  // renderer.cpp's split(): the kernel takes (double)hi + (double)lo
+  const double hi = as_float(x);
+  const double lo = as_float(x - hi);
+  return hi + lo;
+}
+Vec3 unit3(const Vec3& v) {  // renderer.cpp's unit()
+  const double m = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])});
+  const Vec3 s{v[0] / m, v[1] / m, v[2] / m};
+  const double l = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  return {s[0] / l, s[1] / l, s[2] / l};
+}
+Scene as_fp64_kernel_sees(const Scene& scene, unsigned what = ~0u) {
+  Scene s = scene;
+  auto rgb = [&](Vec3& v) {
+    if (what & 1) for (double& x : v) x = to_float_clamped(x);
+  };
+  if (what & 256) for (double& x : s.eye) x = as_hi_lo(x);
+  rgb(s.ambient);
+  rgb(s.background);
+  for (Light& l : s.lights) {
+    rgb(l.intensity);
+    if (l.type == LightType::Directional) {
+      // The record's L = -D / |D| in float; the reference normalises -direction, the kernel L.
+      const Vec3 L = unit3(l.direction);
+      if (what & 4) for (size_t k = 0; k < 3; ++k) l.direction[k] = -as_float(-L[k]);
+      continue;
+    }
+    if (what & 256) for (double& x : l.position) x = as_hi_lo(x);
+    if (what & 2) for (double& x : l.attenuation) x = to_float_clamped(x);
+    // The window from the record's float 1 / r (0: no range).
+    const double inv_r = std::isfinite(l.range) ? to_float_clamped(1.0 / l.range) : 0.0;
+    if (what & 8) l.range = inv_r == 0.0 ? INFINITY : 1.0 / inv_r;
+    if (l.type == LightType::Point || l.cutoff_deg == 180) continue;
+    const Vec3 D = unit3(l.direction);
+    if (what & 4) for (size_t k = 0; k < 3; ++k) l.direction[k] = as_float(D[k]);
+    // The record's t_cut = 1 - cos(cutoff) in float: the cutoff whose cosine is 1 - t_cut
+    // (90 and 0 stay exact, as the reference special-cases them).
+    const double half = l.cutoff_deg * std::numbers::pi / 360.0;
+    const double t_cut = as_float(2.0 * std::sin(half) * std::sin(half));
+    if (what & 16) l.cutoff_deg = t_cut == 1.0 ? 90.0 : t_cut == 0.0 ? 0.0 : std::acos(1.0 - t_cut) * 180.0 / std::numbers::pi;
+    if (what & 32) l.exponent = as_kernel_exponent(l.exponent);
+  }
+  for (Material& m : s.materials) {
+    rgb(m.ka);
+    rgb(m.kd);
+    rgb(m.ks);
+    if (what & 32) m.shininess = as_kernel_exponent(m.shininess);
+    if (what & 64) m.mix = as_float(m.mix);
+    // The kernel's m^2 is 1 / the record's float 1 / m^2.
+    if (what & 128) m.roughness = std::sqrt(1.0 / to_float_clamped(1.0 / (m.roughness * m.roughness)));
+    if (what & 1) for (double& x : m.f0) x = as_float(x);
+  }
+  for (Texture& t : s.textures)
+    if (what & 1)
+      for (double& x : t.texels) x = as_float(x);
+  return s;
+}
+
+// The fp64 kernel computes the reference's model: on the scene as it sees it (above), the two
+// differ only by the kernel's final rounding to float (2^-24 relative, or half the least
+// denormal) and by double's own rounding, a few 2^-53 per operation amplified by the model's
+// condition numbers (x^s with s up to 200 here: 1e-13 at most); 1e-12 relative is ample for
+// that and far below what a mistake in the model gives. No pixel is skipped: the inputs are the
+// same numbers, so both sides take the same side of every discontinuity. In every variant and
+// several scenes a round; the light count up to 300 (the sum's order differs: the kernel takes
+// the lights sorted by type).
+TEST(Precision, Fp64IsTheReferenceOnTheFloatInputs) {
+  if (std::string why; !precision_supported(context(), Precision::Fp64, &why)) GTEST_SKIP() << why;
+  Random r("PrecisionFp64");
+  double worst = 0, max_rel = 0;
+  size_t same = 0, channels = 0;
+  for (int round = 0; round < 6; ++round) {
+    const int materials = r.integer(1, 4);
+    const Scene s = random_scene(r, round == 5 ? 300 : r.integer(1, 40), materials, r.integer(0, 3));
+    const GBuffer g = random_gbuffer(r, 53, 29, materials);
+    const Scene seen = as_fp64_kernel_sees(s);
+    const ImageD ref = reference_shade(seen, g);
+    Renderer renderer(context(), s,
+                      kernel_config(s, context(), round % 2 ? Variant::General : Variant::Specialised, Precision::Fp64));
+    Image k(g.width, g.height);
+    std::fill(k.rgba.begin(), k.rgba.end(), std::nanf(""));
+    renderer.shade(g, k);
+    const Agreement a = agreement(ref, k, {}, std::ldexp(1.0, -24) + 1e-12, 1e-300, std::ldexp(1.0, -150));
+    const std::string what = "round " + std::to_string(round) + ", " + std::to_string(s.lights.size()) + " lights";
+    EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
+    EXPECT_EQ(a.nonfinite, 0u) << what;
+    EXPECT_EQ(a.unwritten, 0u) << what;
+    size_t bg = 0;
+    for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
+    EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
+    EXPECT_FALSE(renderer.stats().culled) << what;
+    worst = std::max(worst, a.worst_ratio);
+    max_rel = std::max(max_rel, a.max_rel);
+    // Most channels are the reference's double rounded to float, bit for bit: the double parts
+    // differ by a few 2^-53 (pow, exp), which changes the float only where the double lies that
+    // close to a rounding boundary. A kernel off by more than that anywhere in the model (1e-12
+    // of a term) would miss this figure wherever the term counts.
+    for (size_t i = 0; i < g.pixels(); ++i)
+      for (size_t c = 0; c < 3; ++c) {
+        ++channels;
+        same += k.rgba[4 * i + c] == float(ref.rgba[4 * i + c]);
+      }
+    // A surface pixel with a material index out of range is counted on the device, and the
+    // host raises it (as with the float kernels).
+    GBuffer bad = g;
+    for (size_t i = 0; i < bad.pixels(); ++i)
+      if (!is_background(bad, i)) {
+        bad.material[i] = materials;
+        break;
+      }
+    EXPECT_THROW(renderer.shade(bad, k), InputError) << what;
+  }
+  EXPECT_GE(double(same), 0.999 * double(channels));
+  std::printf("[ fp64     ] against the reference on the kernel's float inputs: max rel %.3g, worst error / bound %.3g, "
+              "%zu of %zu channels its float rounding\n",
+              max_rel, worst, same, channels);
+}
+
+// What each of the kernel's float inputs costs against the scene's own reference (no kernel
+// here: the reference on the scene with one kind of parameter rounded as the host rounds it, the
+// image rounded to float as the kernel stores it), printed beside the bound they add up to;
+// tests/test_precision.cpp's argument of precision_bound(Precision::Fp64) rests on these. Each
+// part alone, and all of them together, within that bound.
+TEST(Precision, Fp64WhatEachFloatInputCosts) {
+  const char* names[] = {"colours", "attenuation", "directions", "range", "cutoff", "exponents", "mix", "roughness",
+                         "positions", "all"};
+  const PrecisionBound b = precision_bound(Precision::Fp64);
+  double max_rel[10] = {}, worst[10] = {};
+  Random r("PrecisionFp64Inputs");
+  for (int round = 0; round < 20; ++round) {
+    const int materials = r.integer(1, 4);
+    const Scene s = random_scene(r, r.integer(1, 30), materials, r.integer(0, 2));
+    const GBuffer g = random_gbuffer(r, 61, 37, materials);
+    std::vector<uint8_t> near;
+    ReferenceOptions opt;
+    opt.near_discontinuity = &near;
+    const ImageD ref = reference_shade(s, g, opt);
+    for (unsigned part = 0; part < 10; ++part) {
+      const ImageD d = reference_shade(as_fp64_kernel_sees(s, part == 9 ? ~0u : 1u << part), g);
+      Image k(g.width, g.height);
+      for (size_t i = 0; i < k.rgba.size(); ++i) k.rgba[i] = float(d.rgba[i]);
+      const Agreement a = agreement(ref, k, near, b.relative, b.absolute, b.per_light * specular_sum(s));
+      EXPECT_LE(a.worst_ratio, 1.0) << names[part] << ", round " << round << ": " << describe(a, ref, k);
+      max_rel[part] = std::max(max_rel[part], a.max_rel);
+      worst[part] = std::max(worst[part], a.worst_ratio);
+    }
+  }
+  for (int part = 0; part < 10; ++part)
+    std::printf("[ fp64     ] rounding of %-11s max rel %.3g, worst error / bound %.3g\n", names[part], max_rel[part],
+                worst[part]);
+}
+
+// Without cl_khr_fp64 (a context that takes the device as lacking it), asking for fp64 is an
+// Error naming the device and the extension, from kernel_config() and from a Renderer given such
+// a configuration by hand; the other modes are unaffected.
+TEST(Precision, Fp64RefusedWithoutTheExtension) {
+  ContextOptions o;
+  o.fp64 = false;
+  Context c("", o);
+  EXPECT_FALSE(c.limits().fp64);
+  std::string why;
+  EXPECT_FALSE(precision_supported(c, Precision::Fp64, &why));
+  EXPECT_NE(why.find("cl_khr_fp64"), std::string::npos) << why;
+  EXPECT_NE(why.find(c.info().name), std::string::npos) << why;
+  for (Precision p : {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow,
+                      Precision::HalfGBuffer})
+    EXPECT_TRUE(precision_supported(c, p)) << precision_name(p);
+  Random r("PrecisionFp64Refused");
+  const Scene s = random_scene(r, 3, 1, 0);
+  try {
+    (void)kernel_config(s, c, Variant::General, Precision::Fp64);
+    ADD_FAILURE() << "kernel_config gave an fp64 configuration on a device without cl_khr_fp64";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), why);
+  }
+  KernelConfig config = kernel_config(s, c, Variant::General, Precision::Precise);
+  config.precision = Precision::Fp64;
+  try {
+    Renderer renderer(c, s, config);
+    ADD_FAILURE() << "a Renderer built an fp64 kernel on a device without cl_khr_fp64";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), why);
   }
 }
 

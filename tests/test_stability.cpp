@@ -60,8 +60,9 @@ TEST(Stability, CataloguePrecise) {
 // only the power and the build options, which test_precision checks in both variants.
 TEST(Stability, CatalogueEachMode) {
   for (const StabilityCase& c : stability_catalogue())
-    for (Precision p : {Precision::Fast, Precision::PolyPow, Precision::SchlickPow, Precision::HalfGBuffer})
-      check(c, Variant::General, p);
+    for (Precision p : {Precision::Fast, Precision::PolyPow, Precision::SchlickPow, Precision::HalfGBuffer,
+                        Precision::Fp64})
+      if (precision_supported(context(), p)) check(c, Variant::General, p);
 }
 
 TEST(Stability, RandomScenes) {
