@@ -40,9 +40,14 @@ MODES = [
     ("poly-pow", ["--precision", "poly-pow"]),
     ("schlick-pow", ["--precision", "schlick-pow"]),
     ("half-gbuffer", ["--precision", "half-gbuffer"]),
+    ("fp64", ["--precision", "fp64"]),
     ("cutoff-1e-4", ["--light-cutoff", "1e-4"]),
     ("cutoff-1e-3", ["--light-cutoff", "1e-3"]),
 ]
+# Modes left out of the light-count sweep: the cutoffs (the sweep's lights have no reach to
+# budget) and fp64, the scalar double kernel (some 100 ns per pixel-light on 2 cores: minutes
+# at 1024 lights, and its time on the three scenes says as much).
+NOT_SWEPT = ("cutoff-1e-4", "cutoff-1e-3", "fp64")
 
 # What the kernel reads and writes per pixel (10 float planes, an int material, float4 out) and
 # does per pixel-light (docs/BENCHMARKS.md: about 60 vector operations per packet-light in the
@@ -91,6 +96,14 @@ def write_scene(out, name, scene):
     with open(path, "w") as f:
         json.dump(scene, f, indent=1)
     return path
+
+
+def fp64_skipped(cli, scene, out):
+    """Why the fp64 mode cannot run on the device (its one-line error: the device lacks
+    cl_khr_fp64), or None where it can."""
+    r = subprocess.run([cli, "render", scene, "-o", os.path.join(out, "images", "fp64-probe.exr"),
+                        "--precision", "fp64"], capture_output=True, text=True)
+    return None if r.returncode == 0 else r.stderr.strip()
 
 
 def render(cli, scene, out_exr, options, repeat):
@@ -156,6 +169,11 @@ def main():
     report = {"cpu": cpu_model(), "date": time.strftime("%Y-%m-%d"), "repeat": repeat, "scenes": [],
               "sweep": [], "ceilings": None}
     t0 = time.time()
+    modes = MODES
+    skipped = fp64_skipped(cli, write_scene(out, scenes[0][0], scenes[0][1]), out)
+    if skipped:
+        print("report: fp64 skipped: %s" % skipped, file=sys.stderr)
+        modes = [m for m in MODES if m[0] != "fp64"]
     for name, scene in scenes:
         path = write_scene(out, name, scene)
         ref = os.path.join(out, "images", name + "-reference.exr")
@@ -163,7 +181,7 @@ def main():
         run([cli, "reference", path, "-o", ref])
         ref_ms = (time.time() - start) * 1e3
         entry = {"scene": name, "lights": len(scene["lights"]), "reference_ms": ref_ms, "modes": []}
-        for mode, options in MODES:
+        for mode, options in modes:
             print("report: %-10s %-16s (%.0f s)" % (name, mode, time.time() - t0), file=sys.stderr, flush=True)
             img = os.path.join(out, "images", "%s-%s.exr" % (name, mode))
             r = render(cli, path, img, options, repeat)
@@ -177,8 +195,8 @@ def main():
 
     for n in counts:
         path = write_scene(out, "sweep-%d" % n, scene_with_lights(n))
-        for mode, options in MODES:
-            if mode.startswith("cutoff"):
+        for mode, options in modes:
+            if mode in NOT_SWEPT:
                 continue
             print("report: sweep %5d lights %-16s (%.0f s)" % (n, mode, time.time() - t0), file=sys.stderr, flush=True)
             r = render(cli, path, os.path.join(out, "images", "sweep.exr"), options, repeat)
@@ -235,7 +253,7 @@ def tables(report):
                 100.0 * sum(h[1:]) / m["pixels"]))
     if report["sweep"]:
         counts = sorted({r["lights"] for r in report["sweep"]})
-        modes = [m for m, _ in MODES if not m.startswith("cutoff")]
+        modes = [m for m, _ in MODES if m not in NOT_SWEPT]
         lines.append("\n**Kernel ms against light count** (640x480, lights as in the lights-N scenes)\n")
         lines.append("| mode | " + " | ".join(str(n) for n in counts) + " |")
         lines.append("| --- |" + " ---: |" * len(counts))
