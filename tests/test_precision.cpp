@@ -269,6 +269,22 @@ TEST(Precision, Fp64IsTheReferenceOnTheFloatInputs) {
         ++channels;
         same += k.rgba[4 * i + c] == float(ref.rgba[4 * i + c]);
       }
+    if (round == 0) {
+      // The other launch paths give the same bits: the caller's device buffers, and a frame in
+      // slices of 16 rows (a context whose launches take at most 16 rows of pixels).
+      const DeviceGBuffer d = upload_gbuffer(g);
+      const cl::Buffer out = poisoned_output(g.pixels());
+      renderer.shade(d, out);
+      EXPECT_EQ(read_back(out, g.pixels()), k.rgba) << what << ", device buffers";
+      ContextOptions o;
+      o.max_launch_pixels = size_t(g.width) * 16;
+      Context sliced("", o);
+      Renderer r16(sliced, s, kernel_config(s, sliced, Variant::General, Precision::Fp64));
+      Image k16(g.width, g.height);
+      r16.shade(g, k16);
+      EXPECT_GT(r16.stats().slices, 1u) << what;
+      EXPECT_EQ(k16.rgba, k.rgba) << what << ", in slices";
+    }
     // A surface pixel with a material index out of range is counted on the device, and the
     // host raises it (as with the float kernels).
     GBuffer bad = g;
