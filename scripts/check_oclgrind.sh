@@ -57,6 +57,7 @@ runs=(
   "mixed_poly_pow|CLSHADE_LANES=16|mixed|--precision poly-pow"
   "mixed_schlick_pow|CLSHADE_LANES=16|mixed|--precision schlick-pow"
   "mixed_half_gbuffer|CLSHADE_LANES=16|mixed|--precision half-gbuffer"
+  "mixed_fp64|CLSHADE_LANES=16|mixed|--precision fp64"
   "mixed_culling_off|CLSHADE_LANES=16|mixed|--culling off"
   "mixed_general|CLSHADE_LANES=16|mixed|--variant general"
   "mixed_general_l1|CLSHADE_LANES=1|mixed|--variant general --culling off"

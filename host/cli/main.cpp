@@ -385,9 +385,9 @@ int cmd_render(int argc, char** argv) {
                   s.tile_lights_min, s.tile_lights_mean, s.tile_lights_max, 100 * s.culled_share, s.cull_ms);
     } else {
       std::printf("light culling      none (%s)\n",
-                  culling == "off"                     ? "--culling off"
+                  culling == "off"               ? "--culling off"
                   : precision == Precision::Fp64 ? "the fp64 mode takes every light at every pixel"
-                                                       : "no point or spot light has a reach");
+                                                 : "no point or spot light has a reach");
     }
     std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
   } else if (repeat > 1) {
