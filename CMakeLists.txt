@@ -54,7 +54,7 @@ configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${CLSHADE_GENERATED_IN
 # Kernels: the .cl files are embedded as one string at build time, their #include lines resolved
 # (cmake/embed_kernels.cmake); no file lookup at run time. CLSHADE_KERNEL_ROOTS hold the
 # __kernel functions and include the rest; kernels/layout.h is also the host's (renderer.cpp).
-set(CLSHADE_KERNEL_ROOTS shade.cl cull.cl)
+set(CLSHADE_KERNEL_ROOTS shade.cl shade_fp64.cl cull.cl)
 file(GLOB CLSHADE_KERNEL_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cl ${PROJECT_SOURCE_DIR}/kernels/*.h)
 set(EMBEDDED_CPP ${PROJECT_BINARY_DIR}/generated/embedded_kernels.cpp)
 add_custom_command(

@@ -78,7 +78,8 @@ std::string KernelConfig::build_options() const {
     << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer || layout.interleaved_half)
     << " -DOCT_NORMALS=" << layout.octahedral_normals << " -DGSTRIDE=" << (layout.interleaved_half ? 4 : 1)
     << " -DPOSITION_FROM="
-    << (layout.position == GBufferLayout::Position::Depth ? 1 : layout.position == GBufferLayout::Position::DepthNDC ? 2 : 0);
+    << (layout.position == GBufferLayout::Position::Depth ? 1 : layout.position == GBufferLayout::Position::DepthNDC ? 2 : 0)
+    << " -DFP64=" << (precision == Precision::Fp64);
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -91,6 +92,11 @@ std::string KernelConfig::describe() const {
   o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
   o << "pixels per item    " << lanes << "\n";
   o << "precision          " << precision_name(precision) << "\n";
+  if (precision == Precision::Fp64) {
+    // shade_fp64.cl: none of the float kernel's choices below apply.
+    o << "arithmetic         double (cl_khr_fp64), one pixel at a time, every light, no culling\n";
+    return o.str();
+  }
   o << "g-buffer layout    " << (layout.interleaved_half ? "interleaved half RGBA targets" : "float planes")
     << (layout.octahedral_normals ? ", octahedral normals" : "")
     << (layout.position == GBufferLayout::Position::Depth      ? ", position from depth and the scene's camera"
@@ -124,13 +130,14 @@ const char* precision_name(Precision p) {
     case Precision::PolyPow: return "poly-pow";
     case Precision::SchlickPow: return "schlick-pow";
     case Precision::HalfGBuffer: return "half-gbuffer";
+    case Precision::Fp64: return "fp64";
     default: return "precise";
   }
 }
 
 bool parse_precision(const std::string& name, Precision* out) {
   for (Precision p : {Precision::Precise, Precision::Fast, Precision::PolyPow, Precision::SchlickPow,
-                      Precision::HalfGBuffer})
+                      Precision::HalfGBuffer, Precision::Fp64})
     if (name == precision_name(p)) {
       *out = p;
       return true;
@@ -138,11 +145,25 @@ bool parse_precision(const std::string& name, Precision* out) {
   return false;
 }
 
+bool precision_supported(const Context& context, Precision p, std::string* why) {
+  if (p != Precision::Fp64 || context.limits().fp64) return true;
+  if (why)
+    *why = std::string("precision mode fp64 needs the OpenCL extension cl_khr_fp64 (double precision), which the "
+                       "device \"") +
+           context.info().platform + ": " + context.info().name +
+           "\" lacks (CL_DEVICE_DOUBLE_FP_CONFIG is 0); the other modes compute in float32";
+  return false;
+}
+
 KernelConfig kernel_config(const Scene& scene, const Context& context, Variant variant, Precision precision) {
+  if (std::string why; !precision_supported(context, precision, &why)) throw Error(why);
   KernelConfig c;
   c.lanes = lanes_for(context);
   c.rsqrt_newton = rsqrt_newton_from_environment();
   c.precision = precision;
+  // The fp64 kernel reads every feature at run time: the general configuration, one build for
+  // every scene.
+  if (precision == Precision::Fp64) variant = Variant::General;
   c.variant = variant;
   if (variant == Variant::General) return c;  // every feature, shininess at run time
 

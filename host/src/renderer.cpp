@@ -196,6 +196,9 @@ void Renderer::wait_all() noexcept {
 
 // The program and kernel for `config`, and the statistics that describe them.
 void Renderer::use_config(const KernelConfig& config) {
+  // A configuration made by hand may ask for fp64 on a device without it (kernel_config() checks
+  // too): refused here with the reason rather than as the build's failure.
+  if (std::string why; !precision_supported(context_, config.precision, &why)) throw Error(why);
   const std::string options = config.build_options();
   double build_ms = 0;
   Context::ProgramSource source = Context::ProgramSource::Built;
@@ -318,6 +321,8 @@ void Renderer::update(const Scene& scene) {
 // changes.
 void Renderer::check_layout(const Scene& scene) const {
   const GBufferLayout& l = config_.layout;
+  if (config_.precision == Precision::Fp64 && !(l == GBufferLayout{}))
+    throw Error("GBufferLayout: the fp64 mode reads float position, normal and uv planes only");
   if (l.position == GBufferLayout::Position::Planes) return;
   if (l.interleaved_half || config_.precision == Precision::HalfGBuffer)
     throw Error("GBufferLayout: position from depth needs float planes, not half ones (interleaved targets or "

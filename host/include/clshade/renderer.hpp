@@ -153,7 +153,8 @@ class Renderer {
   // Light culling by reach (on by default): per tile of 16 x 16 pixels, only the point lights
   // whose range reaches the tile's positions, and the spots whose range and cone do, are shaded;
   // the image is the same bit for bit (see kernels/cull.cl). Off: every pixel takes every light
-  // (for tests and benchmarks).
+  // (for tests and benchmarks). The fp64 precision mode never culls (its kernel takes every
+  // light at every pixel), so set_light_cutoff() has no effect there.
   void set_culling(bool on) { culling_ = on; }
   bool culling() const { return culling_; }
   // The error budget for lights without a range (0, the default: none; they are never culled).
@@ -315,7 +316,9 @@ class Renderer {
   }
   void shade_host(const GBuffer& g, void* image, PixelFormat format);
   void check_lights(const std::vector<Light>& lights) const;  // against the device's largest allocation
-  bool will_cull() const { return culling_ && any_reach_ && n_point_ + n_spot_ > 0; }
+  bool will_cull() const {
+    return culling_ && any_reach_ && n_point_ + n_spot_ > 0 && config_.precision != Precision::Fp64;
+  }
   int slice_rows(int width, int height, std::size_t quantum, std::size_t own_image_bytes_per_pixel) const;
   Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba, PixelFormat format,
                       const std::vector<cl::Event>* wait, bool sync);
