@@ -85,15 +85,15 @@ endfunction()
 # the public core headers declare (validate_scene, GBuffer::resize, the pinhole camera and
 # positions_from_depth, image conversions).
 clshade_library(clshade clshade
-  host/src/error.cpp
-  host/src/scene.cpp
-  host/src/gbuffer.cpp
-  host/src/camera.cpp
-  host/src/image.cpp
-  host/src/context.cpp
-  host/src/program_cache.cpp
-  host/src/kernel_config.cpp
-  host/src/renderer.cpp
+  host/core/error.cpp
+  host/core/scene.cpp
+  host/core/gbuffer.cpp
+  host/core/camera.cpp
+  host/core/image.cpp
+  host/core/context.cpp
+  host/core/program_cache.cpp
+  host/core/kernel_config.cpp
+  host/core/renderer.cpp
   ${EMBEDDED_CPP})
 target_link_libraries(clshade PUBLIC OpenCL::OpenCL)
 # kernels/layout.h, the scene arrays' records, is the host's as well; not installed.
@@ -102,22 +102,24 @@ target_include_directories(clshade PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 # Files: scenes (JSON), textures, G-buffer EXRs, output images. OpenImageIO and nlohmann_json are
 # private (no public header names them); a static build still needs them at the consumer's link.
 clshade_library(clshade_io io
-  host/src/scene_io.cpp
-  host/src/texture_io.cpp
-  host/src/gbuffer_io.cpp
-  host/src/image_io.cpp
-  host/src/input_file.cpp
-  host/src/write_whole.cpp)
+  host/io/scene_io.cpp
+  host/io/texture_io.cpp
+  host/io/gbuffer_io.cpp
+  host/io/image_io.cpp
+  host/io/input_file.cpp
+  host/io/write_whole.cpp)
 target_link_libraries(clshade_io PUBLIC clshade PRIVATE nlohmann_json::nlohmann_json PkgConfig::OIIO)
+# The scene checks shared with the core (host/core/scene_check.hpp); not installed.
+target_include_directories(clshade_io PRIVATE ${PROJECT_SOURCE_DIR}/host/core)
 
 # Tools: raycast.cpp's scene_gbuffer() reads a scene's G-buffer file, hence io; compare.cpp
 # writes its JSON figures with nlohmann_json.
 clshade_library(clshade_tools tools
-  host/src/raycast.cpp
-  host/src/reference.cpp
-  host/src/compare.cpp
-  host/src/stability.cpp
-  host/src/formulations.cpp)
+  host/tools/raycast.cpp
+  host/tools/reference.cpp
+  host/tools/compare.cpp
+  host/tools/stability.cpp
+  host/tools/formulations.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(clshade-cli host/cli/main.cpp)

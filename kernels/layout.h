@@ -1,5 +1,5 @@
 // layout.h: the records the host writes and the kernels read, written once. This file is
-// compiled both as OpenCL C (the kernels #include it) and as C++ (host/src/renderer.cpp and
+// compiled both as OpenCL C (the kernels #include it) and as C++ (host/core/renderer.cpp and
 // kernel_config.cpp include it inside namespace clshade::layout), so it holds only enumerators
 // and the checks below: no types, no functions.
 //

@@ -182,7 +182,7 @@ inline floatN exp2_neg(floatN x) {
 //    error about 1.3e-5 |ln x^s| + 2.6e-6.
 //  - schlick-pow (POW_MODE 2): Schlick's rational x^s ~ x / (s - s x + x) (Schlick 1994),
 //    with x = 1 - t: c / (s t + c). Exact at s = 1, x = 0 and x = 1; elsewhere far from x^s
-//    (its bound is absolute, tests/test_precision.cpp). One division, no log or exp.
+//    (its bound is absolute, host/core/test_precision.cpp). One division, no log or exp.
 // Both apply to the constant integer powers as well (pow_one_minus_int), so that a mode's
 // figures show the approximation and not the squaring.
 inline floatN pow_one_minus(floatN t, floatN s) {

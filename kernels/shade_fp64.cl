@@ -1,5 +1,5 @@
 // shade_fp64.cl: the fp64 precision mode (-DFP64=1, kernel_config.cpp): SPEC s.1 in double,
-// written as host/src/reference.cpp evaluates it, for devices with cl_khr_fp64. It is there to
+// written as host/tools/reference.cpp evaluates it, for devices with cl_khr_fp64. It is there to
 // measure what float32 costs in accuracy, not to be fast: scalar code, one pixel at a time, no
 // packets of vectors, no specialisation (every feature is read at run time, so one build serves
 // every scene), no light culling (the host does not cull in this mode, and the tile lists are
@@ -12,9 +12,9 @@
 // each within 2^-24 of the scene's double. Light and eye positions come as hi + lo float pairs
 // and are taken as (double)hi + (double)lo: within 2^-48 of the double position. Everything
 // after that is double, and the result is rounded to float once, when it is stored.
-// tests/test_precision.cpp holds this kernel to the reference on a scene made of exactly those
+// host/core/test_precision.cpp holds this kernel to the reference on a scene made of exactly those
 // float values (a few 2^-53 plus the final rounding), and to the reference on the scene itself
-// within precision_bound(Precision::Fp64) (host/src/stability.cpp argues it).
+// within precision_bound(Precision::Fp64) (host/tools/stability.cpp argues it).
 //
 // The kernel has shade.cl's name and arguments, so the host launches it unchanged: one work-item
 // per packet of LANES consecutive pixels, looping over the packet's pixels. shade.cl's kernel is

@@ -19,7 +19,7 @@ flags="-fsanitize=address,undefined -fno-omit-frame-pointer"
 
 start=$SECONDS
 # RelWithDebInfo at -O1 -g1 (line tables): 2.6 times faster to compile than its -O2 -g with the
-# sanitizers (tests/test_scene_io.cpp: 48 s against 124 s of CPU), with the same file:line
+# sanitizers (host/io/test_scene_io.cpp: 48 s against 124 s of CPU), with the same file:line
 # stacks; -O1 is what ASan's documentation suggests.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DCLSHADE_BUILD_BENCH=OFF -DCLSHADE_INSTALL=OFF -DCLSHADE_TEST_SUBSETS=ON -DCMAKE_CXX_FLAGS="$flags" \

@@ -1,8 +1,11 @@
 find_package(GTest REQUIRED)
 
 # Each test binary gets the source and golden folders as definitions, so it runs from anywhere.
+# The tests live beside what they test (host/core, host/io, host/tools, host/cli); this folder
+# holds what they share: common.hpp, the golden data, the sanitizer and oclgrind support.
 function(clshade_test name)
   add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE clshade::tools GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -11,24 +14,24 @@ function(clshade_test name)
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
-clshade_test(test_scene_io test_scene_io.cpp)
-clshade_test(test_files test_files.cpp)
-clshade_test(test_reference test_reference.cpp)
-clshade_test(test_texture test_texture.cpp)
-clshade_test(test_kernel test_kernel.cpp)
-clshade_test(test_cli test_cli.cpp)
-clshade_test(test_frames test_frames.cpp)
-clshade_test(test_output test_output.cpp)
-clshade_test(test_layouts test_layouts.cpp)
-clshade_test(test_slices test_slices.cpp)
-clshade_test(test_precision test_precision.cpp)
-clshade_test(test_degenerate test_degenerate.cpp)
-clshade_test(test_stability test_stability.cpp)
+clshade_test(test_scene_io ${PROJECT_SOURCE_DIR}/host/io/test_scene_io.cpp)
+clshade_test(test_files ${PROJECT_SOURCE_DIR}/host/io/test_files.cpp)
+clshade_test(test_reference ${PROJECT_SOURCE_DIR}/host/tools/test_reference.cpp)
+clshade_test(test_texture ${PROJECT_SOURCE_DIR}/host/core/test_texture.cpp)
+clshade_test(test_kernel ${PROJECT_SOURCE_DIR}/host/core/test_kernel.cpp)
+clshade_test(test_cli ${PROJECT_SOURCE_DIR}/host/cli/test_cli.cpp)
+clshade_test(test_frames ${PROJECT_SOURCE_DIR}/host/core/test_frames.cpp)
+clshade_test(test_output ${PROJECT_SOURCE_DIR}/host/core/test_output.cpp)
+clshade_test(test_layouts ${PROJECT_SOURCE_DIR}/host/core/test_layouts.cpp)
+clshade_test(test_slices ${PROJECT_SOURCE_DIR}/host/core/test_slices.cpp)
+clshade_test(test_precision ${PROJECT_SOURCE_DIR}/host/core/test_precision.cpp)
+clshade_test(test_degenerate ${PROJECT_SOURCE_DIR}/host/core/test_degenerate.cpp)
+clshade_test(test_stability ${PROJECT_SOURCE_DIR}/host/tools/test_stability.cpp)
 
 # `clshade --version` prints the project's version (from the generated clshade/version.hpp).
 add_test(NAME cli_version COMMAND clshade-cli --version)
 set_tests_properties(cli_version PROPERTIES PASS_REGULAR_EXPRESSION "^clshade ${PROJECT_VERSION}\n$")
-clshade_test(test_cache test_cache.cpp)
+clshade_test(test_cache ${PROJECT_SOURCE_DIR}/host/core/test_cache.cpp)
 
 # Labels and quick subsets (docs/ROBUSTNESS-CHECKS.md). The binaries labelled `slow` build dozens
 # of kernel variants on PoCL, or check against the double reference on large frames: minutes

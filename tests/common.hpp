@@ -228,7 +228,7 @@ struct Agreement {
 // Compares a kernel image with the reference, skipping pixels the reference marks as near a
 // discontinuity. Checks alpha exactly (1 surface, 0 background).
 // The bound is kRelative |ref| + kAbsolute scale unless given (a precision mode's own, with an
-// absolute term `extra` of its own: tests/test_precision.cpp).
+// absolute term `extra` of its own: host/core/test_precision.cpp).
 // With `sizes` (ReferenceOptions::term_size), the absolute term is absolute times the pixel's
 // own terms' size instead of the image's largest value.
 inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<uint8_t>& near,

@@ -19,7 +19,7 @@ class Context;
 enum class Variant { Specialised, General };
 
 // How exactly a kernel computes, a schedule choice apart from the scene's features (each mode's
-// bound is in docs/MODEL.md and held by tests/test_precision.cpp):
+// bound is in docs/MODEL.md and held by host/core/test_precision.cpp):
 //  - Precise: the default; float32 within SPEC s.2's stated bound of the double reference.
 //  - Fast: -cl-fast-relaxed-math and native_rsqrt (approximate reciprocals and square roots,
 //    reassociation); SPEC's background and non-finite rules are kept (tested on the bits).
@@ -32,7 +32,7 @@ enum class Variant { Specialised, General };
 //    bits: positions beyond 2048 from the origin have no fraction, 65520 and beyond become
 //    infinite (background); unfit for large worlds.
 //  - Fp64: SPEC s.1 in double (kernels/shade_fp64.cl, -DFP64=1), written as the reference
-//    (host/src/reference.cpp) computes it, one pixel at a time, the result rounded to float once;
+//    (host/tools/reference.cpp) computes it, one pixel at a time, the result rounded to float once;
 //    for devices with cl_khr_fp64 (elsewhere kernel_config() and Renderer throw Error). It
 //    measures what float32 costs in accuracy: its error against the reference is only what the
 //    float inputs (G-buffer planes, the scene's parameters as the host's float arrays hold them)

@@ -2,7 +2,7 @@
 // The numerical-stability catalogue (docs/NUMERICS.md): named stiff and extreme cases, each a
 // small scene and G-buffer built in code with a bound derived from its conditioning, checked
 // against the double reference (reference_shade) and for finiteness on any device, kernel
-// variant and precision mode. `clshade selftest` and tests/test_stability.cpp both run it.
+// variant and precision mode. `clshade selftest` and host/tools/test_stability.cpp both run it.
 //
 // The bound of a case, per pixel and channel (the stated bound of tests/common.hpp and
 // docs/MODEL.md, with the case's own coefficients where its conditioning asks for more):
@@ -50,7 +50,7 @@ std::vector<StabilityCase> stability_catalogue();
 // from `seed`; the precise bound.
 std::vector<StabilityCase> random_stability_cases(std::uint64_t seed, int count);
 
-// A precision mode's bound (tests/test_precision.cpp argues each): relative and absolute
+// A precision mode's bound (host/core/test_precision.cpp argues each): relative and absolute
 // coefficients, and per_light times L (sum of the lights' largest intensity times the largest ks).
 struct PrecisionBound {
   double relative, absolute, per_light;

@@ -644,7 +644,7 @@ std::vector<StabilityCase> random_stability_cases(std::uint64_t seed, int count)
 }
 
 PrecisionBound precision_bound(Precision p) {
-  // tests/test_precision.cpp argues each figure.
+  // host/core/test_precision.cpp argues each figure.
   switch (p) {
     case Precision::Fast: return {2e-4, 1e-5, 0, false};
     case Precision::PolyPow: return {kRel, kAbs, 1e-5, true};

@@ -4,7 +4,7 @@
 // so that the rule's test is exact in float: axis-aligned n and L, lights on grid points, eye
 // on the axis. The expected value is written out from SPEC s.1 by hand, in double; the
 // reference must give it to 1e-12 and each kernel variant and precision mode within its own
-// bound (tests/test_precision.cpp: a |I| + c L, with I of order 1 here so the absolute terms
+// bound (host/core/test_precision.cpp: a |I| + c L, with I of order 1 here so the absolute terms
 // are at most 1e-5). The random tests skip pixels near these discontinuities; these do not.
 #include <cmath>
 #include <cstring>

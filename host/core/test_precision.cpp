@@ -156,7 +156,7 @@ TEST(Precision, EachModeWithinItsBound) {
 }
 
 // The scene as the fp64 kernel sees it: every parameter replaced by the value the host's float
-// arrays give it (host/src/renderer.cpp's upload_lights, upload_materials, upload_textures and
+// arrays give it (host/core/renderer.cpp's upload_lights, upload_materials, upload_textures and
 // set_frame_constants; kernels/shade_fp64.cl's reading of them). The reference on this scene and
 // the fp64 kernel then evaluate the same model on the same numbers, both in double. `what`
 // picks the kinds of parameter rounded (all by default): 1 colours (ambient, background, ka, kd,
@@ -311,7 +311,7 @@ TEST(Precision, Fp64IsTheReferenceOnTheFloatInputs) {
 // What each of the kernel's float inputs costs against the scene's own reference (no kernel
 // here: the reference on the scene with one kind of parameter rounded as the host rounds it, the
 // image rounded to float as the kernel stores it), printed beside the bound they add up to;
-// tests/test_precision.cpp's argument of precision_bound(Precision::Fp64) rests on these. Each
+// host/core/test_precision.cpp's argument of precision_bound(Precision::Fp64) rests on these. Each
 // part alone, and all of them together, within that bound.
 TEST(Precision, Fp64WhatEachFloatInputCosts) {
   const char* names[] = {"colours", "attenuation", "directions", "range", "cutoff", "exponents", "mix", "roughness",
