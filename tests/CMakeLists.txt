@@ -63,10 +63,18 @@ set(CLSHADE_QUICK_test_stability
 # slicing path); the device, half and copied frames are left out (240 s under ASan in full).
 set(CLSHADE_QUICK_test_slices
   "Slices.HostFrameSameBytesAsOneLaunch:Slices.TooLargeForHostRefusedBeforeAllocating:Slices.GBufferLargerThanHostRefused:Slices.LightsBeyondTheAllocationLimitRefused:Slices.TexelsBeyondTheAllocationLimitRefused:Slices.TooWideToSliceRefused:Slices.LimitsCheckedAndReported")
+# test_output and test_layouts build a kernel per scene and format or layout (2-3 minutes here):
+# their quick subsets keep the device-buffer and sRGB paths, the octahedral encoding, the
+# interleaved targets and the inverse view-projection, with few builds.
+set(CLSHADE_QUICK_test_output
+  "Output.Srgb8ExactAtEveryCodeBoundary:Output.DeviceBuffersInEachFormat:Output.FormatNamesRoundTrip")
+set(CLSHADE_QUICK_test_layouts
+  "Layouts.OctahedralRoundTrip:Layouts.InterleavedHalfTargets:Layouts.DepthWithAnInverseViewProjection")
 # test_degenerate is one test that builds a kernel per case and mode: slow under the
 # sanitizers, no subset.
 set_tests_properties(test_degenerate PROPERTIES LABELS slow)
-foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability test_slices)
+foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability test_slices test_output
+             test_layouts)
   set_tests_properties(${name} PROPERTIES LABELS slow)
   if(CLSHADE_TEST_SUBSETS)
     add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})
@@ -78,4 +86,4 @@ endforeach()
 # kernel compilations (one thread each in PoCL's LLVM) overlap instead of one waiting at the end.
 set_tests_properties(test_kernel PROPERTIES COST 600)
 set_tests_properties(test_stability PROPERTIES COST 330)
-set_tests_properties(test_precision test_degenerate test_frames test_cli PROPERTIES COST 120)
+set_tests_properties(test_precision test_degenerate test_frames test_cli test_output test_layouts PROPERTIES COST 120)
