@@ -39,14 +39,22 @@ inline intN srgb8_code(floatN x, __global const float* restrict table) {
   const floatN c = fmin(fmax(x, 0.0f), 1.0f);
   const floatN curve = 1.055f * exp2(log2(c) * (1.0f / 2.4f)) - 0.055f;
   const floatN s = select(curve, 12.92f * c, c <= 0.0031308f);
-  intN q = clamp(TO_INTN(s * 255.0f + 0.5f), 0, 255);
+  // Clamped as a float before the conversion (a float beyond int's range converts to anything),
+  // and each index clamped again where it is used, so the table is read inside its 257 floats
+  // whatever the arithmetic gave. With the integer clamp alone, oclgrind 21.10 (-cl-opt-disable)
+  // reported reads far outside the table; the cause was not found (PoCL's images were right, and
+  // where the arithmetic is right both clamps give the same code).
+  intN q = TO_INTN(fmin(fmax(s * 255.0f + 0.5f, 0.0f), 255.0f));
   int qq[LANES];
   float below[LANES], above[LANES];
   VSTOREI(q, 0, qq);
   for (int k = 0; k < LANES; ++k) {
-    below[k] = table[qq[k]];
-    above[k] = table[qq[k] + 1];
+    const int j = min(max(qq[k], 0), 255);
+    qq[k] = j;
+    below[k] = table[j];
+    above[k] = table[j + 1];
   }
+  q = VLOADI(0, qq);
   const floatN lo = VLOADF(0, below), hi = VLOADF(0, above);
   q = select(q, q + 1, (x >= hi) & (q < 255));
   q = select(q, q - 1, x < lo);

@@ -43,9 +43,10 @@ build_options="-cl-opt-disable -DNO_ALWAYS_INLINE=1 -DNO_VECTOR_REDUCE=1 -DNO_CO
 export CLSHADE_CACHE_DIR=off   # build every variant through oclgrind, never from a stored binary
 export CLSHADE_DEVICE=oclgrind
 
-# name | environment | scene | clshade options. Together the variants set every HAS_* switch
-# of kernel_config.cpp both ways where a scene can, every precision mode, culling on and off,
-# the general variant, and LANES 1 and 16 (the pipeline: docs/ROBUSTNESS-CHECKS.md).
+# name | environment | scene | clshade options [| output extension, exr by default]. Together
+# the variants set every HAS_* switch of kernel_config.cpp both ways where a scene can, every
+# precision mode, culling on and off, the general variant, LANES 1 and 16, and the three output
+# formats (the pipeline: docs/ROBUSTNESS-CHECKS.md).
 runs=(
   "point_phong_l16|CLSHADE_LANES=16|point_phong|"
   "point_phong_l1|CLSHADE_LANES=1|point_phong|"
@@ -62,17 +63,21 @@ runs=(
   "mixed_general|CLSHADE_LANES=16|mixed|--variant general"
   "mixed_general_l1|CLSHADE_LANES=1|mixed|--variant general --culling off"
   "mixed_rsqrt_newton|CLSHADE_LANES=16 CLSHADE_RSQRT=newton|mixed|"
+  "mixed_srgb8|CLSHADE_LANES=16|mixed|--pixel-format srgb8|png"
+  "mixed_srgb8_l1|CLSHADE_LANES=1|mixed|--pixel-format srgb8|png"
+  "mixed_half_out|CLSHADE_LANES=16|mixed|--pixel-format half"
 )
 
 failed=0
 start=$SECONDS
 for run in "${runs[@]}"; do
-  IFS='|' read -r name envs scene opts <<<"$run"
+  IFS='|' read -r name envs scene opts ext <<<"$run"
+  ext=${ext:-exr}
   log=$work/$name.log
   t0=$SECONDS
   # shellcheck disable=SC2086  # envs and opts are word lists
   if ! env $envs oclgrind --build-options "$build_options" --data-races --uninitialized --check-api \
-      --log "$log" "$build/clshade" render "$scenes/$scene.json" -o "$work/$name.exr" $opts \
+      --log "$log" "$build/clshade" render "$scenes/$scene.json" -o "$work/$name.$ext" $opts \
       >"$work/$name.out" 2>"$work/$name.err"; then
     echo "check_oclgrind: $name: clshade failed"
     cat "$work/$name.err" "$log" 2>/dev/null | head -40

@@ -43,8 +43,15 @@ TEST(Output, HalfAndSrgb8AreTheFloatImageEncoded) {
   Random r("Output.HalfAndSrgb8AreTheFloatImageEncoded");
   for (int trial = 0; trial < 3; ++trial) {
     Scene s = random_scene(r, 6);
-    s.lights[0].intensity = {2e5, 1e5, 7e4};  // some channels above 65504
-    s.lights[0].attenuation = {1, 0, 0};
+    // A bright point light over the surfaces, so that some channels pass 65504 whatever the
+    // random lights are (a random spot or a light behind the surfaces left none: seed
+    // 11682802814273455975).
+    Light& bright = s.lights[0];
+    bright.type = LightType::Point;
+    bright.position = {0, 0, 4};
+    bright.intensity = {2e5, 1e5, 7e4};
+    bright.attenuation = {1, 0, 0};
+    bright.range = INFINITY;
     const GBuffer g = random_gbuffer(r, 37, 23, 4);
     Renderer renderer(context(), s);
     Image f;
