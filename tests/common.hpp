@@ -303,16 +303,10 @@ inline std::string describe(const Agreement& a, const ImageD& ref, const Image& 
   return buf;
 }
 
-// Shades `scene` with an existing renderer into `k` (NaN-poisoned first) and the reference, and
-// checks the bound. The renderer must hold `scene` (constructor or update()); a caller that
-// shades many frames passes the same image each time, as a frame loop would.
-inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const GBuffer& g, Image& k,
-                                  const std::string& what) {
-  k.width = g.width;
-  k.height = g.height;
-  k.rgba.resize(g.pixels() * 4);
-  std::fill(k.rgba.begin(), k.rgba.end(), NAN);  // poison: every pixel must be written
-  renderer.shade(g, k);
+// The kernel's image `k` against the reference of `scene` on `g`, with the stated bound and the
+// share of skipped pixels held (below); `g` is the planar G-buffer the kernel's input means (the
+// same one, or the one a layout encodes).
+inline Agreement expect_within_bound(const Scene& scene, const GBuffer& g, const Image& k, const std::string& what) {
   std::vector<uint8_t> near;
   std::vector<double> sizes, jumps;
   ReferenceOptions opt;
@@ -333,6 +327,20 @@ inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const 
   EXPECT_LE(double(a.skipped), allowed) << what << ": too many pixels near discontinuities";
   std::printf("[ agree    ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g, %zu of %zu pixels skipped\n",
               what.c_str(), a.max_abs, a.max_rel, a.worst_ratio, a.skipped, g.pixels());
+  return a;
+}
+
+// Shades `scene` with an existing renderer into `k` (NaN-poisoned first) and the reference, and
+// checks the bound. The renderer must hold `scene` (constructor or update()); a caller that
+// shades many frames passes the same image each time, as a frame loop would.
+inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const GBuffer& g, Image& k,
+                                  const std::string& what) {
+  k.width = g.width;
+  k.height = g.height;
+  k.rgba.resize(g.pixels() * 4);
+  std::fill(k.rgba.begin(), k.rgba.end(), NAN);  // poison: every pixel must be written
+  renderer.shade(g, k);
+  const Agreement a = expect_within_bound(scene, g, k, what);
   size_t bg = 0;
   for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
   EXPECT_EQ(renderer.stats().background_pixels, bg) << what;

@@ -684,6 +684,16 @@ int Renderer::slice_rows(int width, int height, std::size_t quantum, std::size_t
   return int(rows);
 }
 
+// The ten float planes the kernel reads from a host G-buffer, in its argument order, as the
+// layout gives them: where a plane is not read (nz with octahedral normals, py and pz with
+// position from depth) another plane of the same size stands in, and px is the depth plane.
+std::array<const std::vector<float>*, 10> Renderer::host_float_planes(const GBuffer& g) const {
+  std::array<const std::vector<float>*, 10> planes = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  if (config_.layout.octahedral_normals) planes[5] = &g.nx;
+  if (config_.layout.position != GBufferLayout::Position::Planes) planes[0] = planes[1] = planes[2] = &g.depth;
+  return planes;
+}
+
 // The host frame's checks, before anything is allocated or written: its planes, and the host
 // memory it needs (its planes, the caller's; its image; in the half-gbuffer mode, the half planes).
 void Renderer::check_host_frame(const GBuffer& g, PixelFormat format) const {
@@ -691,14 +701,10 @@ void Renderer::check_host_frame(const GBuffer& g, PixelFormat format) const {
   if (config_.layout.interleaved_half)
     throw InputError("", "gbuffer",
                      "this renderer's layout is interleaved half RGBA targets, which only a DeviceGBuffer holds");
-  const std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
-  if (config_.layout.octahedral_normals) planes[5] = &g.nx;  // nz is not read
-  if (config_.layout.position != GBufferLayout::Position::Planes) {
-    if (g.depth.size() != n)
-      throw InputError("", "depth",
-                       "the renderer rebuilds P from depth: the G-buffer's depth plane must hold width * height values");
-    planes[0] = planes[1] = planes[2] = &g.depth;  // px, py, pz are not read
-  }
+  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g);
+  if (config_.layout.position != GBufferLayout::Position::Planes && g.depth.size() != n)
+    throw InputError("", "depth",
+                     "the renderer rebuilds P from depth: the G-buffer's depth plane must hold width * height values");
   if (config_.layout.position == GBufferLayout::Position::DepthNDC && !inverse_vp_set_)
     throw InputError("", "inverse_view_projection", "not set: call set_inverse_view_projection() before the first frame");
   for (auto* p : planes)
@@ -756,9 +762,7 @@ void Renderer::shade(const GBuffer& g, Image8& image) {
 void Renderer::shade_host(const GBuffer& g, void* image, PixelFormat format) {
   const size_t n = g.pixels();
   const size_t bpp = bytes_per_pixel(format);
-  const std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
-  if (config_.layout.octahedral_normals) planes[5] = &g.nx;  // nz is not read: any plane of the size
-  if (config_.layout.position != GBufferLayout::Position::Planes) planes[0] = planes[1] = planes[2] = &g.depth;
+  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g);
   const bool half = config_.precision == Precision::HalfGBuffer;
   frame_height_ = g.height;
   const int rows = slice_rows(g.width, g.height, kCullTile, bpp);

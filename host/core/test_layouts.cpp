@@ -11,25 +11,6 @@
 namespace clshade::test {
 namespace {
 
-// The kernel's image of `shaded` against the reference's of `meaning` (the planar G-buffer the
-// layout encodes), with the stated bound.
-void expect_within_bound(const Scene& s, const GBuffer& meaning, const Image& k, const std::string& what) {
-  std::vector<uint8_t> near;
-  std::vector<double> sizes, jumps;
-  ReferenceOptions opt;
-  opt.near_discontinuity = &near;
-  opt.term_size = &sizes;
-  opt.jump = &jumps;
-  const ImageD ref = reference_shade(s, meaning, opt);
-  const Agreement a = agreement(ref, k, near, kRelative, kAbsolute, 0, &sizes, &jumps);
-  EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
-  EXPECT_EQ(a.nonfinite, 0u) << what;
-  EXPECT_EQ(a.unwritten, 0u) << what;
-  EXPECT_LE(double(a.skipped), (0.002 + 2e-4 * double(s.lights.size())) * double(meaning.pixels()) + 3) << what;
-  std::printf("[ agree    ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g, %zu skipped\n", what.c_str(),
-              a.max_abs, a.max_rel, a.worst_ratio, a.skipped);
-}
-
 KernelConfig config_for(const Scene& s, bool octahedral, bool interleaved) {
   KernelConfig c = kernel_config(s, context());
   c.layout.octahedral_normals = octahedral;

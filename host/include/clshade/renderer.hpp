@@ -301,6 +301,7 @@ class Renderer {
   const cl::Buffer& host_plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
   void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format, cl::Buffer* planes) const;
   void check_host_frame(const GBuffer& g, PixelFormat format) const;
+  std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g) const;
   void check_layout(const Scene& scene) const;  // the layout's needs of the scene (a camera)
   // Where the kernel's coordinates have their origin. The world's for position planes. Where P
   // comes from depth, the eye's: P - E is what depth gives (Z r, or the inverse view-projection
