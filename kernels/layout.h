@@ -68,7 +68,7 @@ enum {
   CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
 
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
-  // Work-group (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
+  // Work-item (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
   // device's threads do not fight over one cache line with their atomic adds.
   COUNTER_LINES = 64,
   COUNTER_STRIDE = 16,

@@ -48,17 +48,36 @@ inline floatN rsqrt_fast(floatN x) {
   return fma(y, fma(-(hx * y), y, 0.5f), y);
 }
 
+// The same from the AVX-512 estimate vrsqrt14ps (relative error below 2^-14, one instruction on
+// the FMA pipes' side) and the last step above alone: the step squares the estimate's error to
+// 3/2 2^-28, a tenth of an ulp, and rounds once. Where the target lacks AVX-512 (or packets are
+// not 16 wide) HAVE_RSQRT_ESTIMATE is 0 and length_and_inverse takes the divider instead.
+#if LANES == 16 && defined(__x86_64__) && defined(__AVX512F__)
+#define HAVE_RSQRT_ESTIMATE 1
+inline floatN rsqrt_estimate(floatN x) {
+  const floatN y = __builtin_ia32_rsqrt14ps512_mask(x, (floatN)(0.0f), (ushort)0xffff);
+  const floatN hx = 0.5f * x;
+  return fma(y, fma(-(hx * y), y, 0.5f), y);
+}
+#else
+#define HAVE_RSQRT_ESTIMATE 0
+#endif
+
 // The length sqrt(d2) (returned) and its reciprocal (*inv) of a squared length d2 in
 // [2^-100, 2^100], exact to float rounding; the light loop keeps d2 in that range or takes the
 // exact path (shade.cl's toward_light), direction_to below tests it.
 //
-// How is a schedule choice (RSQRT_NEWTON, kernel_config.cpp): a square root and a division,
-// which run on the divider while the light loop's other work keeps the FMA pipes busy (on the
-// AMD EPYC of docs/PERFORMANCE.md 10% faster than rsqrt_fast's twelve FMA-pipe operations), or,
-// where the divider is slow (Skylake-class Xeons), CLSHADE_RSQRT=newton for rsqrt_fast. Both
-// are within float rounding.
-#ifndef RSQRT_NEWTON
-#define RSQRT_NEWTON 0
+// How is a schedule choice (RSQRT_METHOD, KernelConfig::rsqrt; CLSHADE_RSQRT overrides it):
+//  0 (divider, the default): a square root and a division, correctly rounded each;
+//  1 (newton): rsqrt_fast's twelve FMA-pipe operations;
+//  2 (estimate): rsqrt_estimate's four operations where the target has AVX-512, else the divider.
+// All are within float rounding (1.25 ulp at most for 1 and 2). On the AMD EPYC of
+// docs/PERFORMANCE.md the divider was 3-4% faster than the estimate at 16 and 128 lights: the
+// light loop's other work keeps the FMA pipes busy, and Zen 5's divider keeps up beside them. A
+// CPU whose 16-wide square root and division take some 22 cycles of a shared port per packet and
+// light (Intel's published throughputs for Skylake-class Xeons; not measured here) may prefer 2.
+#ifndef RSQRT_METHOD
+#define RSQRT_METHOD 0
 #endif
 inline floatN length_and_inverse(floatN d2, floatN* inv) {
 #if FAST_MATH
@@ -66,8 +85,11 @@ inline floatN length_and_inverse(floatN d2, floatN* inv) {
   // and a Newton step, or what -cl-fast-relaxed-math makes of it).
   *inv = native_rsqrt(d2);
   return d2 * *inv;
-#elif RSQRT_NEWTON
+#elif RSQRT_METHOD == 1
   *inv = rsqrt_fast(d2);
+  return d2 * *inv;
+#elif RSQRT_METHOD == 2 && HAVE_RSQRT_ESTIMATE
+  *inv = rsqrt_estimate(d2);
   return d2 * *inv;
 #else
   const floatN d = sqrt(d2);

@@ -1,4 +1,5 @@
-// shade.cl: the deferred lighting pass of SPEC s.1, one packet of LANES pixels per work-item.
+// shade.cl: the deferred lighting pass of SPEC s.1, a packet of LANES pixels at a time (entry.cl
+// gives a work-item one or several packets).
 //
 // I = Ia ka T + sum_i f_att,i Ip_i (kd T max(n.L_i, 0) + ks S_i)
 //   = Ia ka T + kd T * sum_i f_att,i Ip_i max(n.L_i, 0) + ks * sum_i f_att,i Ip_i S_i
@@ -16,6 +17,7 @@
 #include "texture.cl"
 #include "brdf.cl"
 #include "output.cl"
+#include "entry.cl"  // SHADE_PARAMS, SHADE_KERNEL
 
 // Software prefetch of the G-buffer planes (see shade): on for x86 CPUs with packets.
 #ifndef PREFETCH
@@ -344,30 +346,14 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
 #define FP64 0
 #endif
 #if !FP64
-__kernel void shade(const int n_pixels,
-                    __global const gplane* restrict px, __global const gplane* restrict py,
-                    __global const gplane* restrict pz, __global const gplane* restrict nx,
-                    __global const gplane* restrict ny, __global const gplane* restrict nz,
-                    __global const gplane* restrict u0, __global const gplane* restrict v0,
-                    __global const gplane* restrict u1, __global const gplane* restrict v1,
-                    __global const int* restrict mat, __global uchar* restrict out,
-                    __global const float* restrict point_lights, const int n_point_all,
-                    __global const float* restrict directional_lights, const int n_directional,
-                    __global const float* restrict spot_lights, const int n_spot_all,
-                    __global const float* restrict materials, const int n_materials,
-                    __global const int4* restrict tex_info, __global const float4* restrict texels,
-                    const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
-                    __global int* restrict counters, const int width, const int culled,
-                    __global const int* restrict tile_counts, __global const int* restrict tile_lists,
-                    const int tile_stride, const int spot_offset, const int out_format,
-                    __global const float* restrict srgb_table, const float16 recon_hi, const float16 recon_lo,
-                    const int row0, const int frame_height) {
-  // The work-item is tested against the packet count before anything is multiplied: the last
-  // work-group is padded, and a padded item's packet * LANES could pass 2^31 on a frame near
-  // the host's limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
-  const size_t item = get_global_id(0);
-  if (n_pixels <= 0 || item >= (size_t)((n_pixels - 1) / LANES + 1)) return;
-  const int packet = (int)item;
+// Packet `index` of the frame: pixels [index LANES, index LANES + LANES) of the n_pixels, the
+// last packet cut short. Its statistics go to *counts (entry.cl adds them up).
+inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts, SHADE_PARAMS) {
+  // The index is tested against the packet count before anything is multiplied: the global size
+  // is padded, and a padded packet's index * LANES could pass 2^31 on a frame near the host's
+  // limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
+  if (n_pixels <= 0 || index >= (size_t)((n_pixels - 1) / LANES + 1)) return;
+  const int packet = (int)index;
   const int base = packet * LANES;
   CHANNELS_OF(py, pz);  // interleaved targets: each plane at its channel (gbuffer.cl)
   CHANNELS_OF(ny, nz);
@@ -406,7 +392,7 @@ __kernel void shade(const int n_pixels,
   }
 
   // Software prefetch of the planes PF_AHEAD packets ahead (1 KiB per plane at 16 lanes), for the
-  // x86 CPU devices (PoCL) whose global pointers are plain addresses: each work-item reads 9 to
+  // x86 CPU devices (PoCL) whose global pointers are plain addresses: each packet reads 9 to
   // 11 streams, more than the hardware prefetcher keeps ahead of, and the frame without lights
   // waited on them (docs/PERFORMANCE.md). A prefetch past the end of a plane does not fault.
 #if PREFETCH
@@ -477,15 +463,11 @@ __kernel void shade(const int n_pixels,
 
   // Statistics the host reports: background pixels, and surface pixels whose material index is
   // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
-  // The counts go to one of 64 cache lines by work-group (renderer.hpp, kCounterLines): with
-  // one shared line, the threads' atomic adds bounced it between cores and cost a tenth of a
-  // frame without lights.
   if (any_skip) {
     const int count = min(LANES, n_pixels - base);
     const int count_bg = count_lanes(bg, count), count_bad = count_lanes(bad_material, count);
-    __global int* line = counters + COUNTER_STRIDE * (int)(get_group_id(0) & (COUNTER_LINES - 1));
-    if (count_bg) atomic_add(&line[C_BACKGROUND], count_bg);
-    if (count_bad) atomic_add(&line[C_BAD_MATERIAL], count_bad);
+    counts->background += count_bg;
+    counts->bad_material += count_bad;
   }
 
   // A packet of sky alone (a fifth to a third of a typical frame) is written now.
@@ -652,4 +634,6 @@ __kernel void shade(const int n_pixels,
 
   store_pixels(out, out_format, srgb_table, base, min(LANES, n_pixels - base), color.x, color.y, color.z, alpha);
 }
+
+SHADE_KERNEL(shade_packet)
 #endif  // !FP64

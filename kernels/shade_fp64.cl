@@ -24,6 +24,7 @@
 #include "layout.h"
 #include "packet.cl"
 #include "output.cl"
+#include "entry.cl"  // SHADE_PARAMS, SHADE_KERNEL
 
 #if FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -301,30 +302,12 @@ inline double toward_light_d(__global const float* l, d3 P, d3 n, d3* L) {
   return attenuation_d(l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2], d) * range_window_d(d, l[LP_INV_RANGE]);
 }
 
-__kernel void shade(const int n_pixels,
-                    __global const gplane* restrict px, __global const gplane* restrict py,
-                    __global const gplane* restrict pz, __global const gplane* restrict nx,
-                    __global const gplane* restrict ny, __global const gplane* restrict nz,
-                    __global const gplane* restrict u0, __global const gplane* restrict v0,
-                    __global const gplane* restrict u1, __global const gplane* restrict v1,
-                    __global const int* restrict mat, __global uchar* restrict out,
-                    __global const float* restrict point_lights, const int n_point_all,
-                    __global const float* restrict directional_lights, const int n_directional,
-                    __global const float* restrict spot_lights, const int n_spot_all,
-                    __global const float* restrict materials, const int n_materials,
-                    __global const int4* restrict tex_info, __global const float4* restrict texels,
-                    const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,
-                    __global int* restrict counters, const int width, const int culled,
-                    __global const int* restrict tile_counts, __global const int* restrict tile_lists,
-                    const int tile_stride, const int spot_offset, const int out_format,
-                    __global const float* restrict srgb_table, const float16 recon_hi, const float16 recon_lo,
-                    const int row0, const int frame_height) {
-  // The packets as shade.cl maps them: work-item `item` has pixels [item LANES, item LANES +
+inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PARAMS) {
+  // The packets as shade.cl maps them: packet `index` has pixels [index LANES, index LANES +
   // LANES) of the n_pixels, the last packet cut short. Tested before anything is multiplied (the
-  // last work-group is padded).
-  const size_t item = get_global_id(0);
-  if (n_pixels <= 0 || item >= (size_t)((n_pixels - 1) / LANES + 1)) return;
-  const int base = (int)item * LANES;
+  // global size is padded).
+  if (n_pixels <= 0 || index >= (size_t)((n_pixels - 1) / LANES + 1)) return;
+  const int base = (int)index * LANES;
   const int count = min(LANES, n_pixels - base);
   // Culling is off in this mode (Renderer::will_cull): every light is taken.
   (void)width, (void)culled, (void)tile_counts, (void)tile_lists, (void)tile_stride, (void)spot_offset;
@@ -405,11 +388,10 @@ __kernel void shade(const int n_pixels,
   }
 #undef STORE
 
-  // Statistics the host reports, into one of 64 counter lines by work-group as shade.cl does:
-  // background pixels, and surface pixels whose material index is out of range.
-  __global int* line = counters + COUNTER_STRIDE * (int)(get_group_id(0) & (COUNTER_LINES - 1));
-  if (count_bg) atomic_add(&line[C_BACKGROUND], count_bg);
-  if (count_bad) atomic_add(&line[C_BAD_MATERIAL], count_bad);
+  counts->background += count_bg;
+  counts->bad_material += count_bad;
 }
+
+SHADE_KERNEL(shade_packet_fp64)
 
 #endif  // FP64

@@ -399,9 +399,10 @@ int cmd_render(int argc, char** argv) {
     std::printf("background pixels  %zu\n", s.background_pixels);
     std::printf("lights             %zu\n", s.lights);
     std::printf("materials          %zu\n", s.materials);
-    std::printf("device             %s (%d pixels per work-item)\n", s.device.c_str(), s.lanes);
-    std::printf("device limits      largest allocation %zu bytes, %zu work-items per group, fp64 %s\n",
-                s.max_alloc_bytes, s.work_group_size, s.fp64 ? "yes" : "no (the fp64 mode needs it)");
+    std::printf("device             %s (%d pixels per packet)\n", s.device.c_str(), s.lanes);
+    std::printf("device limits      largest allocation %zu bytes, fp64 %s\n", s.max_alloc_bytes,
+                s.fp64 ? "yes" : "no (the fp64 mode needs it)");
+    std::printf("work-group size    %zu work-items\n", s.work_group_size);
     if (s.slices > 1) std::printf("slices             %zu of %d rows\n", s.slices, s.slice_rows);
     std::printf("%s", renderer.config().describe().c_str());
     std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",

@@ -52,27 +52,36 @@ const char* model_name(int id) {
 }
 
 constexpr int kMaxCases = 8;  // kernels/shade.cl's switch has this many constant cases
+// A CPU work-item's packets (kernels/entry.cl): 16, 32 and 64 measured the same within noise on
+// the AMD EPYC of docs/PERFORMANCE.md, all faster than groups of one-packet items.
+constexpr int kCpuPacketsPerItem = 32;
 
 }  // namespace
 
 int kernel_model_id(const Material& m) { return model_id(m); }
 
-static bool rsqrt_newton_from_environment() {
+// The light loop's 1/sqrt: CLSHADE_RSQRT where set, else the divider (the fastest of the three
+// on the AMD EPYC of docs/PERFORMANCE.md, session 9).
+static KernelConfig::Rsqrt rsqrt_from_environment() {
+  using R = KernelConfig::Rsqrt;
   const char* env = std::getenv("CLSHADE_RSQRT");
-  if (!env || !*env || std::string(env) == "hardware") return false;
-  if (std::string(env) == "newton") return true;
-  throw Error(std::string("CLSHADE_RSQRT=") + env + ": expected hardware or newton");
+  if (!env || !*env) return R::Divider;
+  const std::string v = env;
+  if (v == "divider" || v == "hardware") return R::Divider;
+  if (v == "newton") return R::Newton;
+  if (v == "estimate") return R::Estimate;
+  throw Error("CLSHADE_RSQRT=" + v + ": expected divider, newton or estimate");
 }
 
 std::string KernelConfig::build_options() const {
   std::ostringstream o;
-  o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DHAS_PHONG=" << phong << " -DHAS_BLINN_PHONG=" << blinn_phong
+  o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DPACKETS_PER_ITEM=" << packets_per_item << " -DHAS_PHONG=" << phong << " -DHAS_BLINN_PHONG=" << blinn_phong
     << " -DHAS_COOK_TORRANCE=" << cook_torrance << " -DHAS_TEXTURES=" << textures
     << " -DHAS_TWO_TEXTURES=" << two_textures << " -DHAS_LINEAR=" << linear << " -DHAS_CLAMP=" << clamp
     << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights
     << " -DHAS_DIRECTIONAL=" << directional_lights << " -DHAS_SPOT=" << spot_lights
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
-    << " -DN_CASES=" << cases.size() << " -DRSQRT_NEWTON=" << rsqrt_newton
+    << " -DN_CASES=" << cases.size() << " -DRSQRT_METHOD=" << int(rsqrt)
     << " -DPOW_MODE=" << (precision == Precision::PolyPow ? 1 : precision == Precision::SchlickPow ? 2 : 0)
     << " -DFAST_MATH=" << (precision == Precision::Fast)
     << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer || layout.interleaved_half)
@@ -90,7 +99,8 @@ std::string KernelConfig::describe() const {
   std::ostringstream o;
   auto yes = [](bool b) { return b ? "yes" : "no"; };
   o << "variant            " << (variant == Variant::General ? "general" : "specialised") << "\n";
-  o << "pixels per item    " << lanes << "\n";
+  o << "pixels per packet  " << lanes << "\n";
+  o << "packets per item   " << packets_per_item << "\n";
   o << "precision          " << precision_name(precision) << "\n";
   if (precision == Precision::Fp64) {
     // shade_fp64.cl: none of the float kernel's choices below apply.
@@ -103,7 +113,12 @@ std::string KernelConfig::describe() const {
         : layout.position == GBufferLayout::Position::DepthNDC ? ", position from NDC depth and an inverse view-projection"
                                                                : "")
     << "\n";
-  o << "light rsqrt        " << (precision == Precision::Fast ? "native_rsqrt (fast)" : rsqrt_newton ? "newton (CLSHADE_RSQRT)" : "hardware") << "\n";
+  o << "light rsqrt        "
+    << (precision == Precision::Fast  ? "native_rsqrt (fast)"
+        : rsqrt == Rsqrt::Newton     ? "newton (FMA pipes)"
+        : rsqrt == Rsqrt::Estimate   ? "estimate + Newton step (AVX-512; the divider without it)"
+                                     : "divider (sqrt, division)")
+    << "\n";
   o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
     << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
   o << "light types        " << (point_lights ? "point " : "") << (directional_lights ? "directional " : "")
@@ -159,7 +174,8 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   if (std::string why; !precision_supported(context, precision, &why)) throw Error(why);
   KernelConfig c;
   c.lanes = lanes_for(context);
-  c.rsqrt_newton = rsqrt_newton_from_environment();
+  c.packets_per_item = context.is_cpu() ? kCpuPacketsPerItem : 1;
+  c.rsqrt = rsqrt_from_environment();
   c.precision = precision;
   // The fp64 kernel reads every feature at run time: the general configuration, one build for
   // every scene.

@@ -199,6 +199,9 @@ void Renderer::use_config(const KernelConfig& config) {
   // A configuration made by hand may ask for fp64 on a device without it (kernel_config() checks
   // too): refused here with the reason rather than as the build's failure.
   if (std::string why; !precision_supported(context_, config.precision, &why)) throw Error(why);
+  if (config.packets_per_item < 1 || config.packets_per_item > kMaxPacketsPerItem)
+    throw Error("KernelConfig::packets_per_item " + std::to_string(config.packets_per_item) + ": expected 1 to " +
+                std::to_string(kMaxPacketsPerItem));
   const std::string options = config.build_options();
   double build_ms = 0;
   Context::ProgramSource source = Context::ProgramSource::Built;
@@ -242,7 +245,10 @@ void Renderer::use_config(const KernelConfig& config) {
   tile_lights_ = tile_lights;
   cull_group_ = cull_group;
   config_ = config;
-  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? 32 : 64, max_group));
+  // On a CPU a group is the unit one thread takes: 32 packets a group, as one work-item of 32
+  // packets (kernels/entry.cl) or as 32 items of one.
+  const size_t ppi = size_t(std::max(1, config_.packets_per_item));
+  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? std::max<size_t>(1, 32 / ppi) : 64, max_group));
   launched_ = false;
   stats_.lanes = config_.lanes;
   stats_.work_group_size = work_group_size_;
@@ -259,6 +265,7 @@ void Renderer::use_config(const KernelConfig& config) {
 KernelConfig Renderer::derive(const Scene& scene) const {
   KernelConfig c = kernel_config(scene, context_, config_.variant, config_.precision);
   c.lanes = lanes_;
+  c.packets_per_item = config_.packets_per_item;
   c.layout = config_.layout;
   return c;
 }
@@ -1098,14 +1105,14 @@ void Renderer::launch_slice(Slot& slot, int width, int rows, int row0, const cl:
 
   // The work-group size is set, not left to the runtime: PoCL's CPU device otherwise picks up to
   // thousands of work-items per group and keeps their private arrays (the packet's lane
-  // buffers, about 2 KiB) on one thread's stack, which overflowed at 641 x 479 pixels. On a CPU
-  // a group is the unit one thread takes, and each work-item is already a packet of LANES
-  // pixels: 32 per group (64 KiB of stack at most) measured 5-10% faster than 8 on frames where
-  // the per-pixel work dominates (docs/PERFORMANCE.md). The global size is padded; extra
-  // work-items return.
+  // buffers, about 2 KiB) on one thread's stack, which overflowed at 641 x 479 pixels. Each
+  // work-item takes packets_per_item packets of LANES pixels; the global size is padded, and
+  // packets past the frame's last return at once.
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
-  const size_t local = std::min(work_group_size_, packets);
-  const size_t global = (packets + local - 1) / local * local;
+  const size_t per_item = size_t(std::max(1, config_.packets_per_item));
+  const size_t items = (packets + per_item - 1) / per_item;
+  const size_t local = std::min(work_group_size_, items);
+  const size_t global = (items + local - 1) / local * local;
   cl::Event kernel;
   check(q.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(local), shade_wait, &kernel),
         "clEnqueueNDRangeKernel(shade)");

@@ -5,6 +5,8 @@
 #include <CL/opencl.hpp>
 
 #include <chrono>
+#include <cstring>
+#include <limits>
 #include <cstdlib>
 #include <functional>
 #include <thread>
@@ -320,6 +322,40 @@ TEST(FrameLoop, ExplicitConfigKeepsLanes) {
   EXPECT_EQ(renderer.config().lanes, config.lanes);
   EXPECT_EQ(renderer.stats().lanes, config.lanes);
   expect_agreement(renderer, s, g, image, "explicit config, Cook-Torrance");
+}
+
+// The packets a work-item takes (kernels/entry.cl) are a schedule choice: 1, 5 and 32 give the
+// same image, bit for bit, and the same background count, on a frame of 103 x 37 pixels whose
+// 239 packets of 16 (477 of 8, 953 of 4) are a multiple of neither 5 nor 32. The image is
+// poisoned with NaN first, so a packet the kernel skipped differs. 0 and kMaxPacketsPerItem + 1
+// are refused.
+TEST(FrameLoop, PacketsPerItemGiveTheSameImage) {
+  Random r("FramePacketsPerItem");
+  const Scene s = random_scene(r, 6, 4, 2);
+  const GBuffer g = random_gbuffer(r, 103, 37, 4);
+  ASSERT_GT(background_count(g), 0u);
+  std::vector<float> first;
+  for (int per_item : {1, 5, 32}) {
+    KernelConfig config = kernel_config(s, context());
+    config.packets_per_item = per_item;
+    Renderer renderer(context(), s, config);
+    Image image(g.width, g.height);
+    std::fill(image.rgba.begin(), image.rgba.end(), std::numeric_limits<float>::quiet_NaN());
+    renderer.shade(g, image);
+    EXPECT_EQ(renderer.stats().background_pixels, background_count(g)) << per_item << " packets per item";
+    if (first.empty()) {
+      first = image.rgba;
+      expect_within_bound(s, g, image, "1 packet per item");
+    } else {
+      EXPECT_EQ(std::memcmp(first.data(), image.rgba.data(), first.size() * sizeof(float)), 0)
+          << per_item << " packets per item";
+    }
+  }
+  for (int bad : {0, kMaxPacketsPerItem + 1}) {
+    KernelConfig config = kernel_config(s, context());
+    config.packets_per_item = bad;
+    EXPECT_THROW(Renderer(context(), s, config), Error) << bad;
+  }
 }
 
 // set_eye() and set_lights() give what update() gives, bit for bit, and validate.

@@ -342,6 +342,22 @@ TEST(Precision, Fp64WhatEachFloatInputCosts) {
                 worst[part]);
 }
 
+// The light loop's 1/sqrt is a schedule choice (KernelConfig::rsqrt): the Newton form and the
+// AVX-512 estimate with one Newton step keep the precise mode's bound on a random scene of point
+// lights and spots (both within 1.25 ulp of 1/sqrt; the divider's two correctly rounded
+// operations come to about 1 ulp). The estimate without its Newton step (2^-14) fails the bound.
+TEST(Precision, RsqrtMethodsKeepTheBound) {
+  Random r("PrecisionRsqrt");
+  const Scene s = random_scene(r, 24, 4, 2);
+  const GBuffer g = random_gbuffer(r, 61, 23, 4);
+  for (KernelConfig::Rsqrt method : {KernelConfig::Rsqrt::Newton, KernelConfig::Rsqrt::Estimate}) {
+    KernelConfig config = kernel_config(s, context());
+    config.rsqrt = method;
+    EXPECT_NE(config.build_options().find("-DRSQRT_METHOD=" + std::to_string(int(method))), std::string::npos);
+    expect_agreement(s, g, method == KernelConfig::Rsqrt::Newton ? "rsqrt newton" : "rsqrt estimate", &config);
+  }
+}
+
 // Without cl_khr_fp64 (a context that takes the device as lacking it), asking for fp64 is an
 // Error naming the device and the extension, from kernel_config() and from a Renderer given such
 // a configuration by hand; the other modes are unaffected.

@@ -87,12 +87,20 @@ struct GBufferLayout {
   bool operator==(const GBufferLayout&) const = default;
 };
 
+constexpr int kMaxPacketsPerItem = 1024;  // KernelConfig::packets_per_item's largest
+
 struct KernelConfig {
-  int lanes = 16;  // pixels per work-item, in OpenCL vector types: 1 (GPU), 2, 4, 8 or 16
+  int lanes = 16;  // pixels per packet, in OpenCL vector types: 1 (GPU), 2, 4, 8 or 16
+  // Packets per work-item, one after the other (kernels/entry.cl): 32 on a CPU, in work-groups of
+  // one item; 1 on a GPU. Any value from 1 gives the same image.
+  int packets_per_item = 1;
   Variant variant = Variant::General;
-  // How light directions take 1/sqrt: PoCL's rsqrt() (a square root and a division, on the
-  // divider) or Newton-Raphson on the FMA pipes; CLSHADE_RSQRT=newton|hardware (default).
-  bool rsqrt_newton = false;
+  // How light directions take 1/sqrt (kernels/numerics.cl's RSQRT_METHOD): a square root and a
+  // division on the divider (the default); Newton-Raphson on the FMA pipes; or the AVX-512
+  // estimate and one Newton step (the divider where the target lacks AVX-512), for CPUs whose
+  // divider is slow. CLSHADE_RSQRT=divider|newton|estimate sets it.
+  enum class Rsqrt { Divider, Newton, Estimate };
+  Rsqrt rsqrt = Rsqrt::Divider;
   Precision precision = Precision::Precise;
   GBufferLayout layout;  // kept through update() and set_lights(), like lanes
 
