@@ -24,6 +24,20 @@ inline void store_half4(__global ushort* restrict out, int base, int count, floa
   CLS_CAT(CLS_CAT(vstore_half, LANES), _rte)(half_clamped(b), 0, (__private half*)hb);
   CLS_CAT(CLS_CAT(vstore_half, LANES), _rte)(half_clamped(a), 0, (__private half*)ha);
 #endif
+#if LANES == 16 && defined(__ENDIAN_LITTLE__)
+  // A whole packet: each pixel's R, G and B, A halves as two little-endian words, interleaved by
+  // two shuffles and written as two 64-byte stores (the lane loop below cost 2 ms of a 1080p
+  // frame: docs/PERFORMANCE.md).
+  if (count == 16) {
+    const uint16 rg = convert_uint16(vload16(0, hr)) | (convert_uint16(vload16(0, hg)) << 16);
+    const uint16 ba = convert_uint16(vload16(0, hb)) | (convert_uint16(vload16(0, ha)) << 16);
+    const uint16 first = (uint16)(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    __global intN_u* u = (__global intN_u*)(out + 4 * (size_t)base);
+    u[0] = as_int16(shuffle2(rg, ba, first));
+    u[1] = as_int16(shuffle2(rg, ba, first + 8u));
+    return;
+  }
+#endif
   for (int k = 0; k < count; ++k) vstore4((ushort4)(hr[k], hg[k], hb[k], ha[k]), base + k, out);
 }
 
