@@ -42,13 +42,20 @@ inline void store_half4(__global ushort* restrict out, int base, int count, floa
 }
 
 // 8-bit sRGB, bit for bit what the host's PNG writer (encode_srgb8, image.cpp) writes for the
-// same float: the code of x is the number of thresholds table[1..255] at or below x, where
-// table[k] is the least float the host's encoder takes to k or more (renderer.cpp finds each by
-// bisection over the floats, once). The host's encoder is monotone, so this count is its code
-// for every float, NaN (no threshold is at or below it: 0) and infinities included.
-// The count is not searched for: float's own sRGB curve gives a code within one of it (its
-// error, a few ulp of s, moves s 255 + 0.5 across an integer only next to one), and the two
-// thresholds around that code correct it. table[0] is -infinity and table[256] +infinity.
+// same float: lround(255 srgb(x)) with srgb in double, 0 for x <= 0 or NaN, 255 from 1 up.
+// The code is float's own curve, v = 255 s + 1/2 truncated, wherever that cannot differ from the
+// host's: the curve's error is under 1e-6 of s (OpenCL's 3-ulp bounds for log2 and exp2, through
+// the exponent 1/2.4 and the factor 1.055), 2.6e-4 of a code, and a lane whose v lies further
+// than 2^-8 of a code (15 times that) from an integer has the host's code. Measured
+// (test_output's colours within 4 ulp of every code boundary): a band of 2^-16 still gave the
+// host's codes, 2^-20 did not. A channel where some lane lies nearer than 2^-8 (about one in
+// eight) takes the exact count below: 1080p went from 17 to 8.7 ms (docs/PERFORMANCE.md).
+// The exact count: the number of thresholds table[1..255] at or below x, where table[k] is the
+// least float the host's encoder takes to k or more (renderer.cpp finds each by bisection over
+// the floats, once). The host's encoder is monotone, so this count is its code for every float,
+// NaN (no threshold is at or below it: 0) and infinities included. Float's curve gives a code
+// within one of it, and the two thresholds around that code correct it. table[0] is -infinity
+// and table[256] +infinity.
 inline intN srgb8_code(floatN x, __global const float* restrict table) {
   const floatN c = fmin(fmax(x, 0.0f), 1.0f);
   const floatN curve = 1.055f * exp2(log2(c) * (1.0f / 2.4f)) - 0.055f;
@@ -58,7 +65,10 @@ inline intN srgb8_code(floatN x, __global const float* restrict table) {
   // whatever the arithmetic gave. With the integer clamp alone, oclgrind 21.10 (-cl-opt-disable)
   // reported reads far outside the table; the cause was not found (PoCL's images were right, and
   // where the arithmetic is right both clamps give the same code).
-  intN q = TO_INTN(fmin(fmax(s * 255.0f + 0.5f, 0.0f), 255.0f));
+  const floatN v = fmin(fmax(s * 255.0f + 0.5f, 0.0f), 255.0f);
+  intN q = TO_INTN(v);
+  const floatN frac = v - TO_FLOATN(q);
+  if (!ANY((frac < 0x1p-8f) | (frac > 1.0f - 0x1p-8f))) return q;
   int qq[LANES];
   float below[LANES], above[LANES];
   VSTOREI(q, 0, qq);
