@@ -111,32 +111,9 @@ inline vec3N direction_to(vec3N d, vec3N fallback, floatN* length) {
   return scale_by_rsqrt(d, d2, length);
 }
 
-// log2(1 - t) for t in [0, 1], a few ulp of the result, vectorized and without a division
-// (PoCL's log2 built-in cost two thirds of a light). With u = 1 - t = m 2^e, m in
-// [1/sqrt2, sqrt2) and x = m - 1 (exact), ln(1 + x) = x - x^2/2 + x^3 P(x), with Cephes' logf
-// polynomial P of degree 8 (relative error about 1e-7 on that interval). Where u >= 1/sqrt2
-// (e = 0: the highlights that matter) x is -t itself: no cancellation in 1 - t, so a highlight
-// near its peak keeps full relative accuracy in t, which s then multiplies (pow_one_minus).
-// u = 0 gives -inf.
-inline floatN log2_one_minus(floatN t) {
-  const floatN u = 1.0f - t;
-  const intN near_one = t <= 0.29289322f;  // u >= 1 / sqrt(2)
-  // Elsewhere split u into m 2^e by its bits (u is 0 or at least 2^-24: no subnormals).
-  const intN bits = CLS_CAT(as_int, LANES_SUFFIX)(u);
-  intN e = ((bits >> 23) & 0xff) - 127;
-  floatN m = CLS_CAT(as_float, LANES_SUFFIX)((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
-  const intN big = m > 1.41421356f;
-  m = select(m, 0.5f * m, big);
-  e = select(e, e + 1, big);
-  const floatN x = select(m - 1.0f, -t, near_one);
-  e = select(e, (intN)(0), near_one);
-#if POW_MODE == 1
-  // poly-pow: P of degree 3 (weighted least squares on the same interval, relative error of
-  // ln(1 + x) at most 1.3e-5, against 1e-7 for Cephes' degree 8): five fewer FMAs.
-  floatN p = fma(x, -0.14589349f, 0.21773141f);
-  p = fma(p, x, -0.25244798f);
-  p = fma(p, x, 0.33285658f);
-#else
+// ln(1 + x) for x in [1/sqrt2 - 1, sqrt2 - 1] as x - x^2/2 + x^3 P(x), with Cephes' logf
+// polynomial P of degree 8 (relative error about 1e-7 on that interval).
+inline floatN ln1p_reduced(floatN x) {
   floatN p = fma(x, 7.0376836292e-2f, -1.1514610310e-1f);
   p = fma(p, x, 1.1676998740e-1f);
   p = fma(p, x, -1.2420140846e-1f);
@@ -145,9 +122,53 @@ inline floatN log2_one_minus(floatN t) {
   p = fma(p, x, 2.0000714765e-1f);
   p = fma(p, x, -2.4999993993e-1f);
   p = fma(p, x, 3.3333331174e-1f);
-#endif
+  const floatN z = x * x;
+  return x + fma(x * z, p, -0.5f * z);
+}
+
+// u = m 2^e by u's bits, m in [1/sqrt2, sqrt2), for a normal float u > 0 (*e the exponent; the
+// result m - 1, exact).
+inline floatN split_reduced(floatN u, intN* e_out) {
+  const intN bits = CLS_CAT(as_int, LANES_SUFFIX)(u);
+  intN e = ((bits >> 23) & 0xff) - 127;
+  floatN m = CLS_CAT(as_float, LANES_SUFFIX)((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
+  const intN big = m > 1.41421356f;
+  m = select(m, 0.5f * m, big);
+  *e_out = select(e, e + 1, big);
+  return m - 1.0f;
+}
+
+// log2(u) for a normal float u > 0, vectorized (PoCL's log2 built-in is several times dearer):
+// e + ln(1 + x) log2(e), within about an ulp of the result.
+inline floatN log2_normal(floatN u) {
+  intN e;
+  const floatN x = split_reduced(u, &e);
+  return fma(ln1p_reduced(x), M_LOG2E_F, TO_FLOATN(e));
+}
+
+// log2(1 - t) for t in [0, 1], a few ulp of the result, vectorized and without a division
+// (PoCL's log2 built-in cost two thirds of a light). With u = 1 - t = m 2^e and x = m - 1 as
+// above. Where u >= 1/sqrt2 (e = 0: the highlights that matter) x is -t itself: no cancellation
+// in 1 - t, so a highlight near its peak keeps full relative accuracy in t, which s then
+// multiplies (pow_one_minus). u = 0 gives -inf.
+inline floatN log2_one_minus(floatN t) {
+  const floatN u = 1.0f - t;
+  const intN near_one = t <= 0.29289322f;  // u >= 1 / sqrt(2)
+  // Elsewhere split u by its bits (u is 0 or at least 2^-24: no subnormals).
+  intN e;
+  const floatN x = select(split_reduced(u, &e), -t, near_one);
+  e = select(e, (intN)(0), near_one);
+#if POW_MODE == 1
+  // poly-pow: P of degree 3 (weighted least squares on the same interval, relative error of
+  // ln(1 + x) at most 1.3e-5, against 1e-7 for Cephes' degree 8): five fewer FMAs.
+  floatN p = fma(x, -0.14589349f, 0.21773141f);
+  p = fma(p, x, -0.25244798f);
+  p = fma(p, x, 0.33285658f);
   const floatN z = x * x;
   const floatN ln_m = x + fma(x * z, p, -0.5f * z);
+#else
+  const floatN ln_m = ln1p_reduced(x);
+#endif
   const floatN l = fma(ln_m, M_LOG2E_F, TO_FLOATN(e));
   // u = 0: -inf, or in the fast mode (finite-math-only: no infinities) a finite stand-in that
   // any s >= 2.4e-38 (exponent_to_float's least) still takes below 2^-150.

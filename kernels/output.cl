@@ -4,6 +4,7 @@
 
 #include "layout.h"
 #include "packet.cl"
+#include "numerics.cl"  // log2_normal, exp2_neg
 
 // Half RGBA: each channel rounded to the nearest binary16, ties to even (vstore_half_rte), as
 // the host's float_to_half does. Values above 65504, the largest finite half, are written as
@@ -44,12 +45,12 @@ inline void store_half4(__global ushort* restrict out, int base, int count, floa
 // 8-bit sRGB, bit for bit what the host's PNG writer (encode_srgb8, image.cpp) writes for the
 // same float: lround(255 srgb(x)) with srgb in double, 0 for x <= 0 or NaN, 255 from 1 up.
 // The code is float's own curve, v = 255 s + 1/2 truncated, wherever that cannot differ from the
-// host's: the curve's error is under 1e-6 of s (OpenCL's 3-ulp bounds for log2 and exp2, through
-// the exponent 1/2.4 and the factor 1.055), 2.6e-4 of a code, and a lane whose v lies further
-// than 2^-8 of a code (15 times that) from an integer has the host's code. Measured
-// (test_output's colours within 4 ulp of every code boundary): a band of 2^-16 still gave the
-// host's codes, 2^-20 did not. A channel where some lane lies nearer than 2^-8 (about one in
-// eight) takes the exact count below: 1080p went from 17 to 8.7 ms (docs/PERFORMANCE.md).
+// host's. The curve's error is under 1e-6 of s: log2_normal's about an ulp of |log2 c| <= 8.4,
+// divided by 2.4, and exp2_neg's few ulp. That is 2.6e-4 of a code, and a lane whose v lies
+// further than 2^-8 of a code (15 times that) from an integer has the host's code. Measured
+// (test_output's colours within 4 ulp of every code boundary): a band of 2^-12 still gave the
+// host's codes, 2^-16 did not. A channel where some lane lies nearer than 2^-8 (about one in
+// eight) takes the exact count. 1080p went from 17 to 5.6 ms (docs/PERFORMANCE.md).
 // The exact count: the number of thresholds table[1..255] at or below x, where table[k] is the
 // least float the host's encoder takes to k or more (renderer.cpp finds each by bisection over
 // the floats, once). The host's encoder is monotone, so this count is its code for every float,
@@ -58,7 +59,9 @@ inline void store_half4(__global ushort* restrict out, int base, int count, floa
 // and table[256] +infinity.
 inline intN srgb8_code(floatN x, __global const float* restrict table) {
   const floatN c = fmin(fmax(x, 0.0f), 1.0f);
-  const floatN curve = 1.055f * exp2(log2(c) * (1.0f / 2.4f)) - 0.055f;
+  // Above the linear part c is a normal float: log2_normal and exp2_neg (numerics.cl, within a few
+  // ulp each, like the OpenCL bounds of PoCL's log2 and exp2, and several times cheaper).
+  const floatN curve = 1.055f * exp2_neg(log2_normal(fmax(c, 0.0031308f)) * (1.0f / 2.4f)) - 0.055f;
   const floatN s = select(curve, 12.92f * c, c <= 0.0031308f);
   // Clamped as a float before the conversion (a float beyond int's range converts to anything),
   // and each index clamped again where it is used, so the table is read inside its 257 floats
