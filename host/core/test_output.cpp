@@ -52,7 +52,18 @@ TEST(Output, HalfAndSrgb8AreTheFloatImageEncoded) {
     bright.intensity = {2e5, 1e5, 7e4};
     bright.attenuation = {1, 0, 0};
     bright.range = INFINITY;
-    const GBuffer g = random_gbuffer(r, 37, 23, 4);
+    // And one pixel under it that it lights at full strength, whatever the random materials
+    // and G-buffer are (seed 14334112841831529009 left no channel above 65504 without it):
+    // material 0 lit, untextured, kd = 1; pixel 0 at the origin facing the light.
+    Material& m0 = s.materials[0];
+    m0.lit = true;
+    m0.kd = {1, 1, 1};
+    m0.texture0 = m0.texture1 = -1;
+    GBuffer g = random_gbuffer(r, 37, 23, 4);
+    g.px[0] = g.py[0] = g.pz[0] = 0;
+    g.nx[0] = g.ny[0] = 0;
+    g.nz[0] = 1;
+    g.material[0] = 0;
     Renderer renderer(context(), s);
     Image f;
     renderer.shade(g, f);
