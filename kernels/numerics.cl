@@ -40,12 +40,14 @@ inline vec3N normalize_scaled(vec3N a, vec3N fallback, floatN* length) {
 // formed by one fma, so its rounding is not carried into y: measured 1.25 ulp at most and no
 // bias over 2e7 random inputs (the plain form y (3/2 - x y^2 / 2) measured 2.4 ulp, always low,
 // which doubled the worst error of the random kernel tests).
+// The last step, y + y (1/2 - hx y^2) for hx = x / 2, shared with rsqrt_estimate below.
+inline floatN rsqrt_last_step(floatN y, floatN hx) { return fma(y, fma(-(hx * y), y, 0.5f), y); }
 inline floatN rsqrt_fast(floatN x) {
   floatN y = CLS_CAT(as_float, LANES_SUFFIX)(0x5f375a86 - (CLS_CAT(as_int, LANES_SUFFIX)(x) >> 1));
   const floatN hx = 0.5f * x;
   y = y * fma(-hx, y * y, 1.5f);
   y = y * fma(-hx, y * y, 1.5f);
-  return fma(y, fma(-(hx * y), y, 0.5f), y);
+  return rsqrt_last_step(y, hx);
 }
 
 // The same from the AVX-512 estimate vrsqrt14ps (relative error below 2^-14, one instruction on
@@ -55,9 +57,7 @@ inline floatN rsqrt_fast(floatN x) {
 #if LANES == 16 && defined(__x86_64__) && defined(__AVX512F__)
 #define HAVE_RSQRT_ESTIMATE 1
 inline floatN rsqrt_estimate(floatN x) {
-  const floatN y = __builtin_ia32_rsqrt14ps512_mask(x, (floatN)(0.0f), (ushort)0xffff);
-  const floatN hx = 0.5f * x;
-  return fma(y, fma(-(hx * y), y, 0.5f), y);
+  return rsqrt_last_step(__builtin_ia32_rsqrt14ps512_mask(x, (floatN)(0.0f), (ushort)0xffff), 0.5f * x);
 }
 #else
 #define HAVE_RSQRT_ESTIMATE 0

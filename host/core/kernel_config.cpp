@@ -75,7 +75,8 @@ static KernelConfig::Rsqrt rsqrt_from_environment() {
 
 std::string KernelConfig::build_options() const {
   std::ostringstream o;
-  o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DPACKETS_PER_ITEM=" << packets_per_item << " -DHAS_PHONG=" << phong << " -DHAS_BLINN_PHONG=" << blinn_phong
+  o << "-cl-std=CL1.2 -DLANES=" << lanes << " -DPACKETS_PER_ITEM=" << packets_per_item << " -DHAS_PHONG=" << phong
+    << " -DHAS_BLINN_PHONG=" << blinn_phong
     << " -DHAS_COOK_TORRANCE=" << cook_torrance << " -DHAS_TEXTURES=" << textures
     << " -DHAS_TWO_TEXTURES=" << two_textures << " -DHAS_LINEAR=" << linear << " -DHAS_CLAMP=" << clamp
     << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights

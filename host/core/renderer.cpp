@@ -247,8 +247,8 @@ void Renderer::use_config(const KernelConfig& config) {
   config_ = config;
   // On a CPU a group is the unit one thread takes: 32 packets a group, as one work-item of 32
   // packets (kernels/entry.cl) or as 32 items of one.
-  const size_t ppi = size_t(std::max(1, config_.packets_per_item));
-  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? std::max<size_t>(1, 32 / ppi) : 64, max_group));
+  const size_t cpu_group = std::max<size_t>(1, 32 / size_t(config_.packets_per_item));
+  work_group_size_ = std::max<size_t>(1, std::min<size_t>(context_.is_cpu() ? cpu_group : 64, max_group));
   launched_ = false;
   stats_.lanes = config_.lanes;
   stats_.work_group_size = work_group_size_;
@@ -1109,7 +1109,7 @@ void Renderer::launch_slice(Slot& slot, int width, int rows, int row0, const cl:
   // work-item takes packets_per_item packets of LANES pixels; the global size is padded, and
   // packets past the frame's last return at once.
   const size_t packets = (n + size_t(config_.lanes) - 1) / size_t(config_.lanes);
-  const size_t per_item = size_t(std::max(1, config_.packets_per_item));
+  const size_t per_item = size_t(config_.packets_per_item);  // 1 or more (use_config)
   const size_t items = (packets + per_item - 1) / per_item;
   const size_t local = std::min(work_group_size_, items);
   const size_t global = (items + local - 1) / local * local;

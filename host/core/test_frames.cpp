@@ -5,10 +5,10 @@
 #include <CL/opencl.hpp>
 
 #include <chrono>
-#include <cstring>
-#include <limits>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
+#include <limits>
 #include <thread>
 
 #include "common.hpp"
