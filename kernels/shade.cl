@@ -70,6 +70,12 @@
 #ifndef N_CASES  // (model, shininess) pairs compiled with a constant shininess: CASE<i>_MODEL, CASE<i>_S
 #define N_CASES 0
 #endif
+#ifndef RUNTIME_LOOPS  // some material has no case: the loops reading the shininess at run time are needed
+#define RUNTIME_LOOPS 1
+#endif
+#if !RUNTIME_LOOPS && N_CASES < 1
+#error "RUNTIME_LOOPS=0 needs N_CASES >= 1"
+#endif
 
 // The light loop is compiled once per way a packet can be shaded (shade_lights' MODEL and S):
 // with one specular model or several (SPEC_MIXED: per-lane selects), with the shininess read at
@@ -562,7 +568,15 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
         sf.f0 = v3s(mat_k[M_F0], mat_k[M_F0 + 1], mat_k[M_F0 + 2]);
 #endif
         vec3N d = v3s(0.0f, 0.0f, 0.0f), sp = v3s(0.0f, 0.0f, 0.0f);
-        switch ((int)(mat_k[M_CASE])) {
+        int kase = (int)(mat_k[M_CASE]);
+#if !RUNTIME_LOOPS
+        // Every material of the scene has a case (the host's RUNTIME_LOOPS=0): the run-time loops
+        // below are compiled out, and the clamp tells the compiler that no other value comes.
+        // Each loop is a whole inlined copy of shade_lights; without the three unused ones the
+        // directional frame took 8-10% less (docs/PERFORMANCE.md).
+        kase = clamp(kase, 1, N_CASES);
+#endif
+        switch (kase) {
 #if N_CASES >= 1
           case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
 #endif
@@ -588,6 +602,7 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
           case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
 #endif
           default:
+#if RUNTIME_LOOPS
             switch (model) {
 #if HAS_PHONG
               case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
@@ -600,6 +615,8 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 #endif
               default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
             }
+#endif
+            break;
         }
         if (uniform) {
           diffuse = d;

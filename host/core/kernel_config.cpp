@@ -82,7 +82,7 @@ std::string KernelConfig::build_options() const {
     << " -DHAS_MIRROR=" << mirror << " -DHAS_UNLIT=" << unlit << " -DHAS_POINT=" << point_lights
     << " -DHAS_DIRECTIONAL=" << directional_lights << " -DHAS_SPOT=" << spot_lights
     << " -DCONST_ATTENUATION=" << constant_attenuation << " -DHAS_RANGE=" << range << " -DONE_MATERIAL=" << one_material
-    << " -DN_CASES=" << cases.size() << " -DRSQRT_METHOD=" << int(rsqrt)
+    << " -DN_CASES=" << cases.size() << " -DRUNTIME_LOOPS=" << runtime_loops << " -DRSQRT_METHOD=" << int(rsqrt)
     << " -DPOW_MODE=" << (precision == Precision::PolyPow ? 1 : precision == Precision::SchlickPow ? 2 : 0)
     << " -DFAST_MATH=" << (precision == Precision::Fast)
     << " -DHALF_GBUFFER=" << (precision == Precision::HalfGBuffer || layout.interleaved_half)
@@ -136,6 +136,7 @@ std::string KernelConfig::describe() const {
   o << "constant shininess ";
   if (cases.empty()) o << "none (read at run time)";
   for (size_t i = 0; i < cases.size(); ++i) o << (i ? ", " : "") << model_name(cases[i].model) << " " << cases[i].shininess;
+  if (!cases.empty()) o << (runtime_loops ? "; other materials at run time" : "; no run-time loop");
   o << "\n";
   return o.str();
 }
@@ -228,6 +229,9 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
       if (it != c.cases.end()) c.case_of[k] = int(it - c.cases.begin()) + 1;
     }
   }
+  c.runtime_loops = false;
+  for (size_t k = 0; k < scene.materials.size(); ++k) c.runtime_loops |= scene.materials[k].lit && c.case_of[k] == 0;
+  if (c.cases.empty()) c.runtime_loops = true;  // the kernel's switch needs a case to fall back on
   if (!c.point_lights && !c.spot_lights) c.constant_attenuation = false;  // nothing to say
   return c;
 }

@@ -199,13 +199,38 @@ TEST(KernelRandom, SpecialisedVariantAgreesWithGeneralAndReference) {
   Random r("KernelSpecialisedVariant");
   const std::vector<double> shininess = {0, 1, 2, 3, 5, 8, 13, 16, 31, 64, 100, 128, 255, 1000, 4096, 17.5, 300.25};
   for (int run = 0; run < 4; ++run) {
-    const int materials = r.integer(1, 6);
+    const int materials = run == 0 ? r.integer(2, 6) : r.integer(1, 6);
     Scene s = random_scene(r, r.integer(1, 9), materials, r.integer(0, 3));
-    for (Material& m : s.materials) m.shininess = shininess[size_t(r.integer(0, int(shininess.size()) - 1))];
+    // Run 0 draws integers alone (the first 15) and Phong or Blinn-Phong, so that every lit
+    // material has a case and the run-time loops are compiled out (RUNTIME_LOOPS=0; a case
+    // index clamped wrongly shades a material with another's model and shininess: materials 0
+    // and 1 have two different cases); run 1 gives material 0 a fraction, so that the run-time
+    // loops are compiled in beside the cases.
+    for (Material& m : s.materials) {
+      m.shininess = shininess[size_t(r.integer(0, run == 0 ? 14 : int(shininess.size()) - 1))];
+      if (run == 0) m.specular = r.chance(0.5) ? SpecularModel::Phong : SpecularModel::BlinnPhong;
+    }
+    if (run == 0) {  // at least two cases
+      s.materials[0].lit = s.materials[1].lit = true;
+      s.materials[0].specular = SpecularModel::Phong;
+      s.materials[0].shininess = 16;
+      s.materials[1].specular = SpecularModel::BlinnPhong;
+      s.materials[1].shininess = 5;
+    }
+    if (run == 1) {
+      s.materials[0].shininess = 17.5;
+      s.materials[0].lit = true;
+      s.materials[0].specular = SpecularModel::Phong;
+    }
     const GBuffer g = random_gbuffer(r, 97, 41, materials);
     const std::string what = "specialised run " + std::to_string(run);
     const KernelConfig special = kernel_config(s, context(), Variant::Specialised);
     const KernelConfig general = kernel_config(s, context(), Variant::General);
+    if (run == 0) {
+      EXPECT_FALSE(special.runtime_loops) << special.build_options();
+    } else if (run == 1) {
+      EXPECT_TRUE(special.runtime_loops) << special.build_options();
+    }
     std::printf("[ variant  ] %s: %s\n", what.c_str(), special.build_options().c_str());
     expect_agreement(s, g, what, &special);
     expect_agreement(s, g, "general run " + std::to_string(run), &general);
@@ -270,6 +295,8 @@ TEST(KernelSpecialised, FeaturesDerivedFromTheScene) {
     ASSERT_EQ(c.cases.size(), 1u);
     EXPECT_EQ(c.cases[0], (KernelConfig::ConstantCase{1, 16}));
     EXPECT_EQ(c.case_of, std::vector<int>{1});
+    EXPECT_FALSE(c.runtime_loops);  // every material has its case
+    EXPECT_NE(c.build_options().find("-DRUNTIME_LOOPS=0"), std::string::npos) << c.build_options();
   }
   {
     Scene s = one_material_scene(shiny(SpecularModel::BlinnPhong, 64));
@@ -294,6 +321,7 @@ TEST(KernelSpecialised, FeaturesDerivedFromTheScene) {
     EXPECT_FALSE(c.one_material);
     ASSERT_EQ(c.cases.size(), 1u);
     EXPECT_EQ(c.case_of, (std::vector<int>{1, 0, 1, 0, 0}));
+    EXPECT_TRUE(c.runtime_loops);
     s.lights[0].attenuation = {1, 0.1, 0};
     EXPECT_FALSE(kernel_config(s, context()).constant_attenuation);
     // A spot with cutoff 180 is a point light.
@@ -309,6 +337,7 @@ TEST(KernelSpecialised, FeaturesDerivedFromTheScene) {
                 c.directional_lights && c.unlit);
     EXPECT_FALSE(c.one_material || c.constant_attenuation);
     EXPECT_TRUE(c.cases.empty());
+    EXPECT_TRUE(c.runtime_loops);
     // The light count is never part of a variant.
     Scene more = s;
     more.lights.assign(7, point({1, 2, 3}));

@@ -125,6 +125,10 @@ struct KernelConfig {
   };
   std::vector<ConstantCase> cases;
   std::vector<int> case_of;  // per material; empty in the general variant
+  // Some lit material takes a run-time loop (case 0: Cook-Torrance, no specular term, a
+  // shininess that is no integer up to the limit, a ninth pair); where none does, those loops are
+  // compiled out (-DRUNTIME_LOOPS=0). Unlit materials run no light loop.
+  bool runtime_loops = true;
 
   std::string build_options() const;  // "-DLANES=16 -DHAS_PHONG=1 ..."
   std::string describe() const;       // what was decided, one line per item, for --stats
