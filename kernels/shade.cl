@@ -404,6 +404,14 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 #if PREFETCH
 #define PF(p) __builtin_prefetch((const void*)(size_t)((p) + GAT((size_t)(packet + PF_AHEAD) * LANES)))
   PF(px); PF(py); PF(pz); PF(nx); PF(ny); PF(nz); PF(mat);
+  // The image's lines of that packet, fetched for writing (prefetchw): each of the packet's
+  // whole-line stores otherwise waited for its line's read from memory. The directional frame
+  // took 6% less (docs/PERFORMANCE.md).
+  {
+    const size_t bytes = (size_t)(out_format == OUT_SRGB8 ? 4 : out_format == OUT_HALF4 ? 8 : 16) * LANES;
+    __global const uchar* o = out + bytes * (size_t)(packet + PF_AHEAD);
+    for (size_t k = 0; k < bytes; k += 64) __builtin_prefetch((const void*)(size_t)(o + k), 1);
+  }
 #if HAS_TEXTURES
   PF(u0); PF(v0);
 #endif
