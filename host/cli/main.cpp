@@ -67,7 +67,7 @@ std::string first_line(const char* what) {
 const char* kTopHelp =
     "usage: clshade COMMAND [ARGS]\n"
     "\n"
-    "Deferred shading of G-buffers with OpenCL kernels (SPEC.md).\n"
+    "Deferred shading of G-buffers with OpenCL kernels (docs/MODEL.md).\n"
     "\n"
     "commands:\n"
     "  render SCENE.json -o OUT.{png,exr,jpg,tif}   shade the scene's G-buffer on an OpenCL device\n"
@@ -722,6 +722,12 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::fprintf(stderr, "clshade: %s\n", e.what());
     return 2;
+  } catch (const BuildError& e) {
+    // Not an input error but a kernel that does not compile (an edited kernel file, a driver's
+    // limit): the compiler's own messages follow the one line.
+    std::fprintf(stderr, "clshade: error: %s\n%s", first_line(e.what()).c_str(), e.log().c_str());
+    if (!e.log().empty() && e.log().back() != '\n') std::fputc('\n', stderr);
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "clshade: error: %s\n", first_line(e.what()).c_str());
     return 1;
