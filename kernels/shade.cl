@@ -70,7 +70,7 @@
 #ifndef N_CASES  // (model, shininess) pairs compiled with a constant shininess: CASE<i>_MODEL, CASE<i>_S
 #define N_CASES 0
 #endif
-#ifndef RUNTIME_LOOPS  // some material has no case: the loops reading the shininess at run time are needed
+#ifndef RUNTIME_LOOPS  // some lit material has no case: the loops reading the shininess at run time are needed
 #define RUNTIME_LOOPS 1
 #endif
 #if !RUNTIME_LOOPS && N_CASES < 1
@@ -405,8 +405,9 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 #define PF(p) __builtin_prefetch((const void*)(size_t)((p) + GAT((size_t)(packet + PF_AHEAD) * LANES)))
   PF(px); PF(py); PF(pz); PF(nx); PF(ny); PF(nz); PF(mat);
   // The image's lines of that packet, fetched for writing (prefetchw): each of the packet's
-  // whole-line stores otherwise waited for its line's read from memory. The directional frame
-  // took 6% less (docs/PERFORMANCE.md).
+  // whole-line stores otherwise waited for its line's read from memory. The 1080p directional
+  // frame took 0.2-0.6 ms less in both variants; the issue-6 frame did not move
+  // (docs/PERFORMANCE.md).
   {
     const size_t bytes = (size_t)(out_format == OUT_SRGB8 ? 4 : out_format == OUT_HALF4 ? 8 : 16) * LANES;
     __global const uchar* o = out + bytes * (size_t)(packet + PF_AHEAD);
@@ -578,10 +579,11 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
         vec3N d = v3s(0.0f, 0.0f, 0.0f), sp = v3s(0.0f, 0.0f, 0.0f);
         int kase = (int)(mat_k[M_CASE]);
 #if !RUNTIME_LOOPS
-        // Every material of the scene has a case (the host's RUNTIME_LOOPS=0): the run-time loops
-        // below are compiled out, and the clamp tells the compiler that no other value comes.
-        // Each loop is a whole inlined copy of shade_lights; without the three unused ones the
-        // directional frame took 8-10% less (docs/PERFORMANCE.md).
+        // Every lit material of the scene has a case (the host's RUNTIME_LOOPS=0; unlit lanes are
+        // never in `todo`): the run-time loops below are compiled out, and the clamp tells the
+        // compiler that no other value comes. Each loop is a whole inlined copy of
+        // shade_lights; without the three unused ones the 4K directional frame took 7-8% less
+        // (docs/PERFORMANCE.md).
         kase = clamp(kase, 1, N_CASES);
 #endif
         switch (kase) {
