@@ -90,7 +90,8 @@ enum {
   // --- Output formats (the shading kernel's out_format argument) ----------------------------------
   OUT_FLOAT4 = 0,     // float RGBA, 16 bytes a pixel
   OUT_HALF4 = 1,      // half RGBA (binary16, round to nearest even), 8 bytes; above 65504 clamped
-  OUT_SRGB8 = 2       // 8-bit RGBA, RGB sRGB-encoded, alpha linear, 4 bytes: the host's PNG bytes
+  OUT_SRGB8 = 2,      // 8-bit RGBA, RGB sRGB-encoded, alpha linear, 4 bytes: the host's PNG bytes
+  OUT_FLOAT4_BYTES = 16, OUT_HALF4_BYTES = 8, OUT_SRGB8_BYTES = 4  // a pixel's bytes in each
 };
 
 #ifdef __cplusplus

@@ -409,7 +409,9 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
   // frame took 0.2-0.6 ms less in both variants; the issue-6 frame did not move
   // (docs/PERFORMANCE.md).
   {
-    const size_t bytes = (size_t)(out_format == OUT_SRGB8 ? 4 : out_format == OUT_HALF4 ? 8 : 16) * LANES;
+    const size_t bytes = (size_t)(out_format == OUT_SRGB8   ? OUT_SRGB8_BYTES
+                                  : out_format == OUT_HALF4 ? OUT_HALF4_BYTES
+                                                            : OUT_FLOAT4_BYTES) * LANES;
     __global const uchar* o = out + bytes * (size_t)(packet + PF_AHEAD);
     for (size_t k = 0; k < bytes; k += 64) __builtin_prefetch((const void*)(size_t)(o + k), 1);
   }

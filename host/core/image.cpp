@@ -9,6 +9,10 @@
 
 namespace clshade {
 
+namespace layout {
+#include "layout.h"  // the output formats' pixel sizes, as the kernels write them
+}  // namespace layout
+
 int encode_srgb8(double linear) {
   // Written so that NaN lands on 0 (no comparison with NaN is true), +inf on 255.
   if (!(linear > 0.0)) return 0;
@@ -17,7 +21,9 @@ int encode_srgb8(double linear) {
 }
 
 std::size_t bytes_per_pixel(PixelFormat format) {
-  return format == PixelFormat::SRGBA8 ? 4 : format == PixelFormat::RGBA16F ? 8 : 16;
+  return format == PixelFormat::SRGBA8    ? layout::OUT_SRGB8_BYTES
+         : format == PixelFormat::RGBA16F ? layout::OUT_HALF4_BYTES
+                                          : layout::OUT_FLOAT4_BYTES;
 }
 
 const char* pixel_format_name(PixelFormat format) {

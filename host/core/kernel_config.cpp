@@ -203,6 +203,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   }
   c.one_material = scene.materials.size() == 1;
   c.case_of.assign(scene.materials.size(), 0);
+  c.runtime_loops = false;
   for (size_t k = 0; k < scene.materials.size(); ++k) {
     const Material& m = scene.materials[k];
     c.unlit |= !m.lit;
@@ -228,9 +229,8 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
       if (it == c.cases.end() && int(c.cases.size()) < kMaxCases) it = c.cases.insert(c.cases.end(), cc);
       if (it != c.cases.end()) c.case_of[k] = int(it - c.cases.begin()) + 1;
     }
+    c.runtime_loops |= m.lit && c.case_of[k] == 0;
   }
-  c.runtime_loops = false;
-  for (size_t k = 0; k < scene.materials.size(); ++k) c.runtime_loops |= scene.materials[k].lit && c.case_of[k] == 0;
   if (c.cases.empty()) c.runtime_loops = true;  // the kernel's switch needs a case to fall back on
   if (!c.point_lights && !c.spot_lights) c.constant_attenuation = false;  // nothing to say
   return c;
