@@ -93,6 +93,14 @@ clshade_library(clshade clshade
   host/core/context.cpp
   host/core/program_cache.cpp
   host/core/kernel_config.cpp
+  host/core/device_array.cpp
+  host/core/device_scene.cpp
+  host/core/device_frame.cpp
+  host/core/frame_geometry.cpp
+  host/core/frame_ring.cpp
+  host/core/host_frame.cpp
+  host/core/light_culler.cpp
+  host/core/shading_kernel.cpp
   host/core/renderer.cpp
   ${EMBEDDED_CPP})
 target_link_libraries(clshade PUBLIC OpenCL::OpenCL)
@@ -107,7 +115,8 @@ clshade_library(clshade_io io
   host/io/gbuffer_io.cpp
   host/io/image_io.cpp
   host/io/input_file.cpp
-  host/io/write_whole.cpp)
+  host/io/write_whole.cpp
+  host/io/stats_io.cpp)
 target_link_libraries(clshade_io PUBLIC clshade PRIVATE nlohmann_json::nlohmann_json PkgConfig::OIIO)
 # The scene checks shared with the core (host/core/scene_check.hpp); not installed.
 target_include_directories(clshade_io PRIVATE ${PROJECT_SOURCE_DIR}/host/core)

@@ -3,7 +3,7 @@ add_executable(bench_shade bench_shade.cpp)
 target_link_libraries(bench_shade PRIVATE clshade::tools benchmark::benchmark)
 target_compile_definitions(bench_shade PRIVATE CLSHADE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The issue-6 frame: clshade specialised and general, a float32 OpenMP peer, ceilings, one run.
+# The lit frame: clshade specialised and general, a float32 OpenMP peer, ceilings, one run.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_executable(bench_frame bench_frame.cpp omp_shade.cpp)
 target_link_libraries(bench_frame PRIVATE clshade::tools benchmark::benchmark OpenMP::OpenMP_CXX)

@@ -1,4 +1,4 @@
-// The issue-6 frame in one run: clshade's specialised and general kernels, a float32 OpenMP
+// The lit frame in one run: clshade's specialised and general kernels, a float32 OpenMP
 // peer (omp_shade.cpp) and the device's ceilings (copy bandwidth, FMA throughput), with a
 // Markdown summary at the end.
 //
@@ -8,7 +8,7 @@
 // textures (nearest, repeat), N point lights with attenuation [1, 0.1, 0.01] at fixed-seed
 // random positions above the plane, N in {0, 1, 16, 128, 1024}.
 //
-// Times: clshade's from OpenCL profiling events (FrameStats::kernel_ms), the peer's from the
+// Times: clshade's from OpenCL profiling events (FrameResult::device_ms), the peer's from the
 // wall clock around its parallel loop, the ceilings' from profiling events; each the median of
 // the iterations, after one warm-up. Run: ./build/bench/bench_frame --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
@@ -204,7 +204,7 @@ void set_counters(benchmark::State& state, double ms, int n_lights) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Light culling by range (issue 7's frame): the same geometry and materials, n point lights
+// Light culling by range: the same geometry and materials, n point lights
 // spread just above the visible surfaces, attenuation [1, 0.2, 0.05], range 1.5, intensities
 // 1 / sqrt(n); the specialised kernel with culling on and off.
 
@@ -238,7 +238,7 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
   std::vector<double> times;
   for (auto _ : state) {
     renderer.shade(g, image);
-    times.push_back(renderer.stats().kernel_ms);  // with culling: from its first kernel to the shading's end
+    times.push_back(renderer.stats().frame.device_ms);  // with culling: from its first kernel to the shading's end
     state.SetIterationTime(times.back() * 1e-3);
   }
   g_cull_ms[on][n_lights] = median(times);
@@ -246,16 +246,16 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
   state.SetLabel(on ? "culled" : "culling off");
   if (on) {
     const FrameStats& st = renderer.stats();
-    state.counters["tile_lights_min"] = double(st.tile_lights_min);
-    state.counters["tile_lights_mean"] = st.tile_lights_mean;
-    state.counters["tile_lights_max"] = double(st.tile_lights_max);
-    state.counters["culled_pct"] = 100 * st.culled_share;
-    state.counters["lists_ms"] = st.cull_ms;
-    g_tile_lights[n_lights] = st.tile_lights_mean;
+    state.counters["tile_lights_min"] = double(st.frame.cull.tile_lights_min);
+    state.counters["tile_lights_mean"] = st.frame.cull.tile_lights_mean;
+    state.counters["tile_lights_max"] = double(st.frame.cull.tile_lights_max);
+    state.counters["culled_pct"] = 100 * st.frame.cull.culled_share;
+    state.counters["lists_ms"] = st.frame.cull.ms;
+    g_tile_lights[n_lights] = st.frame.cull.tile_lights_mean;
   }
 }
 
-// --culling-accuracy: issue 7's accuracy check of the culled frame against the double
+// --culling-accuracy: the accuracy check of the culled frame against the double
 // reference, on every 8th row (the reference is scalar double code: the full 1080p frame at
 // 4096 lights would take many minutes). Prints SPEC s.2's figures and the 8-bit sRGB steps.
 std::string cpu_model();
@@ -296,7 +296,7 @@ int culling_accuracy() {
                   size_t(full.width) * 4, sampled.rgba.begin() + std::ptrdiff_t(size_t(y) * size_t(full.width) * 4));
     const ErrorStats e = compare_images(reference_shade(scene, rows), to_double(sampled));
     const size_t off2 = e.srgb8_steps_hist[1] + e.srgb8_steps_hist[2] + e.srgb8_steps_hist[3];
-    std::printf("| %d | %.1f | %.1f%% | %.3g | %zu (%.2g) | %zu |\n", n, st.tile_lights_mean, 100 * st.culled_share,
+    std::printf("| %d | %.1f | %.1f%% | %.3g | %zu (%.2g) | %zu |\n", n, st.frame.cull.tile_lights_mean, 100 * st.frame.cull.culled_share,
                 e.max_rel, e.srgb8_steps_hist[0], double(e.srgb8_steps_hist[0]) / double(e.pixels), off2);
     std::fflush(stdout);
     failed += off2 > 0 || double(e.srgb8_steps_hist[0]) > 1e-4 * double(e.pixels);
@@ -317,7 +317,7 @@ void BM_Clshade(benchmark::State& state, Variant variant, int n_lights) {
   const CpuMeter meter;
   for (auto _ : state) {
     renderer.shade(g, image);
-    const double ms = renderer.stats().kernel_ms;
+    const double ms = renderer.stats().frame.device_ms;
     times.push_back(ms);
     state.SetIterationTime(ms * 1e-3);
   }
@@ -327,9 +327,9 @@ void BM_Clshade(benchmark::State& state, Variant variant, int n_lights) {
   g_ms[general ? "general" : "specialised"][n_lights] = ms;
   g_cpu_share[general ? "general" : "specialised"][n_lights] = cpu_share;
   state.counters["cpu_share"] = cpu_share;
-  if (n_lights == 16) g_config[general] = renderer.stats().build_options;
+  if (n_lights == 16) g_config[general] = renderer.stats().kernel.build_options;
   set_counters(state, ms, n_lights);
-  state.counters["lanes"] = renderer.stats().lanes;
+  state.counters["lanes"] = renderer.stats().kernel.lanes;
   state.SetLabel(general ? "general" : "specialised");
   if (general) g_general_image[n_lights] = std::move(image);
 }
@@ -489,7 +489,7 @@ void BM_FmaCeiling(benchmark::State& state) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The sweep (--sweep, issue 8): light counts at 1080p, 720p and 2160p, each specular model and
+// The sweep (--sweep): light counts at 1080p, 720p and 2160p, each specular model and
 // light type, with the ceilings, the OpenMP peer and the double reference in the same run.
 // Each result is also a share of the floor that bounds it: bytes (kBytesPerPixel at the copy
 // ceiling) or the light loop's operations (kOpsPerPixelLight lane-operations at two per FMA
@@ -559,7 +559,7 @@ void BM_Sweep(benchmark::State& state, SweepCase c, int index, int total) {
   std::vector<double> times;
   for (auto _ : state) {
     renderer.shade(g, image);
-    times.push_back(renderer.stats().kernel_ms);
+    times.push_back(renderer.stats().frame.device_ms);
     state.SetIterationTime(times.back() * 1e-3);
   }
   SweepResult r;

@@ -28,13 +28,13 @@ void run(benchmark::State& state, const Scene& scene, const GBuffer& g) {
   renderer.shade(g, image);  // warm-up
   for (auto _ : state) {
     renderer.shade(g, image);
-    state.SetIterationTime(renderer.stats().kernel_ms * 1e-3);
+    state.SetIterationTime(renderer.stats().frame.device_ms * 1e-3);
   }
   const double pixel_lights = double(g.pixels()) * double(std::max<size_t>(scene.lights.size(), 1));
   state.counters["pixel_lights_per_s"] =
       benchmark::Counter(pixel_lights, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["lanes"] = renderer.stats().lanes;
-  state.SetLabel(renderer.stats().device);
+  state.counters["lanes"] = renderer.stats().kernel.lanes;
+  state.SetLabel(renderer.stats().kernel.device);
 }
 
 void BM_Lecture(benchmark::State& state) {

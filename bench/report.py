@@ -187,9 +187,10 @@ def main():
             r = render(cli, path, img, options, repeat)
             heat = os.path.join(out, "images", "%s-%s-error.png" % (name, mode))
             e = json.loads(run([cli, "compare", ref, img, "--json", "--error-map", heat]))
-            entry["modes"].append({"mode": mode, "kernel_ms": r["kernel_ms"], "kernel_ms_min": r["kernel_ms_min"],
-                                   "kernel_ms_max": r["kernel_ms_max"], "culled": r.get("culled", False),
-                                   "culled_share": r.get("culled_share", 0), "error_map": os.path.basename(heat),
+            t, cull = r["times"], r["stats"]["frame"]["cull"]
+            entry["modes"].append({"mode": mode, "kernel_ms": t["device_ms"], "kernel_ms_min": t["device_ms_min"],
+                                   "kernel_ms_max": t["device_ms_max"], "culled": cull["culled"],
+                                   "culled_share": cull["culled_share"], "error_map": os.path.basename(heat),
                                    **{k: e[k] for k in e}})
         report["scenes"].append(entry)
 
@@ -200,7 +201,8 @@ def main():
                 continue
             print("report: sweep %5d lights %-16s (%.0f s)" % (n, mode, time.time() - t0), file=sys.stderr, flush=True)
             r = render(cli, path, os.path.join(out, "images", "sweep.exr"), options, repeat)
-            report["sweep"].append({"lights": n, "mode": mode, "kernel_ms": r["kernel_ms"], "pixels": r["pixels"]})
+            report["sweep"].append({"lights": n, "mode": mode, "kernel_ms": r["times"]["device_ms"],
+                                    "pixels": r["stats"]["frame"]["pixels"]})
     report["ceilings"] = ceilings(build, out)
 
     with open(os.path.join(out, "report.json"), "w") as f:
@@ -224,7 +226,7 @@ def main():
                 f.write(text)
     print(md)
     print("report: %s (%.0f s)" % (out, time.time() - t0), file=sys.stderr)
-    # The default mode must hold on every scene (issue 8): max relative error under 2e-5 where
+    # The default mode must hold on every scene: max relative error under 2e-5 where
     # the reference is above 1e-3, and no 8-bit sRGB pixel off by 2 or more.
     bad = [s["scene"] for s in report["scenes"] for m in s["modes"] if m["mode"] == "precise" and
            (m["max_rel"] >= 2e-5 or sum(m["srgb8_steps_hist"][1:]) > 0)]

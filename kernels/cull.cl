@@ -19,16 +19,12 @@
 #include "layout.h"  // CULL_TILE, the culling planes, the counter lines
 #include "packet.cl"  // gplane, GLOAD1, GAT, FINITE1
 #include "gbuffer.cl"  // the input layouts
+#include "entry.cl"  // ARG_PARAM, ARG_COMMA: the parameter lists of layout.h
 
 // Both kernels run one work-item per tile: a few thousand per frame; on a CPU their loops are
 // scalar, and they cost a fraction of one light's pass over the frame.
 
-__kernel void tile_bounds(const int width, const int height, __global const gplane* restrict px,
-                          __global const gplane* restrict py, __global const gplane* restrict pz,
-                          __global const gplane* restrict nx, __global const gplane* restrict ny,
-                          __global const gplane* restrict nz, __global float* restrict bounds,
-                          const float4 eye_hi, const float4 eye_lo, const float16 recon_hi, const float16 recon_lo,
-                          const int row0, const int frame_height) {
+__kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
   const size_t item = get_global_id(0);
   if (item >= (size_t)tiles_x * (size_t)tiles_y) return;
@@ -72,7 +68,7 @@ __kernel void tile_bounds(const int width, const int height, __global const gpla
       hi = fmax(hi, p);
     }
   }
-  __global float* b = bounds + 6 * tile;
+  __global float* b = bounds + CULL_BOX_FLOATS * tile;
   b[0] = lo.x, b[1] = lo.y, b[2] = lo.z, b[3] = hi.x, b[4] = hi.y, b[5] = hi.z;
 }
 
@@ -122,14 +118,11 @@ inline int append(int16 keep, int first, int n, int count, int capacity, __globa
   return count;
 }
 
-__kernel void tile_lights(const int n_tiles, __global const float* restrict bounds,
-                          __global const float* restrict planes, const int n_point, const int n_spot,
-                          const int cap_point, const int cap_spot, __global int* restrict counts,
-                          __global int* restrict lists, __global int* restrict counters) {
+__kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const size_t item = get_global_id(0);
   if (item >= (size_t)n_tiles) return;
   const int tile = (int)item;
-  __global const float* b = bounds + 6 * tile;
+  __global const float* b = bounds + CULL_BOX_FLOATS * tile;
   const float3 lo = (float3)(b[0], b[1], b[2]), hi = (float3)(b[3], b[4], b[5]);
   if (!(lo.x <= hi.x)) {  // no surface pixel: nothing is shaded here
     counts[2 * tile] = counts[2 * tile + 1] = 0;
@@ -138,7 +131,7 @@ __kernel void tile_lights(const int n_tiles, __global const float* restrict boun
   const float box_size = fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
   __global int* list = lists + (size_t)tile * (size_t)(cap_point + cap_spot);
 
-  const int padded_point = (n_point + 15) / 16 * 16;
+  const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   int n = 0;
   for (int i = 0; i < padded_point; i += 16) {
     const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded_point + i);
@@ -153,7 +146,7 @@ __kernel void tile_lights(const int n_tiles, __global const float* restrict boun
   // surface, |V| sin(theta - w) = y cos w - x sin w with V = c - Q, x = V.D, y = |V x D|,
   // passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
   // which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
-  const int padded_spot = (n_spot + 15) / 16 * 16;
+  const int padded_spot = (n_spot + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
   const float3 c = 0.5f * (lo + hi);
   const float R = 0.5f * length(hi - lo) * (1.0f + 1e-6f);
@@ -185,6 +178,6 @@ __kernel void tile_lights(const int n_tiles, __global const float* restrict boun
   atomic_add(&line[C_SURFACE_TILES], 1);
   if (np < 0) atomic_add(&line[C_POINT_FULL], 1);
   if (ns < 0) atomic_add(&line[C_SPOT_FULL], 1);
-  atomic_max(&line[C_FEWEST], (1 << 30) - shaded);
+  atomic_max(&line[C_FEWEST], C_FEWEST_BIAS - shaded);
   atomic_max(&line[C_MOST], shaded);
 }

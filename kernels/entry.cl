@@ -14,25 +14,13 @@
 #include "layout.h"
 #include "packet.cl"  // gplane
 
-#define SHADE_PARAMS                                                                                                    \
-  const int n_pixels, __global const gplane *restrict px, __global const gplane *restrict py,                         \
-      __global const gplane *restrict pz, __global const gplane *restrict nx, __global const gplane *restrict ny,      \
-      __global const gplane *restrict nz, __global const gplane *restrict u0, __global const gplane *restrict v0,      \
-      __global const gplane *restrict u1, __global const gplane *restrict v1, __global const int *restrict mat,        \
-      __global uchar *restrict out, __global const float *restrict point_lights, const int n_point_all,                \
-      __global const float *restrict directional_lights, const int n_directional,                                      \
-      __global const float *restrict spot_lights, const int n_spot_all, __global const float *restrict materials,      \
-      const int n_materials, __global const int4 *restrict tex_info, __global const float4 *restrict texels,           \
-      const float4 eye_hi, const float4 eye_lo, const float4 ambient, const float4 background,                         \
-      __global int *restrict counters, const int width, const int culled, __global const int *restrict tile_counts,    \
-      __global const int *restrict tile_lists, const int tile_stride, const int spot_offset, const int out_format,     \
-      __global const float *restrict srgb_table, const float16 recon_hi, const float16 recon_lo, const int row0,       \
-      const int frame_height
-#define SHADE_ARGS                                                                                                      \
-  n_pixels, px, py, pz, nx, ny, nz, u0, v0, u1, v1, mat, out, point_lights, n_point_all, directional_lights,           \
-      n_directional, spot_lights, n_spot_all, materials, n_materials, tex_info, texels, eye_hi, eye_lo, ambient,       \
-      background, counters, width, culled, tile_counts, tile_lists, tile_stride, spot_offset, out_format, srgb_table,  \
-      recon_hi, recon_lo, row0, frame_height
+// The parameter list and the argument names, from layout.h's SHADE_ARG_LIST (the host sets the
+// arguments by the same list's enumerators).
+#define ARG_COMMA() ,
+#define ARG_PARAM(type, name) type name
+#define ARG_NAME(type, name) name
+#define SHADE_PARAMS SHADE_ARG_LIST(ARG_PARAM, ARG_COMMA)
+#define SHADE_ARGS SHADE_ARG_LIST(ARG_NAME, ARG_COMMA)
 
 // What a packet adds to the host's statistics: background pixels, and surface pixels whose
 // material index is out of range (an error the host raises).

@@ -1,7 +1,7 @@
 // layout.h: the records the host writes and the kernels read, written once. This file is
-// compiled both as OpenCL C (the kernels #include it) and as C++ (host/core/renderer.cpp and
-// kernel_config.cpp include it inside namespace clshade::layout), so it holds only enumerators
-// and the checks below: no types, no functions.
+// compiled both as OpenCL C (the kernels #include it) and as C++ (host/core/layout.hpp includes
+// it inside namespace clshade::layout), so it holds only enumerators, the kernels' parameter
+// lists as X-macros, and the checks below: no types, no functions.
 //
 // Every scene array is float32 (an index, model id or flag is stored as a float holding a small
 // integer, exact below 2^24); lights come sorted by type into three arrays of fixed-stride
@@ -66,6 +66,8 @@ enum {
 
   // --- Light culling (cull.cl) -----------------------------------------------------------------
   CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
+  CULL_BOX_FLOATS = 6,// a tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+  CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
 
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
   // Work-item (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
@@ -77,9 +79,16 @@ enum {
   C_LISTED = 2,       // culling: lights listed, over the tiles whose lists were used
   C_SURFACE_TILES = 3,// culling: tiles with a surface pixel
   C_POINT_FULL = 4,   // culling: tiles whose point lights overflowed their list (all taken)
-  C_FEWEST = 5,       // culling: 2^30 minus the fewest lights a surface tile's pixels take (max)
+  C_FEWEST = 5,       // culling: C_FEWEST_BIAS minus the fewest lights a surface tile's pixels take (max)
   C_MOST = 6,         // culling: the most lights a surface tile's pixels take (max)
   C_SPOT_FULL = 7,    // culling: tiles whose spots overflowed their list
+  // The fewest lights are kept as a maximum (one atomic kind for both extremes) of this bias
+  // minus the count; the bias passes any light count a buffer can hold.
+  C_FEWEST_BIAS = 1 << 30,
+
+  // --- The light sum (shade.cl, and the stability catalogue's bound) ---------------------------
+  // Terms are summed in blocks of SUM_BLOCK consecutive light indices of the scene's array.
+  SUM_BLOCK = 64,
 
   // --- Culling planes (renderer.cpp writes, cull.cl reads) ----------------------------------------
   // Planes of the lights padded to a multiple of 16: the point lights' x, y, z, 1/reach, then the
@@ -93,6 +102,44 @@ enum {
   OUT_SRGB8 = 2,      // 8-bit RGBA, RGB sRGB-encoded, alpha linear, 4 bytes: the host's PNG bytes
   OUT_FLOAT4_BYTES = 16, OUT_HALF4_BYTES = 8, OUT_SRGB8_BYTES = 4  // a pixel's bytes in each
 };
+
+// --- The kernels' parameters ----------------------------------------------------------------------
+// One list per kernel, in order: P(type, name) for each parameter, S() between two. entry.cl and
+// cull.cl make the kernels' parameter lists of them (OpenCL C types); the host makes an
+// enumerator per argument (host/core/layout.hpp: SA_name, BA_name, LA_name) and sets each
+// argument by its enumerator, so the two sides cannot drift apart in order or count.
+#define SHADE_ARG_LIST(P, S)                                                                                          \
+  P(const int, n_pixels) S() P(__global const gplane* restrict, px) S() P(__global const gplane* restrict, py) S()   \
+  P(__global const gplane* restrict, pz) S() P(__global const gplane* restrict, nx) S()                             \
+  P(__global const gplane* restrict, ny) S() P(__global const gplane* restrict, nz) S()                             \
+  P(__global const gplane* restrict, u0) S() P(__global const gplane* restrict, v0) S()                             \
+  P(__global const gplane* restrict, u1) S() P(__global const gplane* restrict, v1) S()                             \
+  P(__global const int* restrict, mat) S() P(__global uchar* restrict, out) S()                                     \
+  P(__global const float* restrict, point_lights) S() P(const int, n_point_all) S()                                 \
+  P(__global const float* restrict, directional_lights) S() P(const int, n_directional) S()                         \
+  P(__global const float* restrict, spot_lights) S() P(const int, n_spot_all) S()                                   \
+  P(__global const float* restrict, materials) S() P(const int, n_materials) S()                                    \
+  P(__global const int4* restrict, tex_info) S() P(__global const float4* restrict, texels) S()                     \
+  P(const float4, eye_hi) S() P(const float4, eye_lo) S() P(const float4, ambient) S()                              \
+  P(const float4, background) S() P(__global int* restrict, counters) S() P(const int, width) S()                   \
+  P(const int, culled) S() P(__global const int* restrict, tile_counts) S()                                         \
+  P(__global const int* restrict, tile_lists) S() P(const int, tile_stride) S() P(const int, spot_offset) S()       \
+  P(const int, out_format) S() P(__global const float* restrict, srgb_table) S() P(const float16, recon_hi) S()     \
+  P(const float16, recon_lo) S() P(const int, row0) S() P(const int, frame_height)
+// tile_bounds: each tile's box of surface positions.
+#define BOUNDS_ARG_LIST(P, S)                                                                                         \
+  P(const int, width) S() P(const int, height) S() P(__global const gplane* restrict, px) S()                       \
+  P(__global const gplane* restrict, py) S() P(__global const gplane* restrict, pz) S()                             \
+  P(__global const gplane* restrict, nx) S() P(__global const gplane* restrict, ny) S()                             \
+  P(__global const gplane* restrict, nz) S() P(__global float* restrict, bounds) S() P(const float4, eye_hi) S()    \
+  P(const float4, eye_lo) S() P(const float16, recon_hi) S() P(const float16, recon_lo) S() P(const int, row0) S()  \
+  P(const int, frame_height)
+// tile_lights: each tile's lists of the lights that reach its box.
+#define LISTS_ARG_LIST(P, S)                                                                                          \
+  P(const int, n_tiles) S() P(__global const float* restrict, bounds) S()                                           \
+  P(__global const float* restrict, planes) S() P(const int, n_point) S() P(const int, n_spot) S()                  \
+  P(const int, cap_point) S() P(const int, cap_spot) S() P(__global int* restrict, counts) S()                      \
+  P(__global int* restrict, lists) S() P(__global int* restrict, counters)
 
 #ifdef __cplusplus
 static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == LP_IP + 3 &&

@@ -343,7 +343,7 @@ inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const 
   const Agreement a = expect_within_bound(scene, g, k, what);
   size_t bg = 0;
   for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
-  EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
+  EXPECT_EQ(renderer.stats().frame.background_pixels, bg) << what;
   return a;
 }
 

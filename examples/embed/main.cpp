@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
       renderer.update(scene);  // new eye and light: uploaded, nothing rebuilt
       renderer.shade(g, image);
       const clshade::FrameStats& s = renderer.stats();
-      std::printf("frame %d: %.3f ms kernel%s\n", k, s.kernel_ms, s.rebuilt ? " (rebuilt)" : "");
+      std::printf("frame %d: %.3f ms on the device%s\n", k, s.frame.device_ms, s.lifetime.rebuilt ? " (rebuilt)" : "");
     }
 
     clshade::write_image(image, out);  // 8-bit sRGB PNG (clshade::io)

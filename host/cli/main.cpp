@@ -280,13 +280,21 @@ GBuffer gbuffer_for(const Scene& scene, const Args& a) {
 
 const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif", "tiff"};
 
+// The median of a non-empty list.
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
+}
+
 int cmd_render(int argc, char** argv) {
   const Args a = parse("render", argc, argv,
                        {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant", "culling", "light-cutoff",
                         "precision", "pixel-format"},
                        {"stats", "json"}, 1);
-  const std::string culling = a.value("culling").value_or("on");
-  if (culling != "on" && culling != "off") throw UsageError("render: --culling " + culling + ": expected on or off");
+  const std::string culling_arg = a.value("culling").value_or("on");
+  if (culling_arg != "on" && culling_arg != "off")
+    throw UsageError("render: --culling " + culling_arg + ": expected on or off");
   const double cutoff = number(a, "render", "light-cutoff", 0);
   if (!std::isfinite(cutoff)) throw UsageError("render: --light-cutoff " + *a.value("light-cutoff") + ": expected a finite number >= 0");
   const std::string out = output_path(a, "render", kImageTypes);
@@ -325,7 +333,7 @@ int cmd_render(int argc, char** argv) {
   if (!g.depth.empty() && scene.camera && precision != Precision::HalfGBuffer && precision != Precision::Fp64)
     config.layout.position = GBufferLayout::Position::Depth;
   Renderer renderer(context, scene, config);
-  renderer.set_culling(culling == "on");
+  renderer.set_culling(culling_arg == "on");
   renderer.set_light_cutoff(cutoff);
   Image image;
   ImageHalf image_half;
@@ -335,17 +343,18 @@ int cmd_render(int argc, char** argv) {
     else if (format == PixelFormat::SRGBA8) renderer.shade(g, image8);
     else renderer.shade(g, image);
   };
-  std::vector<double> times;
   // With --repeat, one launch first that is not timed: PoCL compiles a kernel's work-group code
-  // at its first launch (first_launch_ms reports it).
+  // at its first launch (first_launch_ms reports it). Each timed frame's device time (culling
+  // and shading), and its shading and culling apart.
   if (repeat > 1) shade();
+  std::vector<double> device, shading, culling;
   for (int i = 0; i < repeat; ++i) {
     shade();
-    times.push_back(renderer.stats().kernel_ms);
+    const FrameResult& f = renderer.stats().frame;
+    device.push_back(f.device_ms);
+    shading.push_back(f.shade_ms);
+    culling.push_back(f.cull.ms);
   }
-  std::sort(times.begin(), times.end());
-  const size_t m = times.size() / 2;
-  const double median = times.size() % 2 ? times[m] : (times[m - 1] + times[m]) / 2;
   quietly([&] {
     if (format == PixelFormat::RGBA16F) write_image(image_half, out);
     else if (format == PixelFormat::SRGBA8) write_image(image8, out);
@@ -353,79 +362,40 @@ int cmd_render(int argc, char** argv) {
   });
 
   const FrameStats& s = renderer.stats();
+  const double median = median_of(device);
   if (a.flag("json")) {
-    json j = {{"output", out},
-              {"width", g.width},
-              {"height", g.height},
-              {"pixels", s.pixels},
-              {"background_pixels", s.background_pixels},
-              {"lights", s.lights},
-              {"materials", s.materials},
-              {"device", s.device},
-              {"lanes", s.lanes},
-              {"build_options", s.build_options},
-              {"variant", variant_name},
-              {"precision", precision_name(precision)},
-              {"pixel_format", pixel_format_name(format)},
-              {"build_ms", s.build_ms},
-              {"program_source", s.program_source},
-              {"first_launch_ms", s.first_launch_ms},
-              {"culled", s.culled},
-              {"tiles", s.tiles},
-              {"surface_tiles", s.surface_tiles},
-              {"tile_lights_min", s.tile_lights_min},
-              {"tile_lights_mean", s.tile_lights_mean},
-              {"tile_lights_max", s.tile_lights_max},
-              {"culled_share", s.culled_share},
-              {"cull_ms", s.cull_ms},
-              {"slices", s.slices},
-              {"slice_rows", s.slice_rows},
-              {"max_alloc_bytes", s.max_alloc_bytes},
-              {"work_group_size", s.work_group_size},
-              {"fp64", s.fp64},
-              {"lights_with_reach", s.lights_with_reach},
-              {"reach_min", s.reach_min},
-              {"reach_max", s.reach_max},
-              {"light_cutoff", cutoff},
-              {"decisions", renderer.config().describe()},
-              {"kernel_ms", median},
-              {"kernel_ms_min", times.front()},
-              {"kernel_ms_max", times.back()},
-              {"repeat", repeat}};
+    const json j = {{"output", out},
+                    {"width", g.width},
+                    {"height", g.height},
+                    {"variant", variant_name},
+                    {"precision", precision_name(precision)},
+                    {"pixel_format", pixel_format_name(format)},
+                    {"light_cutoff", cutoff},
+                    {"decisions", renderer.config().describe()},
+                    {"repeat", repeat},
+                    {"times",
+                     {{"device_ms", median},
+                      {"device_ms_min", *std::min_element(device.begin(), device.end())},
+                      {"device_ms_max", *std::max_element(device.begin(), device.end())},
+                      {"shade_ms", median_of(shading)},
+                      {"cull_ms", median_of(culling)}}},
+                    {"stats", json::parse(stats_json(s))}};
     std::cout << j.dump() << "\n";
   } else if (a.flag("stats")) {
     std::printf("output             %s\n", out.c_str());
-    std::printf("pixels             %zu (%d x %d)\n", s.pixels, g.width, g.height);
-    std::printf("background pixels  %zu\n", s.background_pixels);
-    std::printf("lights             %zu\n", s.lights);
-    std::printf("materials          %zu\n", s.materials);
-    std::printf("device             %s (%d pixels per packet)\n", s.device.c_str(), s.lanes);
-    std::printf("device limits      largest allocation %zu bytes, fp64 %s\n", s.max_alloc_bytes,
-                s.fp64 ? "yes" : "no (the fp64 mode needs it)");
-    std::printf("work-group size    %zu work-items\n", s.work_group_size);
-    if (s.slices > 1) std::printf("slices             %zu of %d rows\n", s.slices, s.slice_rows);
+    std::printf("pixels             %zu (%d x %d)\n", s.frame.pixels, g.width, g.height);
     std::printf("%s", renderer.config().describe().c_str());
-    std::printf("program            %s, %.1f ms; first launch %.1f ms (PoCL builds its work-group code)\n",
-                s.program_source.c_str(), s.build_ms, s.first_launch_ms);
-    if (s.lights_with_reach > 0)
-      std::printf("light reaches      %zu lights, %.4g to %.4g%s\n", s.lights_with_reach, s.reach_min, s.reach_max,
-                  cutoff > 0 ? " (ranges, and the --light-cutoff budget's)" : " (ranges)");
-    if (s.culled) {
-      std::printf("light culling      %zu tiles of 16 x 16 pixels (%zu with surface), lists of up to %zu point "
-                  "lights and %zu spots\n",
-                  s.tiles, s.surface_tiles, s.tile_capacity, s.spot_tile_capacity);
-      std::printf("lights per tile    min %zu, mean %.1f, max %zu point and spot lights (%.1f%% of them culled); "
-                  "lists built in %.3f ms\n",
-                  s.tile_lights_min, s.tile_lights_mean, s.tile_lights_max, 100 * s.culled_share, s.cull_ms);
-    } else {
+    std::printf("%s", stats_text(s).c_str());
+    if (!s.frame.cull.culled)
       std::printf("light culling      none (%s)\n",
-                  culling == "off"               ? "--culling off"
+                  culling_arg == "off"           ? "--culling off"
                   : precision == Precision::Fp64 ? "the fp64 mode takes every light at every pixel"
                                                  : "no point or spot light has a reach");
-    }
-    std::printf("kernel time        %.3f ms (%s of %d)\n", median, repeat > 1 ? "median" : "one run", repeat);
+    if (repeat > 1)
+      std::printf("device time        %.3f ms (median of %d): shading %.3f ms, culling %.3f ms\n", median, repeat,
+                  median_of(shading), median_of(culling));
   } else if (repeat > 1) {
-    std::printf("kernel time        %.3f ms (median of %d)\n", median, repeat);
+    std::printf("device time        %.3f ms (median of %d)\n", median, repeat);
   }
   return 0;
 }

@@ -194,7 +194,7 @@ TEST_F(Cli, RenderPngWithStats) {
   const clshade::ImageD img = clshade::read_image(out);
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 480);
-  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "variant", "constant shininess", "program", "first launch", "kernel time", "device limits", "fp64"})
+  for (const char* word : {"pixels", "background pixels", "lights", "materials", "device", "variant", "constant shininess", "program", "first launch", "device time", "specular models    phong", "device limits", "fp64"})
     EXPECT_NE(r.out.find(word), std::string::npos) << "no \"" << word << "\" in\n" << r.out;
   EXPECT_NE(r.out.find("307200"), std::string::npos) << r.out;
   // Nothing but the image in the folder: no temporary left behind.
@@ -209,7 +209,7 @@ TEST_F(Cli, RenderEachPrecision) {
     ASSERT_EQ(r.code, 0) << mode << ": " << r.err;
     const json j = json::parse(r.out);
     EXPECT_EQ(j.value("precision", ""), mode);
-    options.insert(j.value("build_options", ""));
+    options.insert(j["stats"]["kernel"].value("build_options", ""));
   }
   EXPECT_EQ(options.size(), 6u);
 }
@@ -235,11 +235,13 @@ TEST_F(Cli, RenderCullingStats) {
   const Result cut = run({"render", scene, "-o", path("b.png"), "--json", "--light-cutoff", "1e-3"});
   ASSERT_EQ(cut.code, 0) << cut.err;
   const json j = json::parse(cut.out);
-  EXPECT_EQ(j.value("lights_with_reach", 0), 3);
-  EXPECT_TRUE(j.value("culled", false));
-  EXPECT_LE(j.value("tile_lights_min", 99), j.value("tile_lights_max", -1));
-  EXPECT_GT(j.value("culled_share", 0.0), 0.0);
+  const json& cull = j["stats"]["frame"]["cull"];
+  EXPECT_EQ(j["stats"]["scene"].value("lights_with_reach", 0), 3);
+  EXPECT_TRUE(cull.value("culled", false));
+  EXPECT_LE(cull.value("tile_lights_min", 99), cull.value("tile_lights_max", -1));
+  EXPECT_GT(cull.value("culled_share", 0.0), 0.0);
   EXPECT_DOUBLE_EQ(j.value("light_cutoff", 0.0), 1e-3);
+  EXPECT_DOUBLE_EQ(j["stats"]["scene"].value("light_cutoff", 0.0), 1e-3);
 }
 
 TEST_F(Cli, RenderWithoutStatsPrintsNothing) {
@@ -257,23 +259,34 @@ TEST_F(Cli, RenderJson) {
   json j;
   ASSERT_NO_THROW(j = json::parse(r.out)) << r.out;  // throws on anything after the object too
   ASSERT_TRUE(j.is_object()) << r.out;
-  for (const char* key : {"pixels", "background_pixels", "lights", "materials", "device", "build_ms", "kernel_ms",
-                          "variant", "program_source", "first_launch_ms", "decisions"})
+  // The schema of docs/STATS.md: the command's own keys, its times, and the statistics nested by owner.
+  for (const char* key : {"output", "width", "height", "variant", "precision", "pixel_format", "light_cutoff",
+                          "decisions", "repeat", "times", "stats"})
     EXPECT_TRUE(j.contains(key)) << "no " << key << " in " << r.out;
+  for (const char* part : {"frame", "scene", "kernel", "limits", "lifetime"})
+    EXPECT_TRUE(j["stats"].contains(part)) << "no stats." << part << " in " << r.out;
+  const json& st = j["stats"];
+  const json& t = j["times"];
   EXPECT_EQ(j.value("repeat", 0), 3);
   EXPECT_EQ(j.value("variant", ""), "specialised");
-  EXPECT_EQ(j.value("pixels", 0), 640 * 480);
-  EXPECT_EQ(j.value("lights", 0), 2);
-  EXPECT_EQ(j.value("materials", 0), 3);
+  EXPECT_EQ(st["frame"].value("pixels", 0), 640 * 480);
+  EXPECT_EQ(st["scene"].value("lights", 0), 2);
+  EXPECT_EQ(st["scene"].value("materials", 0), 3);
   EXPECT_EQ(j.value("width", 0), 640);
   EXPECT_EQ(j.value("height", 0), 480);
-  EXPECT_LE(j.value("background_pixels", -1), 640 * 480);
-  EXPECT_GE(j.value("background_pixels", -1), 0);
-  EXPECT_TRUE(j["device"].is_string() && !j["device"].get<std::string>().empty());
-  EXPECT_GE(j.value("build_ms", -1.0), 0.0);
-  EXPECT_GE(j.value("kernel_ms", -1.0), 0.0);
-  EXPECT_LE(j.value("kernel_ms_min", 0.0), j.value("kernel_ms", 0.0));
-  EXPECT_LE(j.value("kernel_ms", 0.0), j.value("kernel_ms_max", 0.0));
+  EXPECT_LE(st["frame"].value("background_pixels", -1), 640 * 480);
+  EXPECT_GE(st["frame"].value("background_pixels", -1), 0);
+  EXPECT_TRUE(st["kernel"]["device"].is_string() && !st["kernel"]["device"].get<std::string>().empty());
+  EXPECT_GE(st["kernel"].value("build_ms", -1.0), 0.0);
+  EXPECT_TRUE(st["kernel"]["models"].is_array());
+  EXPECT_TRUE(st["kernel"]["program_source"].is_string());
+  EXPECT_GE(st["kernel"].value("first_launch_ms", -1.0), 0.0);
+  EXPECT_GE(t.value("device_ms", -1.0), 0.0);
+  EXPECT_LE(t.value("device_ms_min", 0.0), t.value("device_ms", 0.0));
+  EXPECT_LE(t.value("device_ms", 0.0), t.value("device_ms_max", 0.0));
+  EXPECT_LE(t.value("shade_ms", 1e9), t.value("device_ms", 0.0) * (1 + 1e-9));
+  // The last frame's own figures: its shading within its device time.
+  EXPECT_LE(st["frame"].value("shade_ms", 1e9), st["frame"].value("device_ms", 0.0) * (1 + 1e-9));
   EXPECT_TRUE(fs::exists(path("a.png")));
 
   // --json wins over --stats: still one object; the default repeat is 1.
@@ -290,7 +303,7 @@ TEST_F(Cli, VariantGeneral) {
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j.value("variant", ""), "general");
-  EXPECT_NE(j.value("build_options", "").find("-DN_CASES=0"), std::string::npos) << r.out;
+  EXPECT_NE(j["stats"]["kernel"].value("build_options", "").find("-DN_CASES=0"), std::string::npos) << r.out;
   ASSERT_EQ(run({"render", kLecture, "-o", path("s.exr")}).code, 0);
   const clshade::ImageD g = clshade::read_image(path("g.exr")), s = clshade::read_image(path("s.exr"));
   ASSERT_EQ(g.rgba.size(), s.rgba.size());
@@ -476,7 +489,7 @@ TEST_F(Cli, DepthGBufferRendersWithinTheKernelBound) {
   Result r = run({"render", scene, "-o", kern, "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const json stats = json::parse(r.out);
-  EXPECT_EQ(stats.value("background_pixels", size_t(0)), background);
+  EXPECT_EQ(stats["stats"]["frame"].value("background_pixels", size_t(0)), background);
   EXPECT_GT(background, 0u);
   r = run({"reference", scene, "-o", ref});
   ASSERT_EQ(r.code, 0) << r.err;

@@ -55,21 +55,21 @@ TEST(ProgramCache, DiskEntryIsReusedAndGivesTheSameImage) {
   FrameStats first, again, second;
   Context a;
   const Image img1 = shade_with(a, s, g, &first);
-  EXPECT_EQ(first.program_source, "built");
+  EXPECT_EQ(first.kernel.program_source, "built");
   ASSERT_EQ(dir.entries().size(), 1u);
   shade_with(a, s, g, &again);  // the same context: its memory cache
-  EXPECT_EQ(again.program_source, "memory cache");
-  EXPECT_EQ(again.build_ms, 0);
+  EXPECT_EQ(again.kernel.program_source, "memory cache");
+  EXPECT_EQ(again.kernel.build_ms, 0);
   Context b;  // a new context (as a new process would have): the disk cache
   const Image img2 = shade_with(b, s, g, &second);
-  EXPECT_EQ(second.program_source, "disk cache");
+  EXPECT_EQ(second.kernel.program_source, "disk cache");
   ASSERT_EQ(img1.rgba.size(), img2.rgba.size());
   for (size_t i = 0; i < img1.rgba.size(); ++i) ASSERT_EQ(img1.rgba[i], img2.rgba[i]) << "value " << i;
   // Other options (another packet width) are another entry.
   KernelConfig c = kernel_config(s, b);
   c.lanes = c.lanes == 4 ? 8 : 4;
   Renderer other(b, s, c);
-  EXPECT_EQ(other.stats().program_source, "built");
+  EXPECT_EQ(other.stats().kernel.program_source, "built");
   EXPECT_EQ(dir.entries().size(), 2u);
 }
 
@@ -96,12 +96,12 @@ TEST(ProgramCache, CorruptOrTruncatedEntryIsRebuilt) {
     }
     Context c;
     const Image got = shade_with(c, s, g, &st);
-    EXPECT_EQ(st.program_source, "built") << "damage " << damage;
+    EXPECT_EQ(st.kernel.program_source, "built") << "damage " << damage;
     for (size_t i = 0; i < want.rgba.size(); ++i) ASSERT_EQ(want.rgba[i], got.rgba[i]) << "damage " << damage;
     EXPECT_EQ(fs::file_size(entry), size) << "the rebuilt entry replaces the damaged one";
     Context d;
     shade_with(d, s, g, &st);
-    EXPECT_EQ(st.program_source, "disk cache") << "damage " << damage;
+    EXPECT_EQ(st.kernel.program_source, "disk cache") << "damage " << damage;
   }
 }
 
@@ -112,7 +112,7 @@ TEST(ProgramCache, OffMeansNoFiles) {
   FrameStats st;
   Random r("ProgramCacheG");
   shade_with(a, cache_scene(), random_gbuffer(r, 4, 4, 2), &st);
-  EXPECT_EQ(st.program_source, "built");
+  EXPECT_EQ(st.kernel.program_source, "built");
   EXPECT_FALSE(fs::exists(dir.path));
 }
 

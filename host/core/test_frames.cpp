@@ -97,9 +97,9 @@ TEST(FrameLoop, MovingLightsEyeAndColoursAgreeWithoutRebuildOrNewBuffers) {
   Renderer renderer(context(), s);
   expect_agreement(renderer, s, g, image, "frame 0");
   const FrameStats first = renderer.stats();
-  EXPECT_EQ(first.rebuilds, 0u);
-  EXPECT_EQ(first.texture_uploads, 1u);
-  EXPECT_EQ(first.frames, 1u);
+  EXPECT_EQ(first.lifetime.rebuilds, 0u);
+  EXPECT_EQ(first.lifetime.texture_uploads, 1u);
+  EXPECT_EQ(first.lifetime.frames, 1u);
 
   const size_t counts[] = {9, 3, 1, 7, 12, 4};
   for (size_t f = 0; f < std::size(counts); ++f) {
@@ -108,15 +108,15 @@ TEST(FrameLoop, MovingLightsEyeAndColoursAgreeWithoutRebuildOrNewBuffers) {
     refill(r, g, 4);
     renderer.update(s);
     const std::string what = "frame " + std::to_string(f + 1) + " (" + std::to_string(s.lights.size()) + " lights)";
-    EXPECT_FALSE(renderer.stats().rebuilt) << what;
+    EXPECT_FALSE(renderer.stats().lifetime.rebuilt) << what;
     expect_agreement(renderer, s, g, image, what);
     const FrameStats& st = renderer.stats();
-    EXPECT_EQ(st.rebuilds, 0u) << what;
-    EXPECT_EQ(st.buffers_created, first.buffers_created) << what;
-    EXPECT_EQ(st.texture_uploads, 1u) << what;
-    EXPECT_EQ(st.lights, s.lights.size()) << what;
-    EXPECT_EQ(st.build_options, variant) << what;
-    EXPECT_EQ(st.frames, f + 2) << what;
+    EXPECT_EQ(st.lifetime.rebuilds, 0u) << what;
+    EXPECT_EQ(st.lifetime.buffers_created, first.lifetime.buffers_created) << what;
+    EXPECT_EQ(st.lifetime.texture_uploads, 1u) << what;
+    EXPECT_EQ(st.scene.lights, s.lights.size()) << what;
+    EXPECT_EQ(st.kernel.build_options, variant) << what;
+    EXPECT_EQ(st.lifetime.frames, f + 2) << what;
   }
 }
 
@@ -178,7 +178,7 @@ TEST(FrameLoop, LightBuffersGrowGeometrically) {
   Image image;
   Renderer renderer(context(), s);
   expect_agreement(renderer, s, g, image, "1 light");
-  const size_t before = renderer.stats().buffers_created;
+  const size_t before = renderer.stats().lifetime.buffers_created;
   for (int n = 2; n <= 100; ++n) {
     l.position = r.vec(-4, 4);
     l.intensity = r.vec(0, 0.05);
@@ -187,15 +187,15 @@ TEST(FrameLoop, LightBuffersGrowGeometrically) {
       renderer.update(s);
     else
       renderer.set_lights(s.lights);
-    EXPECT_FALSE(renderer.stats().rebuilt) << n << " lights";
+    EXPECT_FALSE(renderer.stats().lifetime.rebuilt) << n << " lights";
     if (n == 17 || n == 33 || n == 65 || n == 100)
       expect_agreement(renderer, s, g, image, std::to_string(n) + " lights");
   }
-  const size_t grown = renderer.stats().buffers_created - before;
+  const size_t grown = renderer.stats().lifetime.buffers_created - before;
   std::printf("[ growth   ] 1 to 100 point lights: %zu new buffers\n", grown);
   EXPECT_GE(grown, 1u);
   EXPECT_LE(grown, 7u);  // log2(100): doubling
-  EXPECT_EQ(renderer.stats().rebuilds, 0u);
+  EXPECT_EQ(renderer.stats().lifetime.rebuilds, 0u);
 }
 
 // A change that alters the variant rebuilds, and FrameStats says so; frame-state changes after
@@ -216,7 +216,7 @@ TEST(FrameLoop, VariantChangesRebuild) {
   Renderer renderer(context(), s);
   Renderer general(context(), s, Variant::General);
   EXPECT_EQ(general.variant(), Variant::General);
-  const std::string base = renderer.stats().build_options;
+  const std::string base = renderer.stats().kernel.build_options;
   EXPECT_NE(base.find("-DHAS_COOK_TORRANCE=0"), std::string::npos) << base;
 
   struct Step {
@@ -247,25 +247,25 @@ TEST(FrameLoop, VariantChangesRebuild) {
     const std::string old_options = options(s);
     step.change(s);
     renderer.update(s);
-    EXPECT_EQ(renderer.stats().rebuilt, step.rebuilds) << step.what;
+    EXPECT_EQ(renderer.stats().lifetime.rebuilt, step.rebuilds) << step.what;
     EXPECT_EQ(options(s) != old_options, step.rebuilds) << step.what << ": the test's expectation";
     rebuilds += step.rebuilds;
-    EXPECT_EQ(renderer.stats().rebuilds, rebuilds) << step.what;
-    EXPECT_EQ(renderer.stats().build_options, options(s)) << step.what;
+    EXPECT_EQ(renderer.stats().lifetime.rebuilds, rebuilds) << step.what;
+    EXPECT_EQ(renderer.stats().kernel.build_options, options(s)) << step.what;
     expect_agreement(renderer, s, g, image, step.what);
 
     general.update(s);
-    EXPECT_FALSE(general.stats().rebuilt) << step.what;
+    EXPECT_FALSE(general.stats().lifetime.rebuilt) << step.what;
     expect_agreement(general, s, g, general_image, step.what + " (general variant)");
   }
-  EXPECT_NE(renderer.stats().build_options.find("-DHAS_COOK_TORRANCE=1"), std::string::npos);
-  EXPECT_EQ(general.stats().rebuilds, 0u);
+  EXPECT_NE(renderer.stats().kernel.build_options.find("-DHAS_COOK_TORRANCE=1"), std::string::npos);
+  EXPECT_EQ(general.stats().lifetime.rebuilds, 0u);
 
   // set_lights() rebuilds as update() would: the spot goes.
   s.lights.pop_back();
   renderer.set_lights(s.lights);
-  EXPECT_TRUE(renderer.stats().rebuilt);
-  EXPECT_EQ(renderer.stats().build_options, options(s));
+  EXPECT_TRUE(renderer.stats().lifetime.rebuilt);
+  EXPECT_EQ(renderer.stats().kernel.build_options, options(s));
   expect_agreement(renderer, s, g, image, "the spot gone (set_lights)");
 }
 
@@ -284,15 +284,15 @@ TEST(FrameLoop, TexturesUploadedOnlyWhenTheyChange) {
   Scene copy = s;  // other memory, same values
   copy.textures[0].path = "elsewhere.png";  // not uploaded, not compared
   renderer.update(copy);
-  EXPECT_EQ(renderer.stats().texture_uploads, 1u);
+  EXPECT_EQ(renderer.stats().lifetime.texture_uploads, 1u);
   for (double& v : s.textures[1].texels) v = 1 - v;
   renderer.update(s);
-  EXPECT_EQ(renderer.stats().texture_uploads, 2u);
-  EXPECT_FALSE(renderer.stats().rebuilt);
+  EXPECT_EQ(renderer.stats().lifetime.texture_uploads, 2u);
+  EXPECT_FALSE(renderer.stats().lifetime.rebuilt);
   expect_agreement(renderer, s, g, image, "new texels");
   s.textures[0].flip_y = !s.textures[0].flip_y;  // a flag of the texture info, not of the variant
   renderer.update(s);
-  EXPECT_EQ(renderer.stats().texture_uploads, 3u);
+  EXPECT_EQ(renderer.stats().lifetime.texture_uploads, 3u);
   expect_agreement(renderer, s, g, image, "flipped");
 }
 
@@ -313,14 +313,14 @@ TEST(FrameLoop, ExplicitConfigKeepsLanes) {
   Renderer renderer(context(), s, config);
   next_frame(r, s, 6);
   renderer.update(s);
-  EXPECT_FALSE(renderer.stats().rebuilt);
+  EXPECT_FALSE(renderer.stats().lifetime.rebuilt);
   EXPECT_EQ(renderer.config().lanes, config.lanes);
   expect_agreement(renderer, s, g, image, "explicit config, frame state changed");
   s.materials[0].specular = SpecularModel::CookTorrance;
   renderer.update(s);
-  EXPECT_TRUE(renderer.stats().rebuilt);
+  EXPECT_TRUE(renderer.stats().lifetime.rebuilt);
   EXPECT_EQ(renderer.config().lanes, config.lanes);
-  EXPECT_EQ(renderer.stats().lanes, config.lanes);
+  EXPECT_EQ(renderer.stats().kernel.lanes, config.lanes);
   expect_agreement(renderer, s, g, image, "explicit config, Cook-Torrance");
 }
 
@@ -342,7 +342,7 @@ TEST(FrameLoop, PacketsPerItemGiveTheSameImage) {
     Image image(g.width, g.height);
     std::fill(image.rgba.begin(), image.rgba.end(), std::numeric_limits<float>::quiet_NaN());
     renderer.shade(g, image);
-    EXPECT_EQ(renderer.stats().background_pixels, background_count(g)) << per_item << " packets per item";
+    EXPECT_EQ(renderer.stats().frame.background_pixels, background_count(g)) << per_item << " packets per item";
     if (first.empty()) {
       first = image.rgba;
       expect_within_bound(s, g, image, "1 packet per item");
@@ -374,7 +374,7 @@ TEST(FrameLoop, SettersMatchUpdate) {
   a.update(t);
   b.set_eye(s.eye);
   b.set_lights(s.lights);
-  EXPECT_FALSE(b.stats().rebuilt);
+  EXPECT_FALSE(b.stats().lifetime.rebuilt);
   const Image ia = a.shade(g), ib = b.shade(g);
   for (size_t i = 0; i < ia.rgba.size(); ++i) ASSERT_EQ(ia.rgba[i], ib.rgba[i]) << "value " << i;
   EXPECT_THROW(b.set_eye({0, NAN, 0}), InputError);
@@ -410,11 +410,11 @@ TEST(FrameLoop, HostWrappersKeyedByAddress) {
   Renderer renderer(context(), s);
   Image image;
   renderer.shade(g, image);
-  const size_t made = renderer.stats().buffers_created;
+  const size_t made = renderer.stats().lifetime.buffers_created;
   renderer.shade(g, image);
-  EXPECT_EQ(renderer.stats().buffers_created, made);
+  EXPECT_EQ(renderer.stats().lifetime.buffers_created, made);
   renderer.shade(h, image);
-  EXPECT_EQ(renderer.stats().buffers_created, made + 11);
+  EXPECT_EQ(renderer.stats().lifetime.buffers_created, made + 11);
 }
 
 // Device buffers made once per size when host memory is copied (other devices, or
@@ -440,20 +440,20 @@ TEST(FrameLoop, CopiedHostBuffersReused) {
     copied.shade(g, a);
     in_place.shade(g, b);
     for (size_t i = 0; i < a.rgba.size(); ++i) ASSERT_EQ(a.rgba[i], b.rgba[i]) << "frame " << f << " value " << i;
-    if (f == 0) made = copied.stats().buffers_created;
-    EXPECT_EQ(copied.stats().buffers_created, made) << "frame " << f;
+    if (f == 0) made = copied.stats().lifetime.buffers_created;
+    EXPECT_EQ(copied.stats().lifetime.buffers_created, made) << "frame " << f;
   }
   const GBuffer small = random_gbuffer(r, 10, 10, 3);
   copied.shade(small);
-  EXPECT_EQ(copied.stats().buffers_created, made);
+  EXPECT_EQ(copied.stats().lifetime.buffers_created, made);
   // A larger frame: 11 planes and the image, and where lights are culled by range the tiles'
   // boxes, counts and lists, which grow with the tile count (6 tiles here, 2 before).
   const GBuffer large = random_gbuffer(r, 40, 20, 3);
   copied.shade(large, a);
-  const size_t grown = 12 + (copied.stats().culled ? 3 : 0);
-  EXPECT_EQ(copied.stats().buffers_created, made + grown);
+  const size_t grown = 12 + (copied.stats().frame.cull.culled ? 3 : 0);
+  EXPECT_EQ(copied.stats().lifetime.buffers_created, made + grown);
   copied.shade(large, a);
-  EXPECT_EQ(copied.stats().buffers_created, made + grown);
+  EXPECT_EQ(copied.stats().lifetime.buffers_created, made + grown);
 }
 
 // Frames enqueued back to back, each after an update(), overlap on the queue; each shades with
@@ -476,11 +476,20 @@ TEST(FrameAsync, SameAsShade) {
     events.push_back(renderer.enqueue(dev.d, outs.back()));
   }
   EXPECT_EQ(renderer.outstanding(), 3u);
-  const FrameStats& st = renderer.collect();
+  // Each frame collected has its own statistics, in launch order.
+  const std::vector<FrameResult> done = renderer.collect();
   EXPECT_EQ(renderer.outstanding(), 0u);
-  EXPECT_EQ(st.background_pixels, background_count(g));
-  EXPECT_EQ(st.pixels, g.pixels());
-  EXPECT_EQ(st.frames, 3u);
+  ASSERT_EQ(done.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(done[k].number, k + 1);
+    EXPECT_EQ(done[k].background_pixels, background_count(g)) << "frame " << k;
+    EXPECT_EQ(done[k].pixels, g.pixels()) << "frame " << k;
+    EXPECT_EQ(done[k].slices, 1u) << "frame " << k;
+  }
+  const FrameStats& st = renderer.stats();
+  EXPECT_EQ(st.frame.number, 3u);
+  EXPECT_EQ(st.lifetime.frames, 3u);
+  EXPECT_TRUE(renderer.collect().empty());
   for (size_t k = 0; k < 3; ++k) {
     cl_int status = 0;
     ASSERT_EQ(events[k].getInfo(CL_EVENT_COMMAND_EXECUTION_STATUS, &status), CL_SUCCESS);
@@ -541,7 +550,7 @@ TEST(FrameAsync, CountersOfOverlappingFramesAndDeviceErrors) {
   std::vector<DeviceCopy> devs;
   for (const GBuffer& g : gs) devs.emplace_back(g);
   const cl::Buffer out = poisoned_output(gs.back().pixels());
-  const size_t before = renderer.stats().frames;
+  const size_t before = renderer.stats().lifetime.frames;
   for (size_t k = 0; k < frames; ++k) EXPECT_NO_THROW(renderer.enqueue(devs[k].d, out)) << "frame " << k;
   EXPECT_LE(renderer.outstanding(), Renderer::kFramesInFlight);
   try {
@@ -559,8 +568,8 @@ TEST(FrameAsync, CountersOfOverlappingFramesAndDeviceErrors) {
   }
   EXPECT_EQ(renderer.outstanding(), 0u);
   EXPECT_NO_THROW(renderer.collect());
-  EXPECT_EQ(renderer.stats().background_pixels, background_count(gs.back()));
-  EXPECT_EQ(renderer.stats().pixels, gs.back().pixels());
+  EXPECT_EQ(renderer.stats().frame.background_pixels, background_count(gs.back()));
+  EXPECT_EQ(renderer.stats().frame.pixels, gs.back().pixels());
 
   // Every frame's own counts: one frame at a time.
   for (size_t k = 0; k < frames; ++k) {
@@ -570,7 +579,7 @@ TEST(FrameAsync, CountersOfOverlappingFramesAndDeviceErrors) {
     } else {
       EXPECT_NO_THROW(renderer.collect()) << "frame " << k;
     }
-    EXPECT_EQ(renderer.stats().background_pixels, background_count(gs[k])) << "frame " << k;
+    EXPECT_EQ(renderer.stats().frame.background_pixels, background_count(gs[k])) << "frame " << k;
   }
 
   // The next synchronous shade() collects first, and throws the async frame's error.

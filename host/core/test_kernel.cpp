@@ -489,8 +489,8 @@ TEST(KernelCulling, SameImageAsUnculledBitForBit) {
     std::fill(b.rgba.begin(), b.rgba.end(), std::nanf(""));
     culled.shade(g, a);
     plain.shade(g, b);
-    EXPECT_EQ(culled.stats().culled, any_range) << what;
-    EXPECT_FALSE(plain.stats().culled) << what;
+    EXPECT_EQ(culled.stats().frame.cull.culled, any_range) << what;
+    EXPECT_FALSE(plain.stats().frame.cull.culled) << what;
     EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
     expect_agreement(s, g, "culled, " + what);
   }
@@ -560,8 +560,8 @@ TEST(KernelCulling, SpotConesCulledExactly) {
     plain.set_culling(false);
     const Image a = shade_poisoned(culled, g), b = shade_poisoned(plain, g);
     const std::string what = "round " + std::to_string(round);
-    ASSERT_TRUE(culled.stats().culled) << what;
-    EXPECT_GT(culled.stats().culled_share, 0.3) << what;
+    ASSERT_TRUE(culled.stats().frame.cull.culled) << what;
+    EXPECT_GT(culled.stats().frame.cull.culled_share, 0.3) << what;
     EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
     expect_agreement(s, g, "spots culled, " + what);
   }
@@ -597,8 +597,8 @@ TEST(KernelCulling, LightsAtTheReach) {
   Renderer plain(context(), s, kernel_config(s, context()));
   plain.set_culling(false);
   const Image a = shade_poisoned(culled, g), b = shade_poisoned(plain, g);
-  ASSERT_TRUE(culled.stats().culled);
-  EXPECT_GT(culled.stats().culled_share, 0.2);
+  ASSERT_TRUE(culled.stats().frame.cull.culled);
+  EXPECT_GT(culled.stats().frame.cull.culled_share, 0.2);
   for (size_t i = 0; i < a.rgba.size(); ++i)
     ASSERT_TRUE(same_bits(a.rgba[i], b.rgba[i])) << "value " << i << ": culled " << a.rgba[i] << ", unculled " << b.rgba[i];
 }
@@ -621,21 +621,21 @@ TEST(KernelCulling, TileStatistics) {
   Renderer renderer(context(), s, kernel_config(s, context()));
   shade_poisoned(renderer, g);
   const FrameStats& st = renderer.stats();
-  ASSERT_TRUE(st.culled);
-  EXPECT_EQ(st.tiles, 3u);
-  EXPECT_EQ(st.surface_tiles, 2u);
-  EXPECT_EQ(st.tile_lights_min, 2u);
-  EXPECT_EQ(st.tile_lights_max, 2u);
-  EXPECT_DOUBLE_EQ(st.tile_lights_mean, 2.0);
-  EXPECT_NEAR(st.culled_share, 1.0 / 3, 1e-12);
-  EXPECT_EQ(st.lights_with_reach, 2u);
-  EXPECT_DOUBLE_EQ(st.reach_min, 0.5);
-  EXPECT_DOUBLE_EQ(st.reach_max, 0.5);
+  ASSERT_TRUE(st.frame.cull.culled);
+  EXPECT_EQ(st.frame.cull.tiles, 3u);
+  EXPECT_EQ(st.frame.cull.surface_tiles, 2u);
+  EXPECT_EQ(st.frame.cull.tile_lights_min, 2u);
+  EXPECT_EQ(st.frame.cull.tile_lights_max, 2u);
+  EXPECT_DOUBLE_EQ(st.frame.cull.tile_lights_mean, 2.0);
+  EXPECT_NEAR(st.frame.cull.culled_share, 1.0 / 3, 1e-12);
+  EXPECT_EQ(st.scene.lights_with_reach, 2u);
+  EXPECT_DOUBLE_EQ(st.scene.reach_min, 0.5);
+  EXPECT_DOUBLE_EQ(st.scene.reach_max, 0.5);
   // Off: no statistics of culling.
   renderer.set_culling(false);
   shade_poisoned(renderer, g);
-  EXPECT_FALSE(renderer.stats().culled);
-  EXPECT_EQ(renderer.stats().surface_tiles, 0u);
+  EXPECT_FALSE(renderer.stats().frame.cull.culled);
+  EXPECT_EQ(renderer.stats().frame.cull.surface_tiles, 0u);
 }
 
 // The light cutoff's budget (Renderer::set_light_cutoff): lights without a range are culled
@@ -674,11 +674,11 @@ TEST(KernelCulling, CutoffBudgetBound) {
     Renderer plain(context(), s, kernel_config(s, context()));
     plain.set_culling(false);
     EXPECT_FALSE(shade_poisoned(culled, g).rgba.empty());
-    EXPECT_FALSE(culled.stats().culled) << "a cutoff of 0 culls nothing without a range";
+    EXPECT_FALSE(culled.stats().frame.cull.culled) << "a cutoff of 0 culls nothing without a range";
     culled.set_light_cutoff(eps);
     const Image a = shade_poisoned(culled, g), b = shade_poisoned(plain, g);
-    ASSERT_TRUE(culled.stats().culled);
-    EXPECT_GT(culled.stats().culled_share, 0.3) << "eps " << eps;
+    ASSERT_TRUE(culled.stats().frame.cull.culled);
+    EXPECT_GT(culled.stats().frame.cull.culled_share, 0.3) << "eps " << eps;
 
     Vec3 R{0, 0, 0};
     double max_texel = 0;
@@ -716,7 +716,7 @@ TEST(KernelCulling, CutoffBudgetBound) {
     }
     // The bound is not vacuous: somewhere the culled lights' sum is a good part of it.
     std::printf("[ cutoff   ] eps %g: %.1f%% of point and spot lights culled per tile, largest difference %.3g of "
-                "the culled lights' largest sum\n", eps, 100 * culled.stats().culled_share, worst);
+                "the culled lights' largest sum\n", eps, 100 * culled.stats().frame.cull.culled_share, worst);
     EXPECT_GT(worst, 0.03) << "eps " << eps;
   }
 }

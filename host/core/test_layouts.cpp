@@ -75,7 +75,7 @@ TEST(Layouts, OctahedralNormalsAgainstTheReference) {
   expect_within_bound(s, decoded, k, "octahedral, host planes");
   size_t bg = 0;
   for (size_t i = 0; i < planar.pixels(); ++i) bg += is_background(planar, i);
-  EXPECT_EQ(renderer.stats().background_pixels, bg);
+  EXPECT_EQ(renderer.stats().frame.background_pixels, bg);
 
   GBuffer pair = encoded;
   pair.nz = pair.nx;  // upload_gbuffer wants every plane; the device G-buffer then drops nz
@@ -188,8 +188,8 @@ TEST(Layouts, DepthWithTheSceneCamera) {
     expect_within_bound(s, g, k, what);
     size_t bg = 0;
     for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
-    EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
-    EXPECT_TRUE(renderer.stats().culled) << what;
+    EXPECT_EQ(renderer.stats().frame.background_pixels, bg) << what;
+    EXPECT_TRUE(renderer.stats().frame.cull.culled) << what;
 
     renderer.set_culling(false);
     Image unculled;

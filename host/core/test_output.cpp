@@ -197,7 +197,7 @@ TEST(Output, SlicedFramesInEachFormat) {
   ImageHalf h2;
   Image8 b2;
   sliced.shade(g, h2);
-  EXPECT_GT(sliced.stats().slices, 1u);
+  EXPECT_GT(sliced.stats().frame.slices, 1u);
   sliced.shade(g, b2);
   EXPECT_TRUE(h1.rgba == h2.rgba) << "sliced half image differs";
   EXPECT_TRUE(b1.rgba == b2.rgba) << "sliced sRGB8 image differs";

@@ -130,7 +130,7 @@ TEST(Precision, EachModeWithinItsBound) {
       EXPECT_EQ(a.unwritten, 0u) << what;
       std::printf("[ mode     ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g\n", what.c_str(), a.max_abs,
                   a.max_rel, a.worst_ratio);
-      EXPECT_NE(renderer.stats().build_options.find(m.precision == Precision::Fast   ? "-cl-fast-relaxed-math"
+      EXPECT_NE(renderer.stats().kernel.build_options.find(m.precision == Precision::Fast   ? "-cl-fast-relaxed-math"
                                                     : half                            ? "-DHALF_GBUFFER=1"
                                                     : m.precision == Precision::Fp64 ? "-DFP64=1"
                                                                                       : "-DFAST_MATH=0"),
@@ -263,8 +263,8 @@ TEST(Precision, Fp64IsTheReferenceOnTheFloatInputs) {
     EXPECT_EQ(a.unwritten, 0u) << what;
     size_t bg = 0;
     for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
-    EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
-    EXPECT_FALSE(renderer.stats().culled) << what;
+    EXPECT_EQ(renderer.stats().frame.background_pixels, bg) << what;
+    EXPECT_FALSE(renderer.stats().frame.cull.culled) << what;
     worst = std::max(worst, a.worst_ratio);
     max_rel = std::max(max_rel, a.max_rel);
     // Most channels are the reference's double rounded to float, bit for bit: the double parts
@@ -289,7 +289,7 @@ TEST(Precision, Fp64IsTheReferenceOnTheFloatInputs) {
       Renderer r16(sliced, s, kernel_config(s, sliced, Variant::General, Precision::Fp64));
       Image k16(g.width, g.height);
       r16.shade(g, k16);
-      EXPECT_GT(r16.stats().slices, 1u) << what;
+      EXPECT_GT(r16.stats().frame.slices, 1u) << what;
       EXPECT_EQ(k16.rgba, k.rgba) << what << ", in slices";
     }
     // A surface pixel with a material index out of range is counted on the device, and the
@@ -427,7 +427,7 @@ TEST(Precision, FastModeKeepsBackgroundAndNonFiniteRules) {
   renderer.shade(g, a);
   size_t bg = 0;
   for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
-  EXPECT_EQ(renderer.stats().background_pixels, bg);
+  EXPECT_EQ(renderer.stats().frame.background_pixels, bg);
   renderer.shade(zeroed, b);
   for (size_t i : background)
     for (int c = 0; c < 4; ++c) {

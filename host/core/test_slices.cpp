@@ -48,15 +48,15 @@ void expect_same_bytes(const std::vector<float>& a, const std::vector<float>& b,
 
 // The frame's counters, which must add up over the slices to the unsliced frame's.
 void expect_same_counters(const FrameStats& sliced, const FrameStats& whole, const std::string& what) {
-  EXPECT_EQ(sliced.pixels, whole.pixels) << what;
-  EXPECT_EQ(sliced.background_pixels, whole.background_pixels) << what;
-  EXPECT_EQ(sliced.culled, whole.culled) << what;
-  EXPECT_EQ(sliced.tiles, whole.tiles) << what;
-  EXPECT_EQ(sliced.surface_tiles, whole.surface_tiles) << what;
-  EXPECT_EQ(sliced.tile_lights_min, whole.tile_lights_min) << what;
-  EXPECT_EQ(sliced.tile_lights_max, whole.tile_lights_max) << what;
-  EXPECT_EQ(sliced.tile_lights_mean, whole.tile_lights_mean) << what;
-  EXPECT_EQ(sliced.culled_share, whole.culled_share) << what;
+  EXPECT_EQ(sliced.frame.pixels, whole.frame.pixels) << what;
+  EXPECT_EQ(sliced.frame.background_pixels, whole.frame.background_pixels) << what;
+  EXPECT_EQ(sliced.frame.cull.culled, whole.frame.cull.culled) << what;
+  EXPECT_EQ(sliced.frame.cull.tiles, whole.frame.cull.tiles) << what;
+  EXPECT_EQ(sliced.frame.cull.surface_tiles, whole.frame.cull.surface_tiles) << what;
+  EXPECT_EQ(sliced.frame.cull.tile_lights_min, whole.frame.cull.tile_lights_min) << what;
+  EXPECT_EQ(sliced.frame.cull.tile_lights_max, whole.frame.cull.tile_lights_max) << what;
+  EXPECT_EQ(sliced.frame.cull.tile_lights_mean, whole.frame.cull.tile_lights_mean) << what;
+  EXPECT_EQ(sliced.frame.cull.culled_share, whole.frame.cull.culled_share) << what;
 }
 
 // A 100 x 70 frame in slices of 16 rows (16, 16, 16, 16, 6), by the launch's pixel limit and by
@@ -84,26 +84,26 @@ TEST(Slices, HostFrameSameBytesAsOneLaunch) {
       whole.shade(g, a);
       sliced.shade(g, b);
       sliced_bytes.shade(g, c);
-      EXPECT_EQ(whole.stats().slices, 1u) << what;
-      EXPECT_EQ(whole.stats().slice_rows, H) << what;
-      EXPECT_EQ(sliced.stats().slices, 5u) << what;
-      EXPECT_EQ(sliced.stats().slice_rows, 16) << what;
-      EXPECT_GT(sliced_bytes.stats().slices, 1u) << what;
-      EXPECT_EQ(sliced_bytes.stats().slice_rows % 16, 0) << what;
+      EXPECT_EQ(whole.stats().frame.slices, 1u) << what;
+      EXPECT_EQ(whole.stats().frame.slice_rows, H) << what;
+      EXPECT_EQ(sliced.stats().frame.slices, 5u) << what;
+      EXPECT_EQ(sliced.stats().frame.slice_rows, 16) << what;
+      EXPECT_GT(sliced_bytes.stats().frame.slices, 1u) << what;
+      EXPECT_EQ(sliced_bytes.stats().frame.slice_rows % 16, 0) << what;
       if (!cull) {
-        EXPECT_EQ(sliced_bytes.stats().slice_rows, 32) << what;
+        EXPECT_EQ(sliced_bytes.stats().frame.slice_rows, 32) << what;
       }
-      EXPECT_EQ(whole.stats().culled, cull) << what;
+      EXPECT_EQ(whole.stats().frame.cull.culled, cull) << what;
       expect_same_bytes(b.rgba, a.rgba, what + ", sliced by pixels");
       expect_same_bytes(c.rgba, a.rgba, what + ", sliced by bytes");
       expect_same_counters(sliced.stats(), whole.stats(), what);
       expect_same_counters(sliced_bytes.stats(), whole.stats(), what);
-      EXPECT_EQ(sliced.stats().background_pixels, background_count(g)) << what;
-      EXPECT_EQ(sliced.stats().pixels, g.pixels()) << what;
+      EXPECT_EQ(sliced.stats().frame.background_pixels, background_count(g)) << what;
+      EXPECT_EQ(sliced.stats().frame.pixels, g.pixels()) << what;
       // A steady frame loop makes no buffer, sliced or not.
-      const size_t made = sliced.stats().buffers_created;
+      const size_t made = sliced.stats().lifetime.buffers_created;
       sliced.shade(g, b);
-      EXPECT_EQ(sliced.stats().buffers_created, made) << what;
+      EXPECT_EQ(sliced.stats().lifetime.buffers_created, made) << what;
       expect_same_bytes(b.rgba, a.rgba, what + ", second frame");
     }
   }
@@ -120,7 +120,7 @@ TEST(Slices, HalfGBufferSameBytesAsOneLaunch) {
   Image a, b;
   whole.shade(g, a);
   sliced.shade(g, b);
-  EXPECT_EQ(sliced.stats().slices, 4u);
+  EXPECT_EQ(sliced.stats().frame.slices, 4u);
   expect_same_bytes(b.rgba, a.rgba, "half-gbuffer");
   expect_same_counters(sliced.stats(), whole.stats(), "half-gbuffer");
 }
@@ -143,8 +143,8 @@ TEST(Slices, DeviceFrameSameBytesAsOneLaunch) {
     whole.shade(d, a);
     const FrameStats expect = whole.stats();
     sliced.shade(d, b);
-    EXPECT_GT(sliced.stats().slices, 1u) << what;
-    EXPECT_EQ(sliced.stats().slice_rows % 16, 0) << what;
+    EXPECT_GT(sliced.stats().frame.slices, 1u) << what;
+    EXPECT_EQ(sliced.stats().frame.slice_rows % 16, 0) << what;
     const std::vector<float> want = read_back(a, g.pixels());
     expect_same_bytes(read_back(b, g.pixels()), want, what + ", shade()");
     expect_same_counters(sliced.stats(), expect, what);
@@ -153,7 +153,8 @@ TEST(Slices, DeviceFrameSameBytesAsOneLaunch) {
     sliced.enqueue(d, c);
     sliced.enqueue(d, e);
     EXPECT_EQ(sliced.outstanding(), 2u);
-    const FrameStats& st = sliced.collect();
+    EXPECT_EQ(sliced.collect().size(), 2u);
+    const FrameStats& st = sliced.stats();
     expect_same_counters(st, expect, what + ", enqueue()");
     expect_same_bytes(read_back(c, g.pixels()), want, what + ", enqueue()");
     expect_same_bytes(read_back(e, g.pixels()), want, what + ", second enqueue()");
@@ -170,7 +171,7 @@ TEST(Slices, TooLargeForHostRefusedBeforeAllocating) {
   const size_t need = g.pixels() * (44 + 16);
   Context small = limited({.max_host_bytes = need - 1});
   Renderer renderer(small, s);
-  const size_t made = renderer.stats().buffers_created;
+  const size_t made = renderer.stats().lifetime.buffers_created;
   Image image;
   try {
     renderer.shade(g, image);
@@ -181,13 +182,13 @@ TEST(Slices, TooLargeForHostRefusedBeforeAllocating) {
     EXPECT_NE(std::string(e.what()).find(std::to_string(need - 1)), std::string::npos) << e.what();
   }
   EXPECT_TRUE(image.rgba.empty());
-  EXPECT_EQ(renderer.stats().buffers_created, made);
-  EXPECT_EQ(renderer.stats().frames, 0u);
+  EXPECT_EQ(renderer.stats().lifetime.buffers_created, made);
+  EXPECT_EQ(renderer.stats().lifetime.frames, 0u);
   // With enough, the same renderer shades it.
   Context enough = limited({.max_host_bytes = need});
   Renderer fits(enough, s);
   fits.shade(g, image);
-  EXPECT_EQ(fits.stats().pixels, g.pixels());
+  EXPECT_EQ(fits.stats().frame.pixels, g.pixels());
 }
 
 // A G-buffer larger than the host's memory is refused by resize() before it allocates (where
@@ -232,7 +233,7 @@ TEST(Slices, LightsBeyondTheAllocationLimitRefused) {
   EXPECT_THROW(renderer.set_lights(more), Error);
   s.lights = more;
   EXPECT_THROW(renderer.update(s), Error);
-  EXPECT_EQ(renderer.stats().lights, 64u);
+  EXPECT_EQ(renderer.stats().scene.lights, 64u);
   const GBuffer g = random_gbuffer(r, 8, 8, 4);  // 1 KiB of image: one launch within 4096 bytes
   EXPECT_NO_THROW(renderer.shade(g));
 }
@@ -269,7 +270,7 @@ TEST(Slices, TooWideToSliceRefused) {
     const std::string m = e.what();
     EXPECT_NE(m.find("16 rows has 1600 pixels (a launch takes 1000)"), std::string::npos) << m;
   }
-  EXPECT_EQ(renderer.stats().frames, 0u);
+  EXPECT_EQ(renderer.stats().lifetime.frames, 0u);
 }
 
 // The limits are the device's unless lowered, and a lowered one never raises them; the
@@ -286,10 +287,10 @@ TEST(Slices, LimitsCheckedAndReported) {
   Random r("SlicesLimits");
   const Scene s = culled_scene(r, 2);
   Renderer renderer(context(), s);
-  EXPECT_GE(renderer.stats().work_group_size, 1u);
-  EXPECT_LE(renderer.stats().work_group_size, d.max_work_group_size);
-  EXPECT_EQ(renderer.stats().fp64, d.fp64);
-  EXPECT_EQ(renderer.stats().max_alloc_bytes, d.max_alloc_bytes);
+  EXPECT_GE(renderer.stats().kernel.work_group_size, 1u);
+  EXPECT_LE(renderer.stats().kernel.work_group_size, d.max_work_group_size);
+  EXPECT_EQ(renderer.stats().limits.fp64, d.fp64);
+  EXPECT_EQ(renderer.stats().limits.max_alloc_bytes, d.max_alloc_bytes);
 }
 
 }  // namespace

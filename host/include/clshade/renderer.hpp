@@ -5,7 +5,6 @@
 // variant depends on (KernelConfig::build_options()) builds, or takes from the cache, another
 // kernel.
 #include <array>
-#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -13,6 +12,7 @@
 #include <vector>
 
 #include "clshade/context.hpp"
+#include "clshade/frame_stats.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/image.hpp"
 #include "clshade/kernel_config.hpp"
@@ -30,64 +30,6 @@ struct DeviceGBuffer {
   int width = 0;
   int height = 0;
   cl::Buffer px, py, pz, nx, ny, nz, u0, v0, u1, v1, material;
-};
-
-struct FrameStats {
-  // The last frame collected: by shade(), or by collect() (or a later shade()) after enqueue().
-  std::size_t pixels = 0;
-  std::size_t background_pixels = 0;  // counted by the kernel
-  double kernel_ms = 0;  // from OpenCL profiling events (0 if the queue has no profiling)
-
-  // The scene as last given (constructor, update(), set_lights()).
-  std::size_t lights = 0;
-  std::size_t materials = 0;
-
-  // The kernel in use.
-  std::string device;
-  int lanes = 0;
-  std::string build_options;
-  double build_ms = 0;   // getting the program when the renderer was made or last rebuilt (0: from memory)
-  std::string program_source;  // "built", "memory cache" or "disk cache"
-  // The first launch of the kernel in use: PoCL compiles a kernel's work-group function at its
-  // first launch (and caches that itself), so this is part of the cost of a new variant. Wall
-  // time from enqueueing to the counters' read-back when shade() made that launch; from the
-  // profiling events (queued to end) when enqueue() did.
-  double first_launch_ms = 0;
-
-  // The per-frame API.
-  bool rebuilt = false;      // the last update() or set_lights() changed the kernel variant
-  std::size_t rebuilds = 0;  // how many changes of the scene did, since the renderer was made
-  std::size_t frames = 0;    // frames launched (shade() and enqueue()), since the renderer was made
-  // OpenCL buffers this renderer created, since it was made: its scene arrays and counters at
-  // construction, a scene array grown past its capacity, host G-buffer planes and images whose
-  // address or size changed. A steady frame loop leaves it unchanged.
-  std::size_t buffers_created = 0;
-  std::size_t texture_uploads = 0;  // writes of the textures to the device (1 at construction)
-  // Light culling (kernels/cull.cl) in the last frame: its tiles of 16 x 16 pixels and the most
-  // point lights and spots a tile's lists hold (a tile reached by more takes every light of that
-  // type). Not culled where it is off (set_culling), or where no point or spot light has a reach.
-  bool culled = false;
-  std::size_t tiles = 0, tile_capacity = 0, spot_tile_capacity = 0;
-  // Of a culled frame, over its surface tiles (those with a surface pixel; the others shade
-  // nothing): how many there were, the fewest, mean and most point and spot lights their pixels
-  // take, and the share of the scene's point and spot lights left out, on average.
-  std::size_t surface_tiles = 0, tile_lights_min = 0, tile_lights_max = 0;
-  double tile_lights_mean = 0, culled_share = 0;
-  double cull_ms = 0;  // building the boxes and lists on the device (profiling events; else 0)
-  // Slicing (docs/ROBUSTNESS.md): the last frame was shaded in `slices` launches of `slice_rows`
-  // rows (the last one may be shorter); 1 and the frame's height where it fit one launch. The
-  // counters above (pixels, background pixels, tiles, the tile statistics) are the frame's, summed
-  // over its slices; kernel_ms runs from the first slice's first kernel to the last one's end.
-  std::size_t slices = 0;
-  int slice_rows = 0;
-  // The device's limits the renderer works within (Context::limits(), options applied).
-  std::size_t max_alloc_bytes = 0, max_launch_pixels = 0;
-  std::size_t work_group_size = 0;  // work-items per group of the shading kernel
-  bool fp64 = false;                // the device has double precision (the kernels need none)
-  // The scene's reaches: point and spot lights with a range, or with a finite reach from the
-  // light cutoff's budget (set_light_cutoff), and the shortest and longest reach among them.
-  std::size_t lights_with_reach = 0;
-  double reach_min = 0, reach_max = 0;
 };
 
 // Thread safety: a Renderer is used by one thread at a time (no call of it may overlap another,
@@ -155,8 +97,8 @@ class Renderer {
   // the image is the same bit for bit (see kernels/cull.cl). Off: every pixel takes every light
   // (for tests and benchmarks). The fp64 precision mode never culls (its kernel takes every
   // light at every pixel), so set_light_cutoff() has no effect there.
-  void set_culling(bool on) { culling_ = on; }
-  bool culling() const { return culling_; }
+  void set_culling(bool on);
+  bool culling() const;
   // The error budget for lights without a range (0, the default: none; they are never culled).
   // With eps > 0, each point or spot light without a range is culled as if it had the reach
   // beyond which its largest possible contribution to any channel of any pixel is below eps, in
@@ -174,7 +116,7 @@ class Renderer {
   // rebuild); must be set before the first frame of such a renderer. Throws InputError (key
   // "inverse_view_projection") for a non-finite entry.
   void set_inverse_view_projection(const std::array<double, 16>& m);
-  double light_cutoff() const { return light_cutoff_; }
+  double light_cutoff() const;
 
   // --- Synchronous frames ----------------------------------------------------------------------
   // Host memory in, host memory out. On a CPU device the G-buffer's planes and the image are
@@ -241,136 +183,25 @@ class Renderer {
   // the statistics.
   cl::Event enqueue(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, const std::vector<cl::Event>& wait = {},
                     PixelFormat format = PixelFormat::RGBA32F);
-  // Waits for every outstanding frame, folds their counters into stats() (pixels, background,
-  // kernel time: the latest frame's) and throws as said above. Returns stats().
-  const FrameStats& collect();
-  std::size_t outstanding() const { return std::size_t(launched_frames_ - collected_frames_); }
+  // Waits for every outstanding frame and returns each one's statistics (FrameResult: its
+  // counts, its shading and culling times apart), oldest first; stats().frame is then the
+  // latest. Throws as said above, once every frame is folded (their results are then lost but
+  // for stats().frame).
+  std::vector<FrameResult> collect();
+  std::size_t outstanding() const;
   static constexpr std::size_t kFramesInFlight = 4;
 
-  const FrameStats& stats() const { return stats_; }
-  const KernelConfig& config() const { return config_; }
-  Variant variant() const { return config_.variant; }
+  const FrameStats& stats() const;
+  const KernelConfig& config() const;
+  Variant variant() const { return config().variant; }
 
  private:
-  // A device array of the scene (lights of one type, materials, texture info, texels): a buffer
-  // of `capacity` bytes, and the event of the last write from its host staging memory, which
-  // must stay unchanged until that write is done.
-  struct Array {
-    cl::Buffer buffer;
-    std::size_t capacity = 0;
-    cl::Event written;
-  };
-  // One frame's counters on the device and their host copy, in flight or collected: lines of
-  // ints, one per group of work-groups, so that the device's threads do not fight over one cache
-  // line with atomic adds (their layout: kernels/layout.h, COUNTER_LINES).
-  struct Slot {
-    cl::Buffer counters;
-    std::vector<cl_int> lines;  // sized once, at construction
-    cl_int counts[2] = {0, 0};  // background pixels, bad material indices: the lines summed
-    cl::Event kernel, read;             // the last slice's kernel; the counters' read-back
-    std::vector<cl::Event> kernels;     // every slice's kernel, first to last
-    cl::Event cull;      // the first culling kernel where the frame was culled: kernel_ms starts there
-    cl::Event cull_end;  // the last culling kernel
-    int n_point = 0, n_spot = 0;  // the frame's light counts, for the tile statistics
-    std::size_t frame = 0, pixels = 0, materials = 0;
-    bool pending = false;  // launched, not yet collected
-    bool waited = false;   // its kernel and read are done
-    bool first = false, sync = false;
-    std::chrono::steady_clock::time_point start, done;
-  };
-  // A host G-buffer plane or image as the device sees it.
-  struct HostPlane {
-    const void* ptr = nullptr;
-    std::size_t bytes = 0;
-    cl::Buffer buffer;
-  };
-  struct Bad {
-    std::size_t frames = 0, pixels = 0, first_frame = 0, first_pixels = 0, first_materials = 0;
-    bool first_sync = false;
-  };
-
-  void use_config(const KernelConfig& config);
-  KernelConfig derive(const Scene& scene) const;
-  void adopt_config(const Scene& scene);  // the rebuild decision
-  void upload_lights(const std::vector<Light>& lights);
-  void upload_materials(const std::vector<Material>& list);
-  void upload_textures(const std::vector<Texture>& textures, bool force);
-  void upload_cull_planes();  // after the lights, materials and textures are in
-  void set_frame_constants(const Scene& scene);
-  void write(Array& array, const void* data, std::size_t bytes, std::size_t min_bytes, const char* what);
-  const cl::Buffer& host_plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
-  void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format, cl::Buffer* planes) const;
-  void check_host_frame(const GBuffer& g, PixelFormat format) const;
-  std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g) const;
-  void check_layout(const Scene& scene) const;  // the layout's needs of the scene (a camera)
-  // Where the kernel's coordinates have their origin. The world's for position planes. Where P
-  // comes from depth, the eye's: P - E is what depth gives (Z r, or the inverse view-projection
-  // with the eye's translation folded in), so the kernel never rounds P itself to float, and
-  // the lights are uploaded as Q - E, computed in double. A surface, its lights and the eye 1e7
-  // from the world's origin then keep the accuracy they have near it.
-  Vec3 origin() const {
-    return config_.layout.position == GBufferLayout::Position::Planes ? Vec3{0, 0, 0} : scene_.eye;
-  }
-  // Bytes a pixel of a device G-buffer's float plane: 4, 2 for half planes, 8 for a half RGBA target.
-  std::size_t plane_value_bytes() const {
-    return config_.layout.interleaved_half ? 8 : config_.precision == Precision::HalfGBuffer ? 2 : 4;
-  }
+  // The parts a frame is made of (host/core/): the scene on the device, the light culler, the
+  // host frame, the ring of frames in flight and the shading kernel; and the steps of a frame
+  // over them (renderer.cpp).
+  struct Parts;
   void shade_host(const GBuffer& g, void* image, PixelFormat format);
-  void check_lights(const std::vector<Light>& lights) const;  // against the device's largest allocation
-  bool will_cull() const {
-    return culling_ && any_reach_ && n_point_ + n_spot_ > 0 && config_.precision != Precision::Fp64;
-  }
-  int slice_rows(int width, int height, std::size_t quantum, std::size_t own_image_bytes_per_pixel) const;
-  Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba, PixelFormat format,
-                      const std::vector<cl::Event>* wait, bool sync);
-  Slot& begin_frame(int rows, std::size_t slices);
-  void launch_slice(Slot& slot, int width, int rows, int row0, const cl::Buffer* planes, const cl::Buffer& rgba,
-                    PixelFormat format, const std::vector<cl::Event>* wait);
-  void end_frame(Slot& slot, std::size_t pixels, bool sync);
-  void wait_read(Slot& slot);
-  void fold(Slot& slot);
-  void wait_all() noexcept;
-
-  Context& context_;
-  KernelConfig config_;
-  int lanes_ = 16;        // pinned for the renderer's life
-  bool in_place_ = true;  // host planes used in place (CL_MEM_USE_HOST_PTR)
-  cl::Kernel kernel_;
-  cl::Kernel tile_bounds_, tile_lights_;  // kernels/cull.cl
-  bool culling_ = true;
-  double light_cutoff_ = 0;
-  bool any_reach_ = false;  // some point or spot light has a finite reach: the frame is culled
-  float max_texel_ = 0;     // the largest R, G or B of the uploaded texels (for the cutoff)
-  size_t cull_group_ = 64;  // work-group size of the culling kernels
-  cl::Buffer tile_box_, tile_counts_, tile_lists_;
-  cl::Buffer srgb_table_;  // the SRGBA8 output's thresholds (kernels/output.cl), made once
-  std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
-  size_t work_group_size_ = 1;
-  bool launched_ = false;  // the kernel in use has been launched
-
-  // The scene as last given, without the texels (for set_lights()' checks and the variant).
-  Scene scene_;
-  Array point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_;
-  // The point lights' and spots' positions, 1/reach and cones as planes padded to multiples of
-  // 16, for the culling kernel's 16-light vector tests (kernels/cull.cl).
-  Array cull_lights_;
-  std::vector<float> point_staging_, directional_staging_, spot_staging_, material_staging_, cull_staging_;
-  std::vector<cl_int4> info_staging_;     // also what is on the device: compared by update()
-  std::vector<cl_float4> texel_staging_;  // likewise
-  int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;
-  float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
-  float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
-  std::array<double, 16> inverse_vp_{};  // the DepthNDC layout's matrix
-  bool inverse_vp_set_ = false;
-  int frame_height_ = 0;  // the frame being launched (slices need the whole frame's for P)
-
-  // Per slice (one for an unsliced frame, and on the copied path): 10 float planes, material, image.
-  std::vector<std::array<HostPlane, 12>> host_planes_;
-  std::array<std::vector<std::uint16_t>, 10> half_planes_;  // the half-gbuffer mode's planes
-  std::unique_ptr<std::array<Slot, kFramesInFlight>> slots_;  // on the heap: reads land there
-  unsigned long long launched_frames_ = 0, collected_frames_ = 0;
-  Bad bad_;
-  FrameStats stats_;
+  std::unique_ptr<Parts> p_;
 };
 
 }  // namespace clshade

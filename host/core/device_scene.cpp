@@ -1,0 +1,268 @@
+#include "device_scene.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <numbers>
+#include <string>
+
+#include "clshade/kernel_config.hpp"
+#include "layout.hpp"
+
+namespace clshade::detail {
+
+using namespace layout;
+
+namespace {
+
+// The first capacity of the scene's arrays, in elements: a scene may gain this many lights of a
+// type, or materials, before a buffer is made again (then capacities double).
+constexpr std::size_t kMinLights = 16, kMinMaterials = 8;
+
+// An exponent in (0, 2 FLT_MIN) would become 0 or a subnormal that the device flushes to 0 (or
+// whose half, Blinn-Phong's s / 2, is one), and the kernel would then take 0^0 = 1 where SPEC
+// gives 0^s = 0. 2 FLT_MIN changes x^s by less than float's rounding for any x the kernel can
+// hold (|ln x| < 104, so |s ln x| < 3e-36).
+float exponent_to_float(double s) {
+  return s > 0 && s < 2 * double(FLT_MIN) ? 2 * FLT_MIN : to_float_clamped(s);
+}
+
+// A new record of `stride` zeros at the end of `out`: its fields are written by name.
+float* new_record(std::vector<float>& out, int stride) {
+  out.resize(out.size() + size_t(stride), 0.0f);
+  return out.data() + (out.size() - size_t(stride));
+}
+
+// The fields a point light and a spot share (LP_ in layout.h). The position relative to
+// `origin`, in double before the split.
+void write_position_and_attenuation(float* r, const Light& l, const Vec3& origin) {
+  for (int k = 0; k < 3; ++k) {
+    split(l.position[size_t(k)] - origin[size_t(k)], r[LP_POS_HI + k], r[LP_POS_LO + k]);
+    r[LP_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
+    r[LP_ATT + k] = to_float_clamped(l.attenuation[size_t(k)]);
+  }
+  // Constant attenuation (c2 = c3 = 0) is one number per light, computed here in double.
+  const bool constant = l.attenuation[1] == 0 && l.attenuation[2] == 0;
+  const double c1 = l.attenuation[0];
+  r[LP_F_CONST] = float(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0));
+  r[LP_IS_CONST] = constant ? 1.0f : 0.0f;
+  // The range window's 1 / r and 1 / r^2 (0 without a range: the window is then exactly 1).
+  // Clamped to float's largest: a range below 3e-39 then still reaches d = 0 and nothing beyond.
+  const double inv_r = std::isfinite(l.range) ? 1.0 / l.range : 0.0;
+  r[LP_INV_RANGE] = to_float_clamped(inv_r);
+  r[LP_INV_RANGE2] = to_float_clamped(inv_r * inv_r);
+}
+
+Vec3 unit(const Vec3& v) {
+  const double m = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])});
+  const Vec3 s{v[0] / m, v[1] / m, v[2] / m};
+  const double l = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  return {s[0] / l, s[1] / l, s[2] / l};
+}
+
+cl_int4 texture_info_of(const Texture& t, int offset) {
+  const int flags = (t.filter == Filter::Linear ? TEX_LINEAR : 0) |
+                    ((t.wrap == Wrap::Clamp ? TEX_CLAMP : t.wrap == Wrap::Mirror ? TEX_MIRROR : TEX_REPEAT) << TEX_WRAP_SHIFT) |
+                    (t.flip_y ? TEX_FLIP_Y : 0);
+  return cl_int4{{t.width, t.height, offset, flags}};
+}
+
+bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
+
+}  // namespace
+
+// Not inlined: GCC 12.2 at -O3 vectorised three inlined calls (the x, y, z of a position) and
+// computed lo as x - x = 0 for y and z, dropping their low parts (docs/DECISIONS.md).
+[[gnu::noinline]] void split(double x, float& hi, float& lo) {
+  hi = float(x);
+  lo = float(x - double(hi));
+}
+
+float to_float_clamped(double x) { return float(std::clamp(x, -double(FLT_MAX), double(FLT_MAX))); }
+
+void DeviceScene::wait_all() noexcept {
+  for (DeviceArray* a : {&point_lights_, &directional_lights_, &spot_lights_, &materials_, &texture_info_, &texels_})
+    if (a->written() != nullptr) a->written.wait();
+}
+
+void DeviceScene::check_lights(const std::vector<Light>& lights) const {
+  size_t point = 0, directional = 0, spot = 0;
+  for (const Light& l : lights)
+    ++(l.type == LightType::Directional                   ? directional
+       : l.type == LightType::Point || l.cutoff_deg == 180 ? point
+                                                          : spot);
+  const size_t max_alloc = context_.limits().max_alloc_bytes;
+  auto fits = [&](size_t count, size_t stride, const char* what) {
+    const size_t each = stride * sizeof(float);
+    if (count * each > max_alloc)
+      throw Error(std::to_string(count) + " " + what + " need " + std::to_string(count * each) +
+                  " bytes, more than the device's largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " +
+                  std::to_string(max_alloc) + " bytes: at most " + std::to_string(max_alloc / each) + " per launch");
+  };
+  fits(point, POINT_STRIDE, "point lights");
+  fits(directional, DIRECTIONAL_STRIDE, "directional lights");
+  fits(spot, SPOT_STRIDE, "spot lights");
+  // The culling planes hold both, padded each: 4 floats a point light, 9 a spot.
+  const size_t pad = CULL_PAD;
+  const size_t planes =
+      ((point + pad - 1) / pad * pad * CULL_POINT_PLANES + (spot + pad - 1) / pad * pad * CULL_SPOT_PLANES) * sizeof(float);
+  if (planes > max_alloc)
+    throw Error(std::to_string(point) + " point lights and " + std::to_string(spot) + " spots need " +
+                std::to_string(planes) + " bytes of culling planes, more than the device's largest allocation "
+                "(CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " + std::to_string(max_alloc) + " bytes");
+}
+
+void DeviceScene::set_frame_constants(const Scene& scene) {
+  scene_.eye = scene.eye;
+  scene_.ambient = scene.ambient;
+  scene_.background = scene.background;
+  scene_.source = scene.source;
+  scene_.camera = scene.camera;
+  for (int k = 0; k < 3; ++k) {
+    split(scene.eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
+    ambient_[k] = to_float_clamped(scene.ambient[size_t(k)]);
+    background_[k] = to_float_clamped(scene.background[size_t(k)]);
+  }
+}
+
+void DeviceScene::set_eye(const Vec3& eye) {
+  scene_.eye = eye;
+  for (int k = 0; k < 3; ++k) split(eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
+}
+
+void DeviceScene::write(DeviceArray& array, const void* data, std::size_t bytes, std::size_t min_bytes,
+                        const char* what) {
+  buffers_created_ += write_array(context_, array, data, bytes, min_bytes, what);
+}
+
+void DeviceScene::upload_lights(const std::vector<Light>& given, const Vec3& origin) {
+  const std::vector<Light> lights = given;  // `given` may be scene_.lights itself
+  settle(point_lights_, "clEnqueueWriteBuffer(point lights)");
+  settle(directional_lights_, "clEnqueueWriteBuffer(directional lights)");
+  settle(spot_lights_, "clEnqueueWriteBuffer(spot lights)");
+  // Sorted by type so the kernel's loops have no branch on it.
+  std::vector<float>& points = point_staging_, &directionals = directional_staging_, &spots = spot_staging_;
+  points.clear();
+  directionals.clear();
+  spots.clear();
+  for (const Light& l : lights) {
+    if (l.type == LightType::Directional) {
+      float* r = new_record(directionals, DIRECTIONAL_STRIDE);
+      const Vec3 L = unit(l.direction);  // L = -D / |D|
+      for (int k = 0; k < 3; ++k) {
+        r[LD_L + k] = float(-L[size_t(k)]);
+        r[LD_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
+      }
+    } else if (l.type == LightType::Point || l.cutoff_deg == 180) {
+      // SPEC: a spot with cutoff 180 has factor 1 whatever its exponent: a point light.
+      write_position_and_attenuation(new_record(points, POINT_STRIDE), l, origin);
+    } else {
+      float* r = new_record(spots, SPOT_STRIDE);
+      write_position_and_attenuation(r, l, origin);
+      const Vec3 D = unit(l.direction);
+      for (int k = 0; k < 3; ++k) r[LS_DIR + k] = float(D[size_t(k)]);
+      // 1 - cos(cutoff) as 2 sin^2(cutoff / 2): no cancellation for narrow cones.
+      const double half = l.cutoff_deg * std::numbers::pi / 360.0;
+      r[LS_T_CUT] = float(2.0 * std::sin(half) * std::sin(half));
+      r[LS_EXPONENT] = exponent_to_float(l.exponent);
+    }
+  }
+  n_point_ = int(points.size() / POINT_STRIDE);
+  n_directional_ = int(directionals.size() / DIRECTIONAL_STRIDE);
+  n_spot_ = int(spots.size() / SPOT_STRIDE);
+  write(point_lights_, points.data(), points.size() * sizeof(float), kMinLights * POINT_STRIDE * sizeof(float),
+        "clCreateBuffer(point lights)");
+  write(directional_lights_, directionals.data(), directionals.size() * sizeof(float),
+        kMinLights * DIRECTIONAL_STRIDE * sizeof(float), "clCreateBuffer(directional lights)");
+  write(spot_lights_, spots.data(), spots.size() * sizeof(float), kMinLights * SPOT_STRIDE * sizeof(float),
+        "clCreateBuffer(spot lights)");
+  scene_.lights = lights;
+}
+
+void DeviceScene::upload_materials(const std::vector<Material>& given, const std::vector<int>& case_of) {
+  const std::vector<Material> list = given;  // `given` may be scene_.materials itself
+  settle(materials_, "clEnqueueWriteBuffer(materials)");
+  std::vector<float>& materials = material_staging_;
+  materials.clear();
+  for (size_t k = 0; k < list.size(); ++k) {
+    const Material& m = list[k];
+    float* r = new_record(materials, MAT_STRIDE);
+    for (int c = 0; c < 3; ++c) {
+      r[M_KA + c] = to_float_clamped(m.ka[size_t(c)]);
+      r[M_KD + c] = to_float_clamped(m.kd[size_t(c)]);
+      r[M_KS + c] = to_float_clamped(m.ks[size_t(c)]);
+      r[M_F0 + c] = float(m.f0[size_t(c)]);
+    }
+    r[M_S] = exponent_to_float(m.shininess);
+    r[M_MODEL] = float(kernel_model_id(m));
+    r[M_TEX0] = float(m.texture0);
+    r[M_TEX1] = float(m.texture1);
+    // The weight of the second slot: mix with two textures, 1 with texture1 alone, else 0.
+    r[M_MIX] = float((m.texture0 >= 0 && m.texture1 >= 0) ? m.mix : (m.texture1 >= 0 ? 1.0 : 0.0));
+    r[M_LIT] = m.lit ? 1.0f : 0.0f;
+    const double m2 = m.roughness * m.roughness;
+    r[M_INV_M2] = to_float_clamped(1.0 / m2);
+    r[M_CT_NORM] = to_float_clamped(1.0 / (std::numbers::pi * m2));
+    // The loop compiled for this material's constant shininess (0: the run-time one).
+    r[M_CASE] = float(k < case_of.size() ? case_of[k] : 0);
+  }
+  write(materials_, materials.data(), materials.size() * sizeof(float), kMinMaterials * MAT_STRIDE * sizeof(float),
+        "clCreateBuffer(materials)");
+  scene_.materials = list;
+}
+
+// All textures in one buffer of float4 texels; tex_info[k] = (width, height, offset, flags).
+void DeviceScene::upload_textures(const std::vector<Texture>& textures, bool force) {
+  scene_.textures.resize(textures.size());
+  for (size_t k = 0; k < textures.size(); ++k) {
+    Texture& mine = scene_.textures[k];
+    const Texture& t = textures[k];
+    mine.path = t.path;
+    mine.filter = t.filter;
+    mine.wrap = t.wrap;
+    mine.flip_y = t.flip_y;
+    mine.color_space = t.color_space;
+    mine.width = t.width;
+    mine.height = t.height;  // texels not kept: texel_staging_ holds them as uploaded
+  }
+  if (!force) {
+    bool same = textures.size() == info_staging_.size();
+    size_t offset = 0;
+    for (size_t k = 0; same && k < textures.size(); ++k) {
+      const cl_int4 want = texture_info_of(textures[k], int(offset)), have = info_staging_[k];
+      same = std::equal(std::begin(want.s), std::end(want.s), std::begin(have.s));
+      offset += size_t(textures[k].width) * size_t(textures[k].height);
+    }
+    same = same && offset == texel_staging_.size();
+    offset = 0;
+    for (size_t k = 0; same && k < textures.size(); ++k) {
+      const std::vector<double>& v = textures[k].texels;
+      for (size_t i = 0; same && i < v.size(); i += 4, ++offset)
+        for (int c = 0; c < 4; ++c) same = same && same_bits(float(v[i + size_t(c)]), texel_staging_[offset].s[c]);
+    }
+    if (same) return;
+  }
+  settle(texture_info_, "clEnqueueWriteBuffer(texture info)");
+  settle(texels_, "clEnqueueWriteBuffer(texels)");
+  info_staging_.clear();
+  texel_staging_.clear();
+  max_texel_ = 0;
+  for (const Texture& t : textures) {
+    for (size_t i = 0; i < t.texels.size(); i += 4)
+      for (size_t c = 0; c < 3; ++c) max_texel_ = std::max(max_texel_, std::fabs(to_float_clamped(t.texels[i + c])));
+    info_staging_.push_back(texture_info_of(t, int(texel_staging_.size())));
+    for (size_t i = 0; i < t.texels.size(); i += 4)
+      texel_staging_.push_back(cl_float4{{float(t.texels[i]), float(t.texels[i + 1]), float(t.texels[i + 2]),
+                                          float(t.texels[i + 3])}});
+  }
+  write(texture_info_, info_staging_.data(), info_staging_.size() * sizeof(cl_int4), sizeof(cl_int4),
+        "clCreateBuffer(texture info)");
+  write(texels_, texel_staging_.data(), texel_staging_.size() * sizeof(cl_float4), sizeof(cl_float4),
+        "clCreateBuffer(texels)");
+  ++texture_uploads_;
+}
+
+}  // namespace clshade::detail

@@ -1,0 +1,142 @@
+#include "host_frame.hpp"
+
+#include <cstdlib>
+#include <string>
+
+#include "device_array.hpp"
+
+namespace clshade::detail {
+
+HostFrame::HostFrame(Context& context) : context_(context) {
+  const char* host_buffers = std::getenv("CLSHADE_HOST_BUFFERS");
+  in_place_ = context.is_cpu() && !(host_buffers && std::string(host_buffers) == "copy");
+}
+
+std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g, const GBufferLayout& layout) {
+  std::array<const std::vector<float>*, 10> planes = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  if (layout.octahedral_normals) planes[5] = &g.nx;
+  if (layout.position != GBufferLayout::Position::Planes) planes[0] = planes[1] = planes[2] = &g.depth;
+  return planes;
+}
+
+void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelConfig& config, bool inverse_vp_set) const {
+  const size_t n = g.pixels();
+  if (config.layout.interleaved_half)
+    throw InputError("", "gbuffer",
+                     "this renderer's layout is interleaved half RGBA targets, which only a DeviceGBuffer holds");
+  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
+  if (config.layout.position != GBufferLayout::Position::Planes && g.depth.size() != n)
+    throw InputError("", "depth",
+                     "the renderer rebuilds P from depth: the G-buffer's depth plane must hold width * height values");
+  if (config.layout.position == GBufferLayout::Position::DepthNDC && !inverse_vp_set)
+    throw InputError("", "inverse_view_projection", "not set: call set_inverse_view_projection() before the first frame");
+  for (auto* p : planes)
+    if (p->size() != n) throw InputError("", "gbuffer", "a plane does not hold width * height values");
+  if (g.material.size() != n) throw InputError("", "gbuffer", "the material plane does not hold width * height values");
+  if (n == 0) throw InputError("", "gbuffer", "an empty G-buffer (width and height must be at least 1)");
+  const bool half = config.precision == Precision::HalfGBuffer;
+  const size_t limit = context_.limits().max_host_bytes;
+  const size_t gbuffer_bytes = n * (10 * sizeof(float) + sizeof(int32_t) + g.depth.size() / n * sizeof(float));
+  const size_t image_bytes = n * bytes_per_pixel(format), half_bytes = half ? n * 10 * sizeof(std::uint16_t) : 0;
+  const size_t need = gbuffer_bytes + image_bytes + half_bytes;
+  if (limit > 0 && need > limit)
+    throw InputError("", "gbuffer",
+                     "a " + std::to_string(g.width) + " x " + std::to_string(g.height) + " frame needs " +
+                         std::to_string(need) + " bytes of host memory (G-buffer " + std::to_string(gbuffer_bytes) +
+                         ", image " + std::to_string(image_bytes) +
+                         (half ? ", half planes " + std::to_string(half_bytes) : std::string()) +
+                         "), more than the host's " + std::to_string(limit));
+}
+
+void HostFrame::stage(const GBuffer& g, const KernelConfig& config) {
+  if (config.precision != Precision::HalfGBuffer) return;
+  // Kept from frame to frame (used in place on a CPU device like the caller's planes).
+  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
+  const size_t n = g.pixels();
+  for (int k = 0; k < 10; ++k) {
+    std::vector<std::uint16_t>& h = half_planes_[size_t(k)];
+    h.resize(n);
+    const std::vector<float>& f = *planes[size_t(k)];
+    for (size_t i = 0; i < n; ++i) h[i] = float_to_half(f[i]);
+  }
+}
+
+// Plane k of slice `slice` as a device buffer. In place: a CL_MEM_USE_HOST_PTR buffer over the
+// caller's memory (the slice's rows of it), made again when its address or size changes.
+// Otherwise a device buffer, made again when a larger one is needed.
+const cl::Buffer& HostFrame::plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access) {
+  if (planes_.size() <= slice) planes_.resize(slice + 1);
+  Plane& p = planes_[slice][size_t(k)];
+  const bool keep = in_place_ ? p.ptr == ptr && p.bytes == bytes : p.bytes >= bytes;
+  if (keep && p.buffer() != nullptr) return p.buffer;
+  cl_int err = CL_SUCCESS;
+  cl::Buffer b = in_place_ ? cl::Buffer(context_.context(), access | CL_MEM_USE_HOST_PTR, bytes,
+                                        const_cast<void*>(ptr), &err)
+                           : cl::Buffer(context_.context(), access, bytes, nullptr, &err);
+  check(err, k == kImage ? "clCreateBuffer(image)" : "clCreateBuffer(G-buffer plane)");
+  ++buffers_created_;
+  p.buffer = b;
+  p.ptr = ptr;
+  p.bytes = bytes;
+  return p.buffer;
+}
+
+HostFrame::Buffers HostFrame::slice(const GBuffer& g, const KernelConfig& config, std::size_t s, int rows, void* image,
+                                    std::size_t bpp) {
+  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
+  const bool half = config.precision == Precision::HalfGBuffer;
+  const size_t w = size_t(g.width);
+  const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
+  const size_t first = row0 * w, m = h * w;
+  const size_t slot = in_place_ ? s : 0;
+  Buffers b;
+  const cl::CommandQueue& q = context_.queue();
+  for (int k = 0; k < 11; ++k) {
+    const size_t value = k == 10 ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float);
+    const char* base = k == 10 ? reinterpret_cast<const char*>(g.material.data())
+                       : half  ? reinterpret_cast<const char*>(half_planes_[size_t(k)].data())
+                               : reinterpret_cast<const char*>(planes[size_t(k)]->data());
+    const void* data = base + first * value;
+    const size_t bytes = m * value;
+    b.in[k] = plane(slot, k, data, bytes, CL_MEM_READ_ONLY);
+    // The caller's memory may hold a new frame. In place this write's source is the buffer's
+    // own host memory: OpenCL's way to say the host changed it (a no-op on PoCL's CPU device,
+    // which uses that memory itself). Otherwise it is the copy of the slice to the device.
+    check(q.enqueueWriteBuffer(b.in[k], CL_FALSE, 0, bytes, data), "clEnqueueWriteBuffer(G-buffer plane)");
+  }
+  b.out = plane(slot, kImage, static_cast<char*>(image) + first * bpp, m * bpp, CL_MEM_WRITE_ONLY);
+  return b;
+}
+
+void HostFrame::read_back(const GBuffer& g, std::size_t s, int rows, void* image, std::size_t bpp) {
+  if (in_place_) return;
+  // The slice's rows back before the next slice's kernel writes the buffer (the queue is in
+  // order).
+  const size_t w = size_t(g.width);
+  const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
+  check(context_.queue().enqueueReadBuffer(planes_[0][kImage].buffer, CL_FALSE, 0, h * w * bpp,
+                                           static_cast<char*>(image) + row0 * w * bpp, nullptr, &image_read_),
+        "clEnqueueReadBuffer(image)");
+}
+
+void HostFrame::finish(std::size_t slices) {
+  if (!in_place_) {
+    const cl::Event e = std::move(image_read_);
+    image_read_ = cl::Event();
+    wait_for(e, "clEnqueueReadBuffer(image)");
+    return;
+  }
+  // Mapping a CL_MEM_USE_HOST_PTR buffer makes the host memory current: no copy on PoCL.
+  const cl::CommandQueue& q = context_.queue();
+  for (size_t s = 0; s < slices; ++s) {
+    const Plane& p = planes_[s][kImage];
+    cl_int err = CL_SUCCESS;
+    cl::Event unmapped;
+    void* mapped = q.enqueueMapBuffer(p.buffer, CL_TRUE, CL_MAP_READ, 0, p.bytes, nullptr, nullptr, &err);
+    check(err, "clEnqueueMapBuffer(image)");
+    check(q.enqueueUnmapMemObject(p.buffer, mapped, nullptr, &unmapped), "clEnqueueUnmapMemObject(image)");
+    wait_for(unmapped, "clEnqueueUnmapMemObject(image)");
+  }
+}
+
+}  // namespace clshade::detail

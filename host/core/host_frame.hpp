@@ -1,0 +1,68 @@
+#pragma once
+// A frame in host memory as the device sees it: the G-buffer's planes and the image, used in
+// place by a CPU device (CL_MEM_USE_HOST_PTR buffers over the caller's memory, kept while the
+// address and size stay) or copied to and from device buffers elsewhere; the half-gbuffer
+// mode's half planes; the checks a host frame passes before anything is allocated.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "clshade/context.hpp"
+#include "clshade/gbuffer.hpp"
+#include "clshade/image.hpp"
+#include "clshade/kernel_config.hpp"
+
+namespace clshade::detail {
+
+class HostFrame {
+ public:
+  // In place where the device is a CPU, unless CLSHADE_HOST_BUFFERS=copy is in the environment.
+  explicit HostFrame(Context& context);
+  HostFrame(HostFrame&&) = delete;
+
+  // The frame's checks: its planes as the layout reads them, and the host memory it needs (the
+  // caller's planes, its image, the half planes). Throws InputError naming the plane or bytes.
+  void check_frame(const GBuffer& g, PixelFormat format, const KernelConfig& config, bool inverse_vp_set) const;
+  // The half-gbuffer mode's planes, rounded from the float planes once per frame.
+  void stage(const GBuffer& g, const KernelConfig& config);
+  // Slice `s` of a frame shaded in slices of `rows` rows: its 11 input buffers (written, or in
+  // place marked current) and its image's buffer over `image` (width * height pixels of `bpp`
+  // bytes). The copied path uses one set of buffers for every slice.
+  struct Buffers {
+    cl::Buffer in[11];
+    cl::Buffer out;
+  };
+  Buffers slice(const GBuffer& g, const KernelConfig& config, std::size_t s, int rows, void* image, std::size_t bpp);
+  // After slice `s`'s kernel: its rows read back, where copied.
+  void read_back(const GBuffer& g, std::size_t s, int rows, void* image, std::size_t bpp);
+  // After the frame's kernels: the image current in host memory (waits for it).
+  void finish(std::size_t slices);
+
+  bool in_place() const { return in_place_; }
+  std::size_t buffers_created() const { return buffers_created_; }
+
+ private:
+  // A host G-buffer plane or image as the device sees it.
+  struct Plane {
+    const void* ptr = nullptr;
+    std::size_t bytes = 0;
+    cl::Buffer buffer;
+  };
+  static constexpr int kImage = 11;  // the image's index among a slice's planes (10: material)
+  const cl::Buffer& plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
+
+  Context& context_;
+  bool in_place_ = true;
+  std::vector<std::array<Plane, 12>> planes_;  // per slice (one on the copied path)
+  std::array<std::vector<std::uint16_t>, 10> half_planes_;
+  cl::Event image_read_;  // the copied path's last read of the image
+  std::size_t buffers_created_ = 0;
+};
+
+// The ten float planes the kernel reads from a host G-buffer, in its argument order, as the
+// layout gives them: where a plane is not read (nz with octahedral normals, py and pz with
+// position from depth) another plane of the same size stands in, and px is the depth plane.
+std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g, const GBufferLayout& layout);
+
+}  // namespace clshade::detail

@@ -1,0 +1,254 @@
+#include "light_culler.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "device_scene.hpp"
+#include "layout.hpp"
+
+namespace clshade::detail {
+
+using namespace layout;
+
+namespace {
+
+// The longest tile list. The lists' buffer holds kMaxTileLights per tile for each of point
+// lights and spots whatever the light count, so that a frame with more lights allocates nothing;
+// a tile reached by more takes every light of that type.
+constexpr std::size_t kMaxTileLights = 512;
+// The planes' first capacity, in lights of each type.
+constexpr std::size_t kMinLights = 16;
+
+std::size_t padded(std::size_t n) { return (n + CULL_PAD - 1) / CULL_PAD * CULL_PAD; }
+
+}  // namespace
+
+LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& program) {
+  Kernels k;
+  cl_int err = CL_SUCCESS;
+  k.bounds = cl::Kernel(program, "tile_bounds", &err);
+  check(err, "clCreateKernel(tile_bounds)");
+  k.lists = cl::Kernel(program, "tile_lights", &err);
+  check(err, "clCreateKernel(tile_lights)");
+  const DeviceLimits& lim = context.limits();
+  size_t group = 64;
+  for (const auto& [kernel, name] : {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}}) {
+    size_t m = 0;
+    check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &m),
+          "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
+    group = std::max<size_t>(1, std::min(group, m));
+    cl_ulong local = 0;
+    check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_LOCAL_MEM_SIZE, &local),
+          "clGetKernelWorkGroupInfo(CL_KERNEL_LOCAL_MEM_SIZE)");
+    if (local > lim.local_mem_bytes)
+      throw Error(std::string("kernel ") + name + " needs " + std::to_string(local) +
+                  " bytes of local memory, more than the device's CL_DEVICE_LOCAL_MEM_SIZE of " +
+                  std::to_string(lim.local_mem_bytes));
+  }
+  k.group = std::max<size_t>(1, std::min(group, lim.max_work_group_size));
+  return k;
+}
+
+void LightCuller::reach_stats(SceneStats& s) const {
+  s.lights_with_reach = reach_.lights_with_reach;
+  s.reach_min = reach_.reach_min;
+  s.reach_max = reach_.reach_max;
+}
+
+// The culling planes of kernels/cull.cl: per point light x, y, z (hi + lo in float: the
+// culling slack covers its rounding) and 1/reach; per spot the same and its axis D, cos w and
+// sin w. Each plane is padded to a multiple of CULL_PAD with lights that reach nothing
+// (1/reach = FLT_MAX at infinity). Lights are taken in the scene's record order.
+void LightCuller::upload_planes(const DeviceScene& scene) {
+  settle(planes_, "clEnqueueWriteBuffer(culling planes)");
+  // The cutoff's largest response of a lit material: R_c = kd_c T + ks_c (Renderer's
+  // set_light_cutoff); infinite with a lit Cook-Torrance material.
+  Vec3 response{0, 0, 0};
+  for (const Material& m : scene.scene().materials) {
+    if (!m.lit) continue;
+    const double T = m.texture0 >= 0 || m.texture1 >= 0 ? double(scene.max_texel()) : 1.0;
+    for (size_t c = 0; c < 3; ++c) {
+      const double spec = m.specular == SpecularModel::CookTorrance ? INFINITY
+                          : m.specular == SpecularModel::None      ? 0.0
+                                                                   : m.ks[c];
+      response[c] = std::max(response[c], m.kd[c] * T + spec);
+    }
+  }
+  // The reach beyond which f_att(d) M < eps, M = max_c Ip_c R_c: c1 + c2 d + c3 d^2 >= K = M / eps
+  // (times 1 + 1e-5, for the kernel's float rounding of f_att), solved without cancellation.
+  // 0: the light stays below eps everywhere; infinite: no finite reach.
+  auto budget_reach = [&](const Light& l) {
+    if (!(cutoff_ > 0)) return double(INFINITY);
+    double M = 0;
+    for (size_t c = 0; c < 3; ++c) M = std::max(M, l.intensity[c] * response[c]);
+    if (!std::isfinite(M)) return double(INFINITY);
+    const double K = M / cutoff_ * (1 + 1e-5);
+    const double c1 = l.attenuation[0], c2 = l.attenuation[1], c3 = l.attenuation[2];
+    if (K <= 1 || c1 >= K) return 0.0;  // f_att <= 1: under eps at any distance
+    if (c2 == 0 && c3 == 0) return double(INFINITY);
+    return 2 * (K - c1) / (c2 + std::sqrt(c2 * c2 + 4 * c3 * (K - c1)));
+  };
+  reach_.lights_with_reach = 0;
+  reach_.reach_min = INFINITY;
+  reach_.reach_max = 0;
+  std::vector<double> point_reach, spot_reach;
+  for (const Light& l : scene.scene().lights) {
+    if (l.type == LightType::Directional) continue;
+    const double reach = std::isfinite(l.range) ? l.range : budget_reach(l);
+    if (std::isfinite(reach)) {
+      ++reach_.lights_with_reach;
+      reach_.reach_min = std::min(reach_.reach_min, reach);
+      reach_.reach_max = std::max(reach_.reach_max, reach);
+    }
+    (l.type == LightType::Point || l.cutoff_deg == 180 ? point_reach : spot_reach).push_back(reach);
+  }
+  if (reach_.lights_with_reach == 0) reach_.reach_min = 0;
+  // 1/reach as the kernel tests it: a range's own float 1/r (the window's, from the record); a
+  // budget's rounded (its 1e-5 margin covers that); FLT_MAX for a reach of 0 or below float's
+  // range; 0 for none.
+  auto inverse = [](double reach, const float* record) {
+    if (!std::isfinite(reach)) return 0.0f;
+    if (record[LP_INV_RANGE] != 0.0f) return record[LP_INV_RANGE];
+    return reach > 0 ? to_float_clamped(1.0 / reach) : FLT_MAX;
+  };
+  const size_t n_point = size_t(scene.n_point()), n_spot = size_t(scene.n_spot());
+  const size_t pp = padded(n_point), ps = padded(n_spot);
+  const std::vector<float>& points = scene.point_records();
+  const std::vector<float>& spots = scene.spot_records();
+  staging_.assign(CULL_POINT_PLANES * pp + CULL_SPOT_PLANES * ps, 0.0f);
+  for (size_t k = 0; k < pp; ++k) {
+    const bool real = k < n_point;
+    const float* l = real ? points.data() + k * POINT_STRIDE : nullptr;
+    for (size_t c = 0; c < 3; ++c) staging_[c * pp + k] = real ? l[LP_POS_HI + c] + l[LP_POS_LO + c] : FLT_MAX;
+    staging_[3 * pp + k] = real ? inverse(point_reach[k], l) : FLT_MAX;
+  }
+  float* sp = staging_.data() + CULL_POINT_PLANES * pp;
+  for (size_t k = 0; k < ps; ++k) {
+    const bool real = k < n_spot;
+    const float* l = real ? spots.data() + k * SPOT_STRIDE : nullptr;
+    for (size_t c = 0; c < 3; ++c) sp[c * ps + k] = real ? l[LP_POS_HI + c] + l[LP_POS_LO + c] : FLT_MAX;
+    sp[3 * ps + k] = real ? inverse(spot_reach[k], l) : FLT_MAX;
+    for (size_t c = 0; c < 3; ++c) sp[(4 + c) * ps + k] = real ? l[LS_DIR + c] : 0.0f;
+    // The cone widened by the kernel's rounding of t = |L + D|^2 / 2 (shade.cl: L's and D's
+    // components within a few ulp, so t within 2e-7 of 1 - cos): a spot whose cone the test
+    // leaves out has t > t_cut at every pixel. w = 2 asin(sqrt(t' / 2)); 180 degrees from t' >= 2.
+    const double t = real ? double(l[LS_T_CUT]) * (1 + 1e-5) + 2e-6 : 0.0;
+    const double w = t >= 2 ? std::numbers::pi : 2 * std::asin(std::sqrt(t / 2));
+    sp[7 * ps + k] = real ? float(std::cos(w)) : 1.0f;
+    sp[8 * ps + k] = real ? float(std::sin(w)) : 0.0f;
+  }
+  buffers_created_ += write_array(context_, planes_, staging_.data(), staging_.size() * sizeof(float),
+                                  kMinLights * (CULL_POINT_PLANES + CULL_SPOT_PLANES) * sizeof(float),
+                                  "clCreateBuffer(culling planes)");
+}
+
+LightCuller::Capacity LightCuller::capacity(int n_point, int n_spot) {
+  return {std::min<size_t>(size_t(n_point), kMaxTileLights), std::min<size_t>(size_t(n_spot), kMaxTileLights)};
+}
+
+std::size_t LightCuller::band_bytes(std::size_t width, int n_point, int n_spot) {
+  const size_t band_tiles = (width - 1) / CULL_TILE + 1;
+  const size_t per_tile = std::max(size_t((n_point > 0) + (n_spot > 0)) * kMaxTileLights * sizeof(cl_int),
+                                   CULL_BOX_FLOATS * sizeof(cl_float));
+  return band_tiles * per_tile;
+}
+
+LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
+                                         const std::vector<cl::Event>* wait) {
+  const cl::CommandQueue& q = context_.queue();
+  const size_t tiles = size_t((s.width - 1) / CULL_TILE + 1) * size_t((s.rows - 1) / CULL_TILE + 1);
+  const Capacity cap = capacity(n_point, n_spot);
+  const size_t list_ints = tiles * ((n_point > 0 ? kMaxTileLights : 0) + (n_spot > 0 ? kMaxTileLights : 0));
+  cl_int err = CL_SUCCESS;
+  // Grown geometrically, but never past the device's largest allocation (the renderer's
+  // slices keep a slice's lists within it).
+  const size_t max_alloc = context_.limits().max_alloc_bytes;
+  if (tile_box_tiles_ < tiles) {
+    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, max_alloc / (CULL_BOX_FLOATS * sizeof(cl_float))));
+    tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * CULL_BOX_FLOATS * sizeof(cl_float), nullptr, &err);
+    check(err, "clCreateBuffer(tile boxes)");
+    tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 2 * sizeof(cl_int), nullptr, &err);
+    check(err, "clCreateBuffer(tile counts)");
+    tile_box_tiles_ = grown;
+    buffers_created_ += 2;
+  }
+  if (tile_list_ints_ < list_ints) {
+    const size_t grown = std::max(list_ints, std::min(2 * tile_list_ints_, max_alloc / sizeof(cl_int)));
+    tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
+    check(err, "clCreateBuffer(tile lists)");
+    tile_list_ints_ = grown;
+    ++buffers_created_;
+  }
+  const FramePlacement& f = *s.placement;
+  ArgBinder<BoundsArg, BA_COUNT> b(kernels_.bounds, "clSetKernelArg(tile_bounds)");
+  b(BA_width, cl_int(s.width));
+  b(BA_height, cl_int(s.rows));
+  const BoundsArg plane_args[6] = {BA_px, BA_py, BA_pz, BA_nx, BA_ny, BA_nz};
+  for (int k = 0; k < 6; ++k) b(plane_args[k], s.planes[k]);
+  b(BA_bounds, tile_box_);
+  b(BA_eye_hi, f.eye_hi);
+  b(BA_eye_lo, f.eye_lo);
+  b(BA_recon_hi, f.recon_hi);
+  b(BA_recon_lo, f.recon_lo);
+  b(BA_row0, cl_int(s.row0));
+  b(BA_frame_height, cl_int(s.frame_height));
+  b.check_all();
+  // Groups of kernels_.group tiles, set (as for the shading kernel) rather than left to a
+  // runtime that may put thousands of work-items' private arrays on one thread's stack; the
+  // global size is padded and the extra items return.
+  const size_t group = kernels_.group;
+  const size_t global = (tiles + group - 1) / group * group;
+  Launch launch;
+  launch.tiles = tiles;
+  check(q.enqueueNDRangeKernel(kernels_.bounds, cl::NullRange, cl::NDRange(global), cl::NDRange(group), wait,
+                               &launch.bounds),
+        "clEnqueueNDRangeKernel(tile_bounds)");
+  ArgBinder<ListsArg, LA_COUNT> l(kernels_.lists, "clSetKernelArg(tile_lights)");
+  l(LA_n_tiles, cl_int(tiles));
+  l(LA_bounds, tile_box_);
+  l(LA_planes, planes_.buffer);
+  l(LA_n_point, cl_int(n_point));
+  l(LA_n_spot, cl_int(n_spot));
+  l(LA_cap_point, cl_int(cap.point));
+  l(LA_cap_spot, cl_int(cap.spot));
+  l(LA_counts, tile_counts_);
+  l(LA_lists, tile_lists_);
+  l(LA_counters, counters);
+  l.check_all();
+  check(q.enqueueNDRangeKernel(kernels_.lists, cl::NullRange, cl::NDRange(global), cl::NDRange(group), nullptr,
+                               &launch.lists),
+        "clEnqueueNDRangeKernel(tile_lights)");
+  return launch;
+}
+
+void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot, const cl::Event& first,
+                       const cl::Event& last, CullStats& out) {
+  size_t listed = 0, overflow_point = 0, overflow_spot = 0, fewest = 0, most = 0;
+  out.surface_tiles = 0;
+  for (int k = 0; k < COUNTER_LINES; ++k) {
+    const cl_int* line = lines.data() + std::ptrdiff_t(k) * COUNTER_STRIDE;
+    listed += size_t(line[C_LISTED]);
+    out.surface_tiles += size_t(line[C_SURFACE_TILES]);
+    overflow_point += size_t(line[C_POINT_FULL]);
+    overflow_spot += size_t(line[C_SPOT_FULL]);
+    fewest = std::max(fewest, size_t(line[C_FEWEST]));
+    most = std::max(most, size_t(line[C_MOST]));
+  }
+  if (out.surface_tiles > 0) {
+    const size_t all = size_t(n_point) + size_t(n_spot);
+    out.tile_lights_min = size_t(C_FEWEST_BIAS) - fewest;
+    out.tile_lights_max = most;
+    out.tile_lights_mean = double(listed + overflow_point * size_t(n_point) + overflow_spot * size_t(n_spot)) /
+                           double(out.surface_tiles);
+    out.culled_share = all > 0 ? 1 - out.tile_lights_mean / double(all) : 0;
+  }
+  cl_ulong b0 = 0, b1 = 0;
+  if (first.getProfilingInfo(CL_PROFILING_COMMAND_START, &b0) == CL_SUCCESS &&
+      last.getProfilingInfo(CL_PROFILING_COMMAND_END, &b1) == CL_SUCCESS)
+    out.ms = double(b1 - b0) * 1e-6;
+}
+
+}  // namespace clshade::detail

@@ -1,0 +1,86 @@
+#pragma once
+// Light culling by reach (kernels/cull.cl): the lights' culling planes, the reach that the
+// --light-cutoff budget gives lights without a range, the tiles' boxes and lists on the device,
+// the two list launches and the statistics they count. The shading kernel reads the lists
+// through counts() and lists(); everything else about culling lives here, so that another
+// culling scheme replaces this class alone.
+#include <cstddef>
+#include <vector>
+
+#include "clshade/context.hpp"
+#include "clshade/frame_stats.hpp"
+#include "device_array.hpp"
+#include "frame_geometry.hpp"
+
+namespace clshade::detail {
+
+class DeviceScene;
+
+class LightCuller {
+ public:
+  // The culling kernels of a program, checked against the device's limits; made before
+  // anything changes (Renderer's use_config) and taken by adopt().
+  struct Kernels {
+    cl::Kernel bounds, lists;
+    std::size_t group = 64;
+  };
+  static Kernels kernels(Context& context, const cl::Program& program);
+
+  explicit LightCuller(Context& context) : context_(context) {}
+  ~LightCuller() { wait_all(); }
+  LightCuller(LightCuller&&) = delete;
+
+  void adopt(Kernels k) { kernels_ = std::move(k); }
+  void set_cutoff(double eps) { cutoff_ = eps; }
+  double cutoff() const { return cutoff_; }
+  // The planes of the scene's point lights and spots, their reaches (ranges, and the cutoff's
+  // budget) and the scene's reach statistics; after the scene's lights, materials and textures.
+  void upload_planes(const DeviceScene& scene);
+  // Whether a frame of this scene is culled, with culling switched on: some point or spot light
+  // has a reach.
+  bool any_reach() const { return reach_.lights_with_reach > 0; }
+  void reach_stats(SceneStats& s) const;
+
+  // The list capacities of a frame with these light counts (0 for a type the frame lacks).
+  struct Capacity {
+    std::size_t point = 0, spot = 0;
+  };
+  static Capacity capacity(int n_point, int n_spot);
+  // The culling buffers of one band of CULL_TILE rows of a `width`-pixel frame: slices keep
+  // theirs within the device's largest allocation.
+  static std::size_t band_bytes(std::size_t width, int n_point, int n_spot);
+
+  // Enqueues the boxes and lists of one slice after `wait` (may be null); the frame's
+  // statistics go to `counters` (layout.h's C_ slots). Returns the two kernels' events.
+  struct Launch {
+    cl::Event bounds, lists;
+    std::size_t tiles = 0;
+  };
+  Launch enqueue(const Slice& slice, int n_point, int n_spot, const cl::Buffer& counters,
+                 const std::vector<cl::Event>* wait);
+  const cl::Buffer& counts() const { return tile_counts_; }
+  const cl::Buffer& lists() const { return tile_lists_; }
+
+  // A collected frame's culling statistics from its counter lines and the events of its first
+  // and last culling kernels.
+  static void fold(const std::vector<cl_int>& lines, int n_point, int n_spot, const cl::Event& first,
+                   const cl::Event& last, CullStats& out);
+
+  std::size_t buffers_created() const { return buffers_created_; }
+  void wait_all() noexcept {
+    if (planes_.written() != nullptr) planes_.written.wait();
+  }
+
+ private:
+  Context& context_;
+  Kernels kernels_;
+  double cutoff_ = 0;
+  SceneStats reach_;  // its reach fields
+  DeviceArray planes_;
+  std::vector<float> staging_;
+  cl::Buffer tile_box_, tile_counts_, tile_lists_;
+  std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
+  std::size_t buffers_created_ = 0;
+};
+
+}  // namespace clshade::detail
