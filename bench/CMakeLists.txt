@@ -17,3 +17,9 @@ if(CLSHADE_OMP_VEC_REPORT)
   list(APPEND CLSHADE_OMP_OPTIONS -fopt-info-vec-optimized)
 endif()
 set_source_files_properties(omp_shade.cpp PROPERTIES COMPILE_OPTIONS "${CLSHADE_OMP_OPTIONS}")
+
+# The image hashes of a fixed set of frames (scripts/hash_images.sh): equal lists on two commits
+# say the change between them alters no image.
+add_executable(hash_images hash_images.cpp)
+target_link_libraries(hash_images PRIVATE clshade::tools)
+target_compile_definitions(hash_images PRIVATE PROJECT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
