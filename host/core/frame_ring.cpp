@@ -38,6 +38,8 @@ FrameRing::Slot& FrameRing::begin(int n_point, int n_spot, std::size_t materials
   slot.result = FrameResult{};
   slot.cull = slot.cull_end = cl::Event();
   slot.kernels.clear();
+  slot.host_images.clear();
+  slot.image_read = cl::Event();
   slot.n_point = n_point;
   slot.n_spot = n_spot;
   slot.materials = materials;
@@ -70,6 +72,17 @@ void FrameRing::wait(Slot& slot) {
   try {
     for (const cl::Event& k : slot.kernels) wait_for(k, "clEnqueueNDRangeKernel(shade)");
     wait_for(slot.read, "clEnqueueReadBuffer(counters)");
+    wait_for(slot.image_read, "clEnqueueReadBuffer(image)");
+    // Mapping a CL_MEM_USE_HOST_PTR buffer makes the host memory current: no copy on PoCL.
+    const cl::CommandQueue& q = context_.queue();
+    for (const auto& [buffer, bytes] : slot.host_images) {
+      cl_int err = CL_SUCCESS;
+      cl::Event unmapped;
+      void* mapped = q.enqueueMapBuffer(buffer, CL_TRUE, CL_MAP_READ, 0, bytes, nullptr, nullptr, &err);
+      check(err, "clEnqueueMapBuffer(image)");
+      check(q.enqueueUnmapMemObject(buffer, mapped, nullptr, &unmapped), "clEnqueueUnmapMemObject(image)");
+      wait_for(unmapped, "clEnqueueUnmapMemObject(image)");
+    }
   } catch (...) {
     slot.pending = false;
     ++collected_;

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstddef>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "clshade/context.hpp"
@@ -28,6 +29,10 @@ class FrameRing {
     cl::Event cull, cull_end;        // the first and last culling kernels of a culled frame
     int n_point = 0, n_spot = 0;     // the frame's light counts, for the tile statistics
     std::size_t materials = 0;
+    // A host frame's image: its buffers over host memory (made current by a map and unmap once
+    // the kernels are done), or the copied path's last read-back into it.
+    std::vector<std::pair<cl::Buffer, std::size_t>> host_images;
+    cl::Event image_read;
     FrameResult result;              // filled as the frame is launched, completed by its fold
     bool pending = false;            // launched, not yet collected
     bool waited = false;             // its kernels and read are done
@@ -46,8 +51,8 @@ class FrameRing {
   // until the destructor has waited for this read) and the frame counted as launched. `first`:
   // the first launch of the kernel in use.
   void end(Slot& slot, std::size_t pixels, bool first, bool sync);
-  // Waits for a frame's kernels and counters. A frame that failed on the device is collected
-  // (it gives nothing more) and its CLError thrown.
+  // Waits for a frame's kernels and counters, and makes a host frame's image current. A frame
+  // that failed on the device is collected (it gives nothing more) and its CLError thrown.
   void wait(Slot& slot);
   // Waits for every outstanding frame and returns their results, oldest first; throws
   // InputError (key "mat") once all are folded where some had bad material indices.
@@ -57,6 +62,7 @@ class FrameRing {
   // The first launch of the kernel in use, as of the last such frame folded (KernelStats).
   double first_launch_ms() const { return first_launch_ms_; }
 
+  const Slot& slot(std::size_t k) const { return (*slots_)[k]; }
   std::size_t launched() const { return std::size_t(launched_); }
   std::size_t outstanding() const { return std::size_t(launched_ - collected_); }
   std::size_t buffers_created() const { return buffers_created_; }

@@ -3,7 +3,6 @@
 #include <cstdlib>
 #include <string>
 
-#include "device_array.hpp"
 
 namespace clshade::detail {
 
@@ -48,13 +47,14 @@ void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelCo
                          "), more than the host's " + std::to_string(limit));
 }
 
-void HostFrame::stage(const GBuffer& g, const KernelConfig& config) {
+void HostFrame::stage(std::size_t set, const GBuffer& g, const KernelConfig& config) {
   if (config.precision != Precision::HalfGBuffer) return;
+  if (half_planes_.size() <= set) half_planes_.resize(set + 1);
   // Kept from frame to frame (used in place on a CPU device like the caller's planes).
   const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
   const size_t n = g.pixels();
   for (int k = 0; k < 10; ++k) {
-    std::vector<std::uint16_t>& h = half_planes_[size_t(k)];
+    std::vector<std::uint16_t>& h = half_planes_[set][size_t(k)];
     h.resize(n);
     const std::vector<float>& f = *planes[size_t(k)];
     for (size_t i = 0; i < n; ++i) h[i] = float_to_half(f[i]);
@@ -64,9 +64,11 @@ void HostFrame::stage(const GBuffer& g, const KernelConfig& config) {
 // Plane k of slice `slice` as a device buffer. In place: a CL_MEM_USE_HOST_PTR buffer over the
 // caller's memory (the slice's rows of it), made again when its address or size changes.
 // Otherwise a device buffer, made again when a larger one is needed.
-const cl::Buffer& HostFrame::plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access) {
-  if (planes_.size() <= slice) planes_.resize(slice + 1);
-  Plane& p = planes_[slice][size_t(k)];
+const cl::Buffer& HostFrame::plane(std::size_t set, std::size_t slice, int k, const void* ptr, std::size_t bytes,
+                                   cl_mem_flags access) {
+  if (planes_.size() <= set) planes_.resize(set + 1);
+  if (planes_[set].size() <= slice) planes_[set].resize(slice + 1);
+  Plane& p = planes_[set][slice][size_t(k)];
   const bool keep = in_place_ ? p.ptr == ptr && p.bytes == bytes : p.bytes >= bytes;
   if (keep && p.buffer() != nullptr) return p.buffer;
   cl_int err = CL_SUCCESS;
@@ -81,8 +83,8 @@ const cl::Buffer& HostFrame::plane(std::size_t slice, int k, const void* ptr, st
   return p.buffer;
 }
 
-HostFrame::Buffers HostFrame::slice(const GBuffer& g, const KernelConfig& config, std::size_t s, int rows, void* image,
-                                    std::size_t bpp) {
+HostFrame::Buffers HostFrame::slice(std::size_t set, const GBuffer& g, const KernelConfig& config, std::size_t s,
+                                    int rows, void* image, std::size_t bpp) {
   const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
   const bool half = config.precision == Precision::HalfGBuffer;
   const size_t w = size_t(g.width);
@@ -94,49 +96,32 @@ HostFrame::Buffers HostFrame::slice(const GBuffer& g, const KernelConfig& config
   for (int k = 0; k < 11; ++k) {
     const size_t value = k == 10 ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float);
     const char* base = k == 10 ? reinterpret_cast<const char*>(g.material.data())
-                       : half  ? reinterpret_cast<const char*>(half_planes_[size_t(k)].data())
+                       : half  ? reinterpret_cast<const char*>(half_planes_[set][size_t(k)].data())
                                : reinterpret_cast<const char*>(planes[size_t(k)]->data());
     const void* data = base + first * value;
     const size_t bytes = m * value;
-    b.in[k] = plane(slot, k, data, bytes, CL_MEM_READ_ONLY);
+    b.in[k] = plane(set, slot, k, data, bytes, CL_MEM_READ_ONLY);
     // The caller's memory may hold a new frame. In place this write's source is the buffer's
     // own host memory: OpenCL's way to say the host changed it (a no-op on PoCL's CPU device,
     // which uses that memory itself). Otherwise it is the copy of the slice to the device.
     check(q.enqueueWriteBuffer(b.in[k], CL_FALSE, 0, bytes, data), "clEnqueueWriteBuffer(G-buffer plane)");
   }
-  b.out = plane(slot, kImage, static_cast<char*>(image) + first * bpp, m * bpp, CL_MEM_WRITE_ONLY);
+  b.out = plane(set, slot, kImage, static_cast<char*>(image) + first * bpp, m * bpp, CL_MEM_WRITE_ONLY);
   return b;
 }
 
-void HostFrame::read_back(const GBuffer& g, std::size_t s, int rows, void* image, std::size_t bpp) {
-  if (in_place_) return;
+cl::Event HostFrame::read_back(std::size_t set, const GBuffer& g, std::size_t s, int rows, void* image,
+                               std::size_t bpp) {
+  if (in_place_) return cl::Event();
   // The slice's rows back before the next slice's kernel writes the buffer (the queue is in
   // order).
   const size_t w = size_t(g.width);
   const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
-  check(context_.queue().enqueueReadBuffer(planes_[0][kImage].buffer, CL_FALSE, 0, h * w * bpp,
-                                           static_cast<char*>(image) + row0 * w * bpp, nullptr, &image_read_),
+  cl::Event read;
+  check(context_.queue().enqueueReadBuffer(planes_[set][0][kImage].buffer, CL_FALSE, 0, h * w * bpp,
+                                           static_cast<char*>(image) + row0 * w * bpp, nullptr, &read),
         "clEnqueueReadBuffer(image)");
-}
-
-void HostFrame::finish(std::size_t slices) {
-  if (!in_place_) {
-    const cl::Event e = std::move(image_read_);
-    image_read_ = cl::Event();
-    wait_for(e, "clEnqueueReadBuffer(image)");
-    return;
-  }
-  // Mapping a CL_MEM_USE_HOST_PTR buffer makes the host memory current: no copy on PoCL.
-  const cl::CommandQueue& q = context_.queue();
-  for (size_t s = 0; s < slices; ++s) {
-    const Plane& p = planes_[s][kImage];
-    cl_int err = CL_SUCCESS;
-    cl::Event unmapped;
-    void* mapped = q.enqueueMapBuffer(p.buffer, CL_TRUE, CL_MAP_READ, 0, p.bytes, nullptr, nullptr, &err);
-    check(err, "clEnqueueMapBuffer(image)");
-    check(q.enqueueUnmapMemObject(p.buffer, mapped, nullptr, &unmapped), "clEnqueueUnmapMemObject(image)");
-    wait_for(unmapped, "clEnqueueUnmapMemObject(image)");
-  }
+  return read;
 }
 
 }  // namespace clshade::detail

@@ -13,6 +13,9 @@
 #include "clshade/image.hpp"
 #include "clshade/kernel_config.hpp"
 
+// Where a host frame's image becomes current: FrameRing::wait() maps and unmaps an in-place
+// image, or waits for the copied path's read-back, once the frame's kernels are done.
+
 namespace clshade::detail {
 
 class HostFrame {
@@ -24,8 +27,11 @@ class HostFrame {
   // The frame's checks: its planes as the layout reads them, and the host memory it needs (the
   // caller's planes, its image, the half planes). Throws InputError naming the plane or bytes.
   void check_frame(const GBuffer& g, PixelFormat format, const KernelConfig& config, bool inverse_vp_set) const;
-  // The half-gbuffer mode's planes, rounded from the float planes once per frame.
-  void stage(const GBuffer& g, const KernelConfig& config);
+  // Buffers come in sets: set 0 serves shade(), set 1 + k the frame ring's slot k, so that
+  // frames in flight never share one and a loop over the same G-buffers and images makes none.
+  static constexpr std::size_t kSyncSet = 0;
+  // The half-gbuffer mode's planes of set `set`, rounded from the float planes once per frame.
+  void stage(std::size_t set, const GBuffer& g, const KernelConfig& config);
   // Slice `s` of a frame shaded in slices of `rows` rows: its 11 input buffers (written, or in
   // place marked current) and its image's buffer over `image` (width * height pixels of `bpp`
   // bytes). The copied path uses one set of buffers for every slice.
@@ -33,11 +39,10 @@ class HostFrame {
     cl::Buffer in[11];
     cl::Buffer out;
   };
-  Buffers slice(const GBuffer& g, const KernelConfig& config, std::size_t s, int rows, void* image, std::size_t bpp);
-  // After slice `s`'s kernel: its rows read back, where copied.
-  void read_back(const GBuffer& g, std::size_t s, int rows, void* image, std::size_t bpp);
-  // After the frame's kernels: the image current in host memory (waits for it).
-  void finish(std::size_t slices);
+  Buffers slice(std::size_t set, const GBuffer& g, const KernelConfig& config, std::size_t s, int rows, void* image,
+                std::size_t bpp);
+  // After slice `s`'s kernel: its rows read back where copied (the read's event; null in place).
+  cl::Event read_back(std::size_t set, const GBuffer& g, std::size_t s, int rows, void* image, std::size_t bpp);
 
   bool in_place() const { return in_place_; }
   std::size_t buffers_created() const { return buffers_created_; }
@@ -50,13 +55,13 @@ class HostFrame {
     cl::Buffer buffer;
   };
   static constexpr int kImage = 11;  // the image's index among a slice's planes (10: material)
-  const cl::Buffer& plane(std::size_t slice, int k, const void* ptr, std::size_t bytes, cl_mem_flags access);
+  const cl::Buffer& plane(std::size_t set, std::size_t slice, int k, const void* ptr, std::size_t bytes,
+                          cl_mem_flags access);
 
   Context& context_;
   bool in_place_ = true;
-  std::vector<std::array<Plane, 12>> planes_;  // per slice (one on the copied path)
-  std::array<std::vector<std::uint16_t>, 10> half_planes_;
-  cl::Event image_read_;  // the copied path's last read of the image
+  std::vector<std::vector<std::array<Plane, 12>>> planes_;  // per set, per slice (one on the copied path)
+  std::vector<std::array<std::vector<std::uint16_t>, 10>> half_planes_;  // per set
   std::size_t buffers_created_ = 0;
 };
 

@@ -94,6 +94,7 @@ struct Renderer::Parts {
   int slice_rows(int width, int height, std::size_t quantum, std::size_t own_image_bytes_per_pixel) const;
   Launch begin_frame(int rows, std::size_t slices);
   void launch_slice(const Launch& f, const Slice& slice, PixelFormat format, const std::vector<cl::Event>* wait);
+  FrameRing::Slot& launch_host(const GBuffer& g, void* image, PixelFormat format, bool sync);
   FrameRing::Slot& launch_device(const DeviceGBuffer& g, const cl::Buffer* planes, const cl::Buffer& rgba,
                                  PixelFormat format, const std::vector<cl::Event>* wait, bool sync);
   const FrameStats& refresh() const;
@@ -352,33 +353,50 @@ void Renderer::shade(const GBuffer& g, Image8& image) {
   shade_host(g, image.rgba.data(), PixelFormat::SRGBA8);
 }
 
-// A checked host frame into `image`, width * height pixels of `format`.
-void Renderer::shade_host(const GBuffer& g, void* image, PixelFormat format) {
-  Parts& p = *p_;
+// A checked host frame into `image`, width * height pixels of `format`: launched, and with
+// `sync` waited for and collected.
+FrameRing::Slot& Renderer::Parts::launch_host(const GBuffer& g, void* image, PixelFormat format, bool sync) {
   const size_t bpp = bytes_per_pixel(format);
-  const int rows = p.slice_rows(g.width, g.height, layout::CULL_TILE, bpp);
+  const int rows = slice_rows(g.width, g.height, layout::CULL_TILE, bpp);
   const size_t slices = (size_t(g.height) + size_t(rows) - 1) / size_t(rows);
-  p.host.stage(g, p.config());
-  const detail::FramePlacement placement =
-      detail::frame_placement(p.config().layout, p.scene, p.inverse_vp, g.width, g.height);
+  const detail::FramePlacement placement = detail::frame_placement(config().layout, scene, inverse_vp, g.width, g.height);
   try {
-    const Parts::Launch f = p.begin_frame(rows, slices);
+    const Launch f = begin_frame(rows, slices);
+    // The slot's own buffers for a frame in flight; shade()'s set for a frame waited for.
+    const size_t set = sync ? detail::HostFrame::kSyncSet : 1 + size_t(f.slot - &ring.slot(0));
+    host.stage(set, g, config());
     for (size_t s = 0; s < slices; ++s) {
-      const detail::HostFrame::Buffers b = p.host.slice(g, p.config(), s, rows, image, bpp);
+      const detail::HostFrame::Buffers b = host.slice(set, g, config(), s, rows, image, bpp);
       const int row0 = int(s) * rows, h = std::min(rows, g.height - row0);
-      p.launch_slice(f, Slice{g.width, h, row0, g.height, b.in, b.out, &placement}, format, nullptr);
-      p.host.read_back(g, s, rows, image, bpp);
+      launch_slice(f, Slice{g.width, h, row0, g.height, b.in, b.out, &placement}, format, nullptr);
+      if (host.in_place()) f.slot->host_images.emplace_back(b.out, size_t(h) * size_t(g.width) * bpp);
+      else f.slot->image_read = host.read_back(set, g, s, rows, image, bpp);
     }
-    p.ring.end(*f.slot, g.pixels(), f.first, true);
-    p.ring.wait(*f.slot);
-    p.host.finish(slices);
+    ring.end(*f.slot, g.pixels(), f.first, sync);
+    if (sync) ring.wait(*f.slot);
+    return *f.slot;
   } catch (...) {
     // The writes above may still read the caller's memory, and reads write it: not after this returns.
-    p.context.queue().finish();
+    context.queue().finish();
     throw;
   }
+}
+
+void Renderer::shade_host(const GBuffer& g, void* image, PixelFormat format) {
+  p_->launch_host(g, image, format, true);
   collect();
 }
+
+template <class T>
+cl::Event Renderer::enqueue_host(const GBuffer& g, BasicImage<T>& image, PixelFormat format) {
+  p_->host.check_frame(g, format, p_->config(), p_->inverse_vp_set);
+  fit_image(image, g.width, g.height);
+  return p_->launch_host(g, image.rgba.data(), format, false).kernels.back();
+}
+
+cl::Event Renderer::enqueue(const GBuffer& g, Image& image) { return enqueue_host(g, image, PixelFormat::RGBA32F); }
+cl::Event Renderer::enqueue(const GBuffer& g, ImageHalf& image) { return enqueue_host(g, image, PixelFormat::RGBA16F); }
+cl::Event Renderer::enqueue(const GBuffer& g, Image8& image) { return enqueue_host(g, image, PixelFormat::SRGBA8); }
 
 void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format) {
   collect();

@@ -525,6 +525,56 @@ TEST(FrameAsync, SameAsShade) {
   EXPECT_EQ(context().queue().finish(), CL_SUCCESS);
 }
 
+// Host memory through the ring: an animation of eight frames over two G-buffers and two images
+// taken in turn, two frames in flight, each image equal bit for bit to shade()'s of the same frame
+// and each frame's statistics its own; after the first round no buffer is made. In every output
+// format, and on the copied path (CLSHADE_HOST_BUFFERS=copy) as well as in place.
+template <class Img>
+void host_animation(bool copy) {
+  Random r(copy ? "HostRingCopied" : "HostRing");
+  Scene s = random_scene(r, 6, 3, 2);
+  const GBuffer gs[2] = {random_gbuffer(r, 37, 19, 3), random_gbuffer(r, 37, 19, 3)};
+  if (copy) setenv("CLSHADE_HOST_BUFFERS", "copy", 1);
+  Renderer ring(context(), s), plain(context(), s);
+  if (copy) unsetenv("CLSHADE_HOST_BUFFERS");
+  Img images[2];
+  std::vector<Scene> scenes;
+  size_t made = 0;
+  constexpr size_t kSlots = Renderer::kFramesInFlight;
+  for (size_t k = 0; k < 2 * kSlots; ++k) {
+    if (k) next_frame(r, s, 6);
+    scenes.push_back(s);
+    ring.update(s);
+    ring.enqueue(gs[k % 2], images[k % 2]);
+    if (k % 2 == 0) continue;
+    // Two frames in flight, then both collected before their memory is given again.
+    EXPECT_EQ(ring.outstanding(), 2u);
+    const std::vector<FrameResult> done = ring.collect();
+    ASSERT_EQ(done.size(), 2u) << "frame " << k;
+    for (size_t j = 0; j < 2; ++j) {
+      const size_t f = k - 1 + j;
+      plain.update(scenes[f]);
+      Img expect;
+      plain.shade(gs[j], expect);
+      ASSERT_EQ(images[j].rgba, expect.rgba) << "frame " << f;
+      EXPECT_EQ(done[j].number, f + 1);
+      EXPECT_EQ(done[j].background_pixels, background_count(gs[j])) << "frame " << f;
+      // Poisoned: a frame that does not write its image shows.
+      for (auto& v : images[j].rgba) v = std::numeric_limits<typename decltype(images[0].rgba)::value_type>::max();
+    }
+    // Each of the ring's slots makes its buffers once: steady from the second round.
+    if (k == kSlots - 1) made = ring.stats().lifetime.buffers_created;
+    else if (k > kSlots - 1)
+      EXPECT_EQ(ring.stats().lifetime.buffers_created, made) << "frame " << k;
+  }
+}
+TEST(FrameAsync, HostMemoryRingSameAsShade) {
+  host_animation<Image>(false);
+  host_animation<ImageHalf>(false);
+  host_animation<Image8>(false);
+  host_animation<Image>(true);
+}
+
 // More frames than the ring holds, each with its own G-buffer, two with material indices out of
 // range: enqueue() never throws for them; collect() throws once, naming the first bad frame and
 // the totals, and the renderer goes on; the background count is the last frame's. A bad async

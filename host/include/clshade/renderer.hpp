@@ -183,6 +183,16 @@ class Renderer {
   // the statistics.
   cl::Event enqueue(const DeviceGBuffer& gbuffer, const cl::Buffer& rgba, const std::vector<cl::Event>& wait = {},
                     PixelFormat format = PixelFormat::RGBA32F);
+  // Host memory in, host memory out, without waiting: the frame is enqueued as above, its image
+  // (resized where its size differs) complete once collect() has returned (or a later shade()
+  // or a full ring's enqueue() has folded it). The G-buffer and the image must stay alive and
+  // unchanged until then: an animation alternates two of each, and each slot of the ring keeps
+  // its own buffers over the memory it was given (made again only when an address or size
+  // changes), so a loop over the same G-buffers and images makes none after its first frames.
+  // Checks and errors as shade()'s. Returns the last slice's kernel event.
+  cl::Event enqueue(const GBuffer& gbuffer, Image& image);
+  cl::Event enqueue(const GBuffer& gbuffer, ImageHalf& image);
+  cl::Event enqueue(const GBuffer& gbuffer, Image8& image);
   // Waits for every outstanding frame and returns each one's statistics (FrameResult: its
   // counts, its shading and culling times apart), oldest first; stats().frame is then the
   // latest. Throws as said above, once every frame is folded (their results are then lost but
@@ -201,6 +211,8 @@ class Renderer {
   // over them (renderer.cpp).
   struct Parts;
   void shade_host(const GBuffer& g, void* image, PixelFormat format);
+  template <class T>
+  cl::Event enqueue_host(const GBuffer& g, BasicImage<T>& image, PixelFormat format);
   std::unique_ptr<Parts> p_;
 };
 
