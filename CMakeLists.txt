@@ -121,6 +121,8 @@ clshade_library(clshade_tools tools
   host/tools/stability.cpp
   host/tools/formulations.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
+# stability.cpp states the light sum's bound from kernels/layout.h's SUM_BLOCK.
+target_include_directories(clshade_tools PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 
 add_executable(clshade-cli host/cli/main.cpp)
 set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)

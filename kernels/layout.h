@@ -1,7 +1,7 @@
 // layout.h: the records the host writes and the kernels read, written once. This file is
-// compiled both as OpenCL C (the kernels #include it) and as C++ (host/core/renderer.cpp and
-// kernel_config.cpp include it inside namespace clshade::layout), so it holds only enumerators
-// and the checks below: no types, no functions.
+// compiled both as OpenCL C (the kernels #include it) and as C++ (host/core/renderer.cpp,
+// kernel_config.cpp, image.cpp and host/tools/stability.cpp include it inside namespace
+// clshade::layout), so it holds only enumerators and the checks below: no types, no functions.
 //
 // Every scene array is float32 (an index, model id or flag is stored as a float holding a small
 // integer, exact below 2^24); lights come sorted by type into three arrays of fixed-stride
@@ -67,6 +67,12 @@ enum {
   // --- Light culling (cull.cl) -----------------------------------------------------------------
   CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
 
+  // --- The light sum (shade.cl) ------------------------------------------------------------------
+  // Lights are summed in blocks of SUM_BLOCK consecutive indices of the scene's arrays, then the
+  // blocks: at most (SUM_BLOCK - 1 + n / SUM_BLOCK) u of the total lost over n lights, against
+  // (n - 1) u for the plain sum (host/tools/stability.cpp states the bound from it).
+  SUM_BLOCK = 64,
+
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
   // Work-item (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
   // device's threads do not fight over one cache line with their atomic adds.
@@ -102,6 +108,7 @@ static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < SPOT_STRIDE, "a spot's rec
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
 static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
 static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SPOT_FULL < COUNTER_STRIDE, "counter lines");
+static_assert(SUM_BLOCK >= 1, "a block of the light sum holds at least one light");
 #endif
 
 #endif  // CLSHADE_LAYOUT_H

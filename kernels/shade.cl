@@ -10,7 +10,7 @@
 // as (hi - P) + lo, which keeps the direction accurate when P and Q are close together far from
 // the origin (positions 1e7 from the origin, SPEC s.2), where fl(Q) - P alone would lose it all.
 
-#include "layout.h"  // the scene arrays' records: POINT_STRIDE, LP_POS_HI, M_KA, ...
+#include "layout.h"  // the scene arrays' records: POINT_STRIDE, LP_POS_HI, M_KA, ...; SUM_BLOCK
 #include "packet.cl"
 #include "numerics.cl"
 #include "gbuffer.cl"
@@ -254,16 +254,13 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
 // point_index (a tile's list, cull.cl), in the same order; the spots likewise.
 // Blocked summation. Each light's terms go into a block's partial sums (d, s below), and a
 // block's sums into the packet's totals when the next light's index in the scene's array (not
-// in a tile's list) passes a multiple of SUM_BLOCK. The plain sum of n non-negative terms can
-// lose (n - 1) u of the total, 6e-4 at 10,000 lights where a bright light comes first (the
-// stability catalogue's case 6b measured 6.3e-5 lost); blocked, at most (SUM_BLOCK - 1 + n /
+// in a tile's list) passes a multiple of SUM_BLOCK (layout.h). The plain sum of n non-negative
+// terms can lose (n - 1) u of the total, 6e-4 at 10,000 lights where a bright light comes first
+// (the stability catalogue's case 6b loses 6.3e-5 to it); blocked, at most (SUM_BLOCK - 1 + n /
 // SUM_BLOCK) u: 1.3e-5 at 10,000. Up to SUM_BLOCK lights it is the plain sum, bit for bit. The
 // blocks follow the scene's indices, so a culled tile's list, which leaves out lights whose
 // terms are exactly 0, sums each block's lights as the unculled frame does: the same bits.
 // Cost: a scalar compare per light, six additions per block.
-#ifndef SUM_BLOCK
-#define SUM_BLOCK 64
-#endif
 #define SUM_FLUSH()                           \
   do {                                        \
     *diffuse = v3_add(*diffuse, d);           \

@@ -22,6 +22,9 @@
 #include "clshade/renderer.hpp"
 
 namespace clshade {
+namespace layout {
+#include "layout.h"  // SUM_BLOCK, the kernels' block of the light sum
+}  // namespace layout
 namespace {
 
 constexpr double kU = 0x1p-24;  // float32's unit roundoff
@@ -304,10 +307,11 @@ std::vector<StabilityCase> intensities() {
   // The sum over lights: each addition rounds by up to u of the partial sum, so a plain sum of
   // n terms can lose (n - 1) u of the total (Higham, Accuracy and Stability, s.4.2): 6e-4 at
   // n = 10,000, when a bright light comes first and the others are each below u of it. The
-  // kernels sum in blocks of 64 lights of the scene's array (shade.cl, SUM_BLOCK), which bounds
+  // kernels sum in blocks of 64 lights of the scene's array (layout.h's SUM_BLOCK), which bounds
   // the loss by (63 + n / 64) u: 220 u = 1.3e-5 at n = 10,000. Measured before the blocks:
   // 6.3e-5 lost in case 6b, 9.9e-6 in 6c.
-  constexpr int kSumBlock = 64;
+  constexpr int kSumBlock = layout::SUM_BLOCK;
+  static_assert(kSumBlock == 64, "the cases' arguments below state the bound for blocks of 64");
   const double sum_bound = kRel + (kSumBlock - 1 + 10000.0 / kSumBlock + 1) * kU;
   const char* sum_argument =
       "A sum of non-negative terms has condition number 1; a plain float sum of n terms can lose up to (n - 1) u "
