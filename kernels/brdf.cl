@@ -1,5 +1,7 @@
-// brdf.cl: SPEC s.1's specular terms S for one light, given unit n, L, V (and H = (L + V) / |L + V|
-// where used). Each returns S before the "zero where n.L <= 0" rule, which the caller applies.
+// brdf.cl: SPEC s.1's specular terms S for one light. Phong and Blinn-Phong take the way to the
+// light unnormalised, D = d L (shade.cl's Toward), and form S free of its scale; Cook-Torrance
+// takes unit n, L, V and H = (L + V) / |L + V|. Each returns S before the "zero where n.L <= 0"
+// rule, which the caller applies.
 
 #include "layout.h"  // the model ids, SPEC_
 #include "packet.cl"
@@ -12,8 +14,64 @@ inline floatN one_minus_cos(vec3N a, vec3N b) {
   return fmin(0.5f * v3_dot(d, d), 1.0f);
 }
 
-// Cook-Torrance with Beckmann D, Schlick F and the V-cavity G, S = D F G / (4 n.V); RGB because
-// F is. inv_m2 = 1 / m^2 and norm = 1 / (pi m^2) come from the host in double.
+// (1 - t)^s: a compile-time constant S (S >= 0), or the material's s at run time (S < 0).
+// A shininess read at run time that is an integer (s_int >= 0) takes the same repeated squaring,
+// its loop over the exponent's bits branching the same way for every lane and every light.
+inline ALWAYS_INLINE floatN specular_power(floatN t, floatN s, int s_int, const int S) {
+  if (S >= 0) return pow_one_minus_int(t, S);
+  return s_int >= 0 ? pow_one_minus_int(t, s_int) : pow_one_minus(t, s);
+}
+
+// Phong (Phong 1975, "Illumination for computer generated pictures"): S = max(R.V, 0)^s with
+// R = 2 (n.L) n - L, L mirrored about n. D is the way to the light, d its length and inv = 1 / d;
+// R_V = 2 (n.V) n - V is V mirrored about n, the same for every light of a pixel.
+//  - t = 1 - R.V = |R - V|^2 / 2 (as one_minus_cos): no cancellation near the highlight, where
+//    R.V is close to 1 and x^s is decided (pow_one_minus).
+//  - Mirroring about n keeps lengths, so |R - V| = |L - R_V| = |D - d R_V| / d: no per-light
+//    reflection and no unit L, and the division 1 / d runs beside the dot product.
+//  - t is clamped to 1: R.V <= 0 gives max(R.V, 0) = 0, and 0^s (0^0 = 1, SPEC).
+inline ALWAYS_INLINE floatN phong_specular(vec3N D, floatN d, floatN inv, vec3N R_V, floatN s, int s_int,
+                                           const int S) {
+  const vec3N Y = v3_fma(R_V, -d, D);
+  const floatN t = fmin(v3_dot(Y, Y) * (0.5f * inv * inv), 1.0f);
+  return specular_power(t, s, s_int, S);
+}
+
+// Blinn-Phong (Blinn 1977, "Models of light reflection for computer synthesized pictures"):
+// S = max(n.H, 0)^s with H = (L + V) / |L + V|. D is the way to the light, d its length and
+// nD = n.D; V, nV = n.V and the shininess (s, s_int, S as specular_power's) are the pixel's.
+//  - max(n.H, 0)^s = (c^2)^(s/2) with c = n.W / |W|, W = L + V: no square root.
+//  - 1 - c^2 = |W_t|^2 / |W|^2, W_t = W - n (n.W) the part of W across n, is formed without
+//    cancellation where the highlight peaks, so the power takes it in "one minus" form
+//    (pow_one_minus_int, pow_one_minus). An odd integer s takes one more factor c.
+//  - All of it is free of W's scale, so W is taken as d (L + V) = D + d V.
+//  - 1 / |W|^2 is ready long before |W_t|^2: a multiply at the end of the chain, not a division
+//    (one more rounding, 2^-24 of u2).
+//  - SPEC: max(n.H, 0)^s is 0 where n.H <= 0, except 0^0 = 1; L + V = 0 has no halfway vector
+//    (n.W = 0 there too), and S is 0 there.
+inline ALWAYS_INLINE floatN blinn_phong_specular(vec3N D, floatN d, floatN nD, vec3N n, vec3N V, floatN nV,
+                                                 floatN s, int s_int, const int S) {
+  const vec3N Hv = v3_fma(V, d, D);
+  const floatN h2 = v3_dot(Hv, Hv);
+  const floatN nW = fma(nV, d, nD);
+  const vec3N Wt = v3_fma(n, -nW, Hv);
+  const floatN u2 = fmin(v3_dot(Wt, Wt) * (1.0f / h2), 1.0f);
+  floatN p;
+  const int si = S >= 0 ? S : s_int;
+  if (si >= 0) {
+    p = pow_one_minus_int(u2, si >> 1);
+    // The odd factor as n.W / |W|, accurate where c is small (sqrt(1 - u2) is not).
+    if (si & 1) p = p * (nW * rsqrt_fast(fmax(h2, 0x1p-126f)));
+  } else {
+    p = pow_one_minus(u2, 0.5f * s);
+  }
+  const intN zero_power = si == 0 || (si < 0 && s == 0.0f) ? (intN)(-1) : (intN)(0);
+  return select((floatN)(0.0f), p, (h2 > 0.0f) & ((nW > 0.0f) | zero_power));
+}
+
+// Cook-Torrance (Cook and Torrance 1982, "A reflectance model for computer graphics") with
+// Beckmann D, Schlick F and the V-cavity G, S = D F G / (4 n.V); RGB because F is.
+// inv_m2 = 1 / m^2 and norm = 1 / (pi m^2) come from the host in double.
 //  - c = n.H is taken as 1 - |n - H|^2 / 2 and 1 - c^2 as t (2 - t): the Beckmann exponent
 //    -tan^2 / m^2 is then accurate near the peak for small roughness.
 //  - D = exp(-tan^2 / m^2) / (pi m^2 c^4) is written with 1 / c^2; where c < 1e-8 the exponential

@@ -164,14 +164,6 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
   return f;
 }
 
-// (1 - t)^s: a compile-time constant S, or the material's s at run time.
-// A shininess read at run time that is an integer takes the same repeated squaring, its loop
-// over the exponent's bits branching the same way for every lane and every light.
-inline ALWAYS_INLINE floatN specular_power(floatN t, floatN s, int s_int, const int S) {
-  if (S >= 0) return pow_one_minus_int(t, S);
-  return s_int >= 0 ? pow_one_minus_int(t, s_int) : pow_one_minus(t, s);
-}
-
 // Adds one light's terms: `scale` is f_att (times the spot factor), w the way to the light.
 // MODEL and S are compile-time constants (see SPEC_MIXED): the branches on them fold away.
 inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN scale, float ir, float ig, float ib,
@@ -182,50 +174,23 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
   *diffuse = v3_fma(Ip, fmax(nD, 0.0f) * (scale * w->inv), *diffuse);
   if (MODEL == SPEC_NONE) return;
 
+  // Phong's and Blinn-Phong's S (brdf.cl), one of them or, mixed, each lane's.
   floatN spec = 0.0f;
 #if HAS_PHONG
   if (MODEL == SPEC_PHONG || (MODEL == SPEC_MIXED && sf->any_phong)) {
-    // t = 1 - R.V = |R - V|^2 / 2 (one_minus_cos). Mirroring about n keeps lengths, so
-    // |R - V| = |L - R_V| = |D - d R_V| / d: the per-light reflection is the per-pixel R_V.
-    const vec3N Y = v3_fma(sf->R_V, -w->d, w->D);
-    const floatN t = fmin(v3_dot(Y, Y) * (0.5f * w->inv * w->inv), 1.0f);
-    const floatN p = specular_power(t, sf->s, sf->s_int, S);
+    const floatN p = phong_specular(w->D, w->d, w->inv, sf->R_V, sf->s, sf->s_int, S);
     spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_PHONG) : p;
   }
 #endif
-#if HAS_BLINN_PHONG || HAS_COOK_TORRANCE
-  const bool blinn = HAS_BLINN_PHONG && (MODEL == SPEC_BLINN_PHONG || (MODEL == SPEC_MIXED && sf->any_blinn));
-  const bool ct = HAS_COOK_TORRANCE && (MODEL == SPEC_COOK_TORRANCE || (MODEL == SPEC_MIXED && sf->any_ct));
-  if (blinn) {
-    // max(n.H, 0)^s = (c^2)^(s/2) with c = n.W / |W|, W = L + V, H = W / |W|: no square root.
-    // 1 - c^2 = |W_t|^2 / |W|^2, W_t = W - n (n.W) the part of W across n, is formed without
-    // cancellation where the highlight peaks, so the power takes it in "one minus" form
-    // (pow_one_minus_int, pow_one_minus). An odd integer s takes one more factor c.
-    // All of it is free of W's scale, so W is taken as d (L + V) = D + d V.
-    const vec3N Hv = v3_fma(sf->V, w->d, w->D);
-    const floatN h2 = v3_dot(Hv, Hv);
-    const floatN nW = fma(sf->nV, w->d, nD);
-    const vec3N Wt = v3_fma(sf->n, -nW, Hv);
-    // 1 / |W|^2 is ready long before |W_t|^2: a multiply at the end of the chain, not a
-    // division (one more rounding, 2^-24 of u2).
-    const floatN u2 = fmin(v3_dot(Wt, Wt) * (1.0f / h2), 1.0f);
-    floatN p;
-    const int si = S >= 0 ? S : sf->s_int;
-    if (si >= 0) {
-      p = pow_one_minus_int(u2, si >> 1);
-      // The odd factor as n.W / |W|, accurate where c is small (sqrt(1 - u2) is not).
-      if (si & 1) p = p * (nW * rsqrt_fast(fmax(h2, 0x1p-126f)));
-    } else {
-      p = pow_one_minus(u2, 0.5f * sf->s);
-    }
-    // SPEC: max(n.H, 0)^s is 0 where n.H <= 0, except 0^0 = 1; L + V = 0 has no halfway
-    // vector (n.W = 0 there too).
-    const intN zero_power = si == 0 || (si < 0 && sf->s == 0.0f) ? (intN)(-1) : (intN)(0);
-    p = select((floatN)(0.0f), p, (h2 > 0.0f) & ((nW > 0.0f) | zero_power));
+#if HAS_BLINN_PHONG
+  if (MODEL == SPEC_BLINN_PHONG || (MODEL == SPEC_MIXED && sf->any_blinn)) {
+    const floatN p = blinn_phong_specular(w->D, w->d, nD, sf->n, sf->V, sf->nV, sf->s, sf->s_int, S);
     spec = MODEL == SPEC_MIXED ? select(spec, p, sf->model == SPEC_BLINN_PHONG) : p;
   }
+#endif
 #if HAS_COOK_TORRANCE
-  if (ct) {
+  // Cook-Torrance's S is RGB (brdf.cl) and takes unit L and H.
+  if (MODEL == SPEC_COOK_TORRANCE || (MODEL == SPEC_MIXED && sf->any_ct)) {
     const vec3N L = v3_scale(w->D, w->inv);
     const floatN nL = nD * w->inv;
     const vec3N Hv = v3_add(L, sf->V);
@@ -241,7 +206,6 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
     if (MODEL == SPEC_MIXED) on = on & (sf->model == SPEC_COOK_TORRANCE);
     *specular = v3_fma(v3_mul(Ip, F), select((floatN)(0.0f), scale, on), *specular);
   }
-#endif
 #endif
   if (MODEL == SPEC_COOK_TORRANCE) return;
   spec = select((floatN)(0.0f), spec, front);
