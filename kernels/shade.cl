@@ -19,7 +19,7 @@
 #include "output.cl"
 #include "entry.cl"  // SHADE_PARAMS, SHADE_KERNEL
 
-// Software prefetch of the G-buffer planes (see shade): on for x86 CPUs with packets.
+// Software prefetch of the G-buffer planes (see prefetch_packet): on for x86 CPUs with packets.
 #ifndef PREFETCH
 #if defined(__x86_64__) && LANES > 1
 #define PREFETCH 1
@@ -212,10 +212,6 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
   *specular = v3_fma(Ip, scale * spec, *specular);
 }
 
-// Every light's terms at the packet, summed into diffuse and specular. Lights come sorted by
-// type, so no loop branches on it; a type the scene lacks is compiled out.
-// The point lights are all n_point of the array, or, where `indexed`, the n_point listed in
-// point_index (a tile's list, cull.cl), in the same order; the spots likewise.
 // Blocked summation. Each light's terms go into a block's partial sums (d, s below), and a
 // block's sums into the packet's totals when the next light's index in the scene's array (not
 // in a tile's list) passes a multiple of SUM_BLOCK (layout.h). The plain sum of n non-negative
@@ -225,24 +221,36 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
 // blocks follow the scene's indices, so a culled tile's list, which leaves out lights whose
 // terms are exactly 0, sums each block's lights as the unculled frame does: the same bits.
 // Cost: a scalar compare per light, six additions per block.
-#define SUM_FLUSH()                           \
-  do {                                        \
-    *diffuse = v3_add(*diffuse, d);           \
-    *specular = v3_add(*specular, s);         \
-    d = s = v3s(0.0f, 0.0f, 0.0f);            \
-  } while (0)
+//
+// A block's sums d and s, added to the packet's totals and restarted.
+inline ALWAYS_INLINE void sum_flush(vec3N* d, vec3N* s, vec3N* diffuse, vec3N* specular) {
+  *diffuse = v3_add(*diffuse, *d);
+  *specular = v3_add(*specular, *s);
+  *d = *s = v3s(0.0f, 0.0f, 0.0f);
+}
 
-inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
-                                       int n_point, __global const int* restrict point_index, bool indexed,
-                                       __global const float* restrict directional_lights,
-                                       int n_directional, __global const float* restrict spot_lights, int n_spot,
-                                       __global const int* restrict spot_index, bool spot_indexed, vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
-                                       const int ROBUST, floatN* lo, floatN* hi) {
-#if HAS_POINT
-  // Software-pipelined: each iteration takes the way to light i + 1 (a square root and a
-  // division deep) beside light i's terms, so that the two chains overlap in the core's window
-  // (the loop is bound by their latency, not by its operation count: docs/PERFORMANCE.md). The
-  // last iteration recomputes light n - 1 instead of branching.
+// The lights a packet takes (choose_lights): the scene's three arrays, sorted by type, and for
+// the point lights and the spots either all of the array or, where `indexed` (`spot_indexed`),
+// the n_point (n_spot) listed in point_index (spot_index), a tile's list (cull.cl) in the
+// array's order.
+typedef struct {
+  __global const float* point_lights;
+  __global const float* directional_lights;
+  __global const float* spot_lights;
+  __global const int* point_index;
+  __global const int* spot_index;
+  int n_point, n_directional, n_spot;
+  bool indexed, spot_indexed;
+} Lights;
+
+// The point lights' terms. Software-pipelined: each iteration takes the way to light i + 1 (a
+// square root and a division deep) beside light i's terms, so that the two chains overlap in
+// the core's window (the loop is bound by their latency, not by its operation count:
+// docs/PERFORMANCE.md). The last iteration recomputes light n - 1 instead of branching.
+inline ALWAYS_INLINE void add_point_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
+                                           int n_point, __global const int* restrict point_index, bool indexed,
+                                           vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
+                                           const int ROBUST, floatN* lo, floatN* hi) {
 #define POINT_AT(i) (point_lights + (indexed ? point_index[i] : (i)) * POINT_STRIDE)
   if (n_point > 0) {
     Toward w_next;
@@ -264,81 +272,107 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, __global cons
         f_next = toward_light(POINT_AT(min(i + 1, n_point - 1)), P, sf->n, &w_next, ROBUST, lo, hi);
         add_light(sf, &w, f, l[LP_IP], l[LP_IP + 1], l[LP_IP + 2], &d, &s, MODEL, S);
       }
-      SUM_FLUSH();
+      sum_flush(&d, &s, diffuse, specular);
     }
   }
 #undef POINT_AT
-#endif
-#if HAS_DIRECTIONAL
+}
+
+// The directional lights' terms: a unit D toward the light, d = 1 and no attenuation.
+inline ALWAYS_INLINE void add_directional_lights(const Surface* sf, __global const float* restrict directional_lights,
+                                                 int n_directional, vec3N* diffuse, vec3N* specular, const int MODEL,
+                                                 const int S) {
   if (n_directional > 0) {
     vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
     for (int i = 0; i < n_directional; ++i) {
-      if (i > 0 && i % SUM_BLOCK == 0) SUM_FLUSH();
+      if (i > 0 && i % SUM_BLOCK == 0) sum_flush(&d, &s, diffuse, specular);
       __global const float* l = directional_lights + i * DIRECTIONAL_STRIDE;
       Toward w;
       w.D = v3s(l[LD_L], l[LD_L + 1], l[LD_L + 2]);
       w.d = w.inv = (floatN)(1.0f);
       add_light(sf, &w, (floatN)(1.0f), l[LD_IP], l[LD_IP + 1], l[LD_IP + 2], &d, &s, MODEL, S);
     }
-    SUM_FLUSH();
+    sum_flush(&d, &s, diffuse, specular);
   }
-#endif
-#if HAS_SPOT
+}
+
+// A spot's cone factor at the lanes, given the way w to it: cos_a = (-L).D; 1 - cos_a =
+// |L + D|^2 / 2 without cancellation; inside the cone where 1 - cos_a <= 1 - cos(cutoff), which
+// the host computed in double.
+inline ALWAYS_INLINE floatN spot_cone(__global const float* l, const Toward* w) {
+  const vec3N L = v3_scale(w->D, w->inv);
+  const vec3N LD = v3_add(L, v3s(l[LS_DIR], l[LS_DIR + 1], l[LS_DIR + 2]));
+  const floatN t = 0.5f * v3_dot(LD, LD);
+  return select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[LS_EXPONENT])), t <= l[LS_T_CUT]);
+}
+
+// The spots' terms: a point light's, times the cone factor. A block ends where the scene's
+// index passes a multiple of SUM_BLOCK, as for the point lights.
+inline ALWAYS_INLINE void add_spot_lights(const Surface* sf, vec3N P, __global const float* restrict spot_lights,
+                                          int n_spot, __global const int* restrict spot_index, bool spot_indexed,
+                                          vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
+                                          const int ROBUST, floatN* lo, floatN* hi) {
   vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
   int block = n_spot > 0 ? (spot_indexed ? spot_index[0] : 0) / SUM_BLOCK : 0;
   for (int i = 0; i < n_spot; ++i) {
     const int k = spot_indexed ? spot_index[i] : i;
     if (k / SUM_BLOCK != block) {
-      SUM_FLUSH();
+      sum_flush(&d, &s, diffuse, specular);
       block = k / SUM_BLOCK;
     }
     __global const float* l = spot_lights + k * SPOT_STRIDE;
     Toward w;
     const floatN f = toward_light(l, P, sf->n, &w, ROBUST, lo, hi);
-    const vec3N L = v3_scale(w.D, w.inv);
-    // cos_a = (-L).D; 1 - cos_a = |L + D|^2 / 2 without cancellation; inside the cone where
-    // 1 - cos_a <= 1 - cos(cutoff), which the host computed in double.
-    const vec3N LD = v3_add(L, v3s(l[LS_DIR], l[LS_DIR + 1], l[LS_DIR + 2]));
-    const floatN t = 0.5f * v3_dot(LD, LD);
-    const floatN cone = select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[LS_EXPONENT])), t <= l[LS_T_CUT]);
+    const floatN cone = spot_cone(l, &w);
     add_light(sf, &w, f * cone, l[LP_IP], l[LP_IP + 1], l[LP_IP + 2], &d, &s, MODEL, S);
   }
-  if (n_spot > 0) SUM_FLUSH();
+  if (n_spot > 0) sum_flush(&d, &s, diffuse, specular);
+}
+
+// Every light's terms at the packet, summed into diffuse and specular. Lights come sorted by
+// type, so no loop branches on it; a type the scene lacks is compiled out. ROBUST, lo and hi
+// are toward_light's.
+inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, const Lights* lights, vec3N* diffuse,
+                                       vec3N* specular, const int MODEL, const int S, const int ROBUST, floatN* lo,
+                                       floatN* hi) {
+#if HAS_POINT
+  add_point_lights(sf, P, lights->point_lights, lights->n_point, lights->point_index, lights->indexed, diffuse,
+                   specular, MODEL, S, ROBUST, lo, hi);
+#endif
+#if HAS_DIRECTIONAL
+  add_directional_lights(sf, lights->directional_lights, lights->n_directional, diffuse, specular, MODEL, S);
+#endif
+#if HAS_SPOT
+  add_spot_lights(sf, P, lights->spot_lights, lights->n_spot, lights->spot_index, lights->spot_indexed, diffuse,
+                  specular, MODEL, S, ROBUST, lo, hi);
 #endif
 }
-#undef SUM_FLUSH
+
+// The lights with the fast light directions; a packet where some lane's light distance left
+// their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
+inline ALWAYS_INLINE void shade_lights_checked(const Surface* sf, vec3N P, const Lights* lights, vec3N* diffuse,
+                                               vec3N* specular, const int MODEL, const int S) {
+  floatN lo = FLT_MAX, hi = 0.0f;
+  shade_lights(sf, P, lights, diffuse, specular, MODEL, S, 0, &lo, &hi);
+  if (ANY((lo < 0x1p-100f) | (hi > 0x1p100f))) {
+    *diffuse = *specular = v3s(0.0f, 0.0f, 0.0f);
+    shade_lights(sf, P, lights, diffuse, specular, SPEC_MIXED, S_RUNTIME, 1, &lo, &hi);
+  }
+}
 
 // The fp64 precision mode has its own kernel of this name (shade_fp64.cl).
 #ifndef FP64
 #define FP64 0
 #endif
 #if !FP64
-// Packet `index` of the frame: pixels [index LANES, index LANES + LANES) of the n_pixels, the
-// last packet cut short. Its statistics go to *counts (entry.cl adds them up).
-inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts, SHADE_PARAMS) {
-  // The index is tested against the packet count before anything is multiplied: the global size
-  // is padded, and a padded packet's index * LANES could pass 2^31 on a frame near the host's
-  // limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
-  if (n_pixels <= 0 || index >= (size_t)((n_pixels - 1) / LANES + 1)) return;
-  const int packet = (int)index;
-  const int base = packet * LANES;
-  CHANNELS_OF(py, pz);  // interleaved targets: each plane at its channel (gbuffer.cl)
-  CHANNELS_OF(ny, nz);
-#if GSTRIDE == 4
-  v0 += 1;
-  u1 += 2;
-  v1 += 3;
-#endif
-
-  // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
-  // and the packet lies in one tile (always, where the width is a multiple of LANES), else all
-  // of them; a list marked -1 (too long) also takes them all.
-  int n_point = n_point_all, n_spot = n_spot_all;
-  __global const int* point_index = tile_lists;
-  __global const int* spot_index = tile_lists;
-  bool indexed = false, spot_indexed = false;
+// The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
+// and the packet lies in one tile (always, where the width is a multiple of LANES), else all
+// of them; a list marked -1 (too long) also takes them all. Pixels [base, last] are the packet's.
+inline ALWAYS_INLINE void choose_lights(int base, int last, int width, int culled,
+                                        __global const int* restrict tile_counts,
+                                        __global const int* restrict tile_lists, int tile_stride, int spot_offset,
+                                        Lights* lights) {
   if (culled) {
-    const int last = base + min(LANES, n_pixels - base) - 1;
     const int y0 = base / width, y1 = last / width;
     const int tx0 = (base - y0 * width) / CULL_TILE, tx1 = (last - y1 * width) / CULL_TILE;
     if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1) {
@@ -346,29 +380,33 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
       const int listed = tile_counts[2 * tile], listed_spots = tile_counts[2 * tile + 1];
       __global const int* lists = tile_lists + (size_t)tile * (size_t)tile_stride;
       if (listed >= 0) {
-        n_point = listed;
-        point_index = lists;
-        indexed = true;
+        lights->n_point = listed;
+        lights->point_index = lists;
+        lights->indexed = true;
       }
       if (listed_spots >= 0) {
-        n_spot = listed_spots;
-        spot_index = lists + spot_offset;
-        spot_indexed = true;
+        lights->n_spot = listed_spots;
+        lights->spot_index = lists + spot_offset;
+        lights->spot_indexed = true;
       }
     }
   }
+}
 
-  // Software prefetch of the planes PF_AHEAD packets ahead (1 KiB per plane at 16 lanes), for the
-  // x86 CPU devices (PoCL) whose global pointers are plain addresses: each packet reads 9 to
-  // 11 streams, more than the hardware prefetcher keeps ahead of, and the frame without lights
-  // waited on them (docs/PERFORMANCE.md). A prefetch past the end of a plane does not fault.
+// Software prefetch of the planes PF_AHEAD packets ahead (1 KiB per plane at 16 lanes), for the
+// x86 CPU devices (PoCL) whose global pointers are plain addresses: each packet reads 9 to 11
+// streams, more than the hardware prefetcher keeps ahead of, and a frame with few lights
+// otherwise waits on them (docs/PERFORMANCE.md). A prefetch past the end of a plane does not
+// fault. The image's lines of that packet are fetched for writing (prefetchw): each of the
+// packet's whole-line stores otherwise waits for its line's read from memory.
+inline ALWAYS_INLINE void prefetch_packet(int packet, __global const gplane* px, __global const gplane* py,
+                                          __global const gplane* pz, __global const gplane* nx,
+                                          __global const gplane* ny, __global const gplane* nz,
+                                          __global const int* mat, __global const gplane* u0,
+                                          __global const gplane* v0, __global const uchar* out, int out_format) {
 #if PREFETCH
 #define PF(p) __builtin_prefetch((const void*)(size_t)((p) + GAT((size_t)(packet + PF_AHEAD) * LANES)))
   PF(px); PF(py); PF(pz); PF(nx); PF(ny); PF(nz); PF(mat);
-  // The image's lines of that packet, fetched for writing (prefetchw): each of the packet's
-  // whole-line stores otherwise waited for its line's read from memory. The 1080p directional
-  // frame took 0.2-0.6 ms less in both variants; the issue-6 frame did not move
-  // (docs/PERFORMANCE.md).
   {
     const size_t bytes = (size_t)(out_format == OUT_SRGB8   ? OUT_SRGB8_BYTES
                                   : out_format == OUT_HALF4 ? OUT_HALF4_BYTES
@@ -381,6 +419,25 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 #endif
 #undef PF
 #endif
+}
+
+// What the G-buffer gives a packet's lanes (load_surface).
+typedef struct {
+  vec3N P, N;  // position and normal; background lanes hold a harmless surface instead
+  intN m;  // material index; background and bad-material lanes hold a surface lane's
+  intN bg;  // SPEC s.1's background lanes
+  intN bad_material;  // surface lanes whose material index is out of range
+  bool any_skip;  // some lane is background or has a bad material
+} GBufferLanes;
+
+// The packet's position, normal and material index at each lane, from the planes (or the
+// position from depth, gbuffer.cl), and its background and bad-material lanes.
+inline ALWAYS_INLINE void load_surface(int packet, int base, int n_pixels, __global const gplane* restrict px,
+                                       __global const gplane* restrict py, __global const gplane* restrict pz,
+                                       __global const gplane* restrict nx, __global const gplane* restrict ny,
+                                       __global const gplane* restrict nz, __global const int* restrict mat,
+                                       int n_materials, int width, int row0, int frame_height, float16 recon_hi,
+                                       float16 recon_lo, float4 eye_hi, float4 eye_lo, GBufferLanes* g) {
 #if POSITION_FROM == 0
   vec3N P = v3(load_plane(px, packet, n_pixels), load_plane(py, packet, n_pixels), load_plane(pz, packet, n_pixels));
 #else
@@ -438,191 +495,248 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 #endif
     m = select(m, (intN)(first), skip);
   }
+  g->P = P;
+  g->N = N;
+  g->m = m;
+  g->bg = bg;
+  g->bad_material = bad_material;
+  g->any_skip = any_skip;
+}
+
+// T: SPEC s.3. The host stores w = mix where both textures are present, 0 for tex0 alone, 1
+// for tex1 alone; a lane without a texture samples 1.
+inline ALWAYS_INLINE vec3N texture_colour(__global const float* restrict materials, const int* idx, bool uniform,
+                                          __global const gplane* restrict u0, __global const gplane* restrict v0,
+                                          __global const gplane* restrict u1, __global const gplane* restrict v1,
+                                          int packet, int n_pixels, __global const int4* restrict tex_info,
+                                          __global const float4* restrict texels) {
+  vec3N T = v3s(1.0f, 1.0f, 1.0f);
+#if HAS_TEXTURES
+  const intN tex0 = TO_INTN(material_param(materials, idx, uniform, M_TEX0));
+  const floatN w = material_param(materials, idx, uniform, M_MIX);
+  const vec3N A = sample_texture(tex0, u0, v0, packet, n_pixels, tex_info, texels);
+#if HAS_TWO_TEXTURES
+  const intN tex1 = TO_INTN(material_param(materials, idx, uniform, M_TEX1));
+  const vec3N B = sample_texture(tex1, u1, v1, packet, n_pixels, tex_info, texels);
+  const vec3N mixed = v3_add(v3_scale(A, 1.0f - w), v3_scale(B, w));
+  T = v3_select(v3_select(mixed, A, w == 0.0f), B, w == 1.0f);
+#else
+  T = A;
+#endif
+#endif
+  return T;
+}
+
+// The light loops' view of the surface: unit n and V, n.V and V mirrored about n.
+inline ALWAYS_INLINE void surface_geometry(Surface* sf, vec3N N, vec3N P, float4 eye_hi, float4 eye_lo) {
+  floatN length;  // not needed here
+  sf->n = direction_to(N, v3s(0.0f, 0.0f, 1.0f), &length);
+  // V = (E - P) / |E - P|; an eye at the point has V = n.
+  const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
+  sf->V = direction_to(toE, sf->n, &length);
+  sf->nV = v3_dot(sf->n, sf->V);
+  sf->R_V = v3_fma(sf->n, 2.0f * sf->nV, v3_scale(sf->V, -1.0f));
+#if HAS_COOK_TORRANCE
+  sf->rcp_nV = 1.0f / sf->nV;
+#endif
+}
+
+// The material record mat_k's part of the surface (the same at every lane); returns its model id.
+inline ALWAYS_INLINE int surface_material(Surface* sf, __global const float* mat_k) {
+  const float shininess = mat_k[M_S];
+  sf->s = (floatN)(shininess);
+  sf->s_int = shininess == floor(shininess) && shininess >= 0.0f && shininess <= 4096.0f ? (int)(shininess) : -1;
+  const int model = (int)(mat_k[M_MODEL]);
+  sf->model = (intN)(model);
+  sf->any_phong = model == SPEC_PHONG;
+  sf->any_blinn = model == SPEC_BLINN_PHONG;
+  sf->any_ct = model == SPEC_COOK_TORRANCE;
+#if HAS_COOK_TORRANCE
+  sf->inv_m2 = (floatN)(mat_k[M_INV_M2]);
+  sf->ct_norm = (floatN)(mat_k[M_CT_NORM]);
+  sf->f0 = v3s(mat_k[M_F0], mat_k[M_F0 + 1], mat_k[M_F0 + 2]);
+#endif
+  return model;
+}
+
+// One material's light sums, by the loop compiled for it: its case's (the host made its
+// shininess a constant, kase >= 1), else its model's loop with the shininess read at run time.
+// The loops have no branch on the model and no per-lane select between models.
+inline ALWAYS_INLINE void shade_case(const Surface* sf, vec3N P, const Lights* lights, int kase, int model,
+                                     vec3N* d, vec3N* sp) {
+#define LIGHTS(MODEL, S) shade_lights_checked(sf, P, lights, d, sp, MODEL, S)
+#if !RUNTIME_LOOPS
+  // Every lit material of the scene has a case (the host's RUNTIME_LOOPS=0; unlit lanes are
+  // never shaded here): the run-time loops below are compiled out, and the clamp tells the
+  // compiler that no other value comes. Each loop is a whole inlined copy of shade_lights, and
+  // the unused ones would still take their share of the kernel's code and its cache
+  // (docs/PERFORMANCE.md, RUNTIME_LOOPS).
+  kase = clamp(kase, 1, N_CASES);
+#endif
+  switch (kase) {
+#if N_CASES >= 1
+    case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
+#endif
+#if N_CASES >= 2
+    case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
+#endif
+#if N_CASES >= 3
+    case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
+#endif
+#if N_CASES >= 4
+    case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
+#endif
+#if N_CASES >= 5
+    case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
+#endif
+#if N_CASES >= 6
+    case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
+#endif
+#if N_CASES >= 7
+    case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
+#endif
+#if N_CASES >= 8
+    case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
+#endif
+    default:
+#if RUNTIME_LOOPS
+      switch (model) {
+#if HAS_PHONG
+        case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
+#endif
+#if HAS_BLINN_PHONG
+        case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
+#endif
+#if HAS_COOK_TORRANCE
+        case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
+#endif
+        default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
+      }
+#endif
+      break;
+  }
+#undef LIGHTS
+}
+
+// The light sums at the `shaded` lanes, once per material of the packet (most packets have
+// one): lanes of material mk take the sums of mk's loop. idx holds m's lanes; `uniform`: they
+// are all idx[0].
+inline ALWAYS_INLINE void shade_by_material(vec3N N, vec3N P, float4 eye_hi, float4 eye_lo,
+                                            __global const float* restrict materials, const int* idx, bool uniform,
+                                            intN m, intN shaded, const Lights* lights, vec3N* diffuse,
+                                            vec3N* specular) {
+  Surface sf;
+  surface_geometry(&sf, N, P, eye_hi, eye_lo);
+  intN todo = shaded;
+  for (;;) {
+    int mk = idx[0];
+    if (!uniform) {
+      int t[LANES];
+      VSTOREI(todo, 0, t);
+      for (int k = LANES - 1; k >= 0; --k)
+        if (t[k]) mk = idx[k];
+    }
+    __global const float* mat_k = materials + mk * MAT_STRIDE;
+    const int model = surface_material(&sf, mat_k);
+    vec3N d = v3s(0.0f, 0.0f, 0.0f), sp = v3s(0.0f, 0.0f, 0.0f);
+    shade_case(&sf, P, lights, (int)(mat_k[M_CASE]), model, &d, &sp);
+    if (uniform) {
+      *diffuse = d;
+      *specular = sp;
+      break;
+    }
+    const intN lanes = m == mk;
+    *diffuse = v3_select(*diffuse, d, lanes);
+    *specular = v3_select(*specular, sp, lanes);
+    todo = todo & (lanes == 0);
+    if (!ANY(todo)) break;
+  }
+}
+
+// SPEC s.1's sum, I = Ia ka T + kd T diffuse + ks specular, at a packet with a lit lane; a
+// material with "lit": false outputs T alone (SPEC).
+inline ALWAYS_INLINE vec3N combine_terms(__global const float* restrict materials, const int* idx, bool uniform,
+                                         vec3N T, intN lit, vec3N diffuse, vec3N specular, float4 ambient) {
+  const vec3N ka = material_rgb(materials, idx, uniform, M_KA);
+  const vec3N kd = material_rgb(materials, idx, uniform, M_KD);
+  const vec3N ks = material_rgb(materials, idx, uniform, M_KS);
+  const vec3N kaT = v3_mul(ka, T), kdT = v3_mul(kd, T);
+  vec3N color = v3(fma(kaT.x, ambient.x, fma(kdT.x, diffuse.x, ks.x * specular.x)),
+                   fma(kaT.y, ambient.y, fma(kdT.y, diffuse.y, ks.y * specular.y)),
+                   fma(kaT.z, ambient.z, fma(kdT.z, diffuse.z, ks.z * specular.z)));
+#if HAS_UNLIT
+  color = v3_select(T, color, lit);
+#endif
+  return color;
+}
+
+// The packet's count pixels from base, the background colour (alpha 0) at background lanes.
+inline ALWAYS_INLINE void finish_packet(__global uchar* restrict out, int out_format,
+                                        __global const float* restrict srgb_table, int base, int count, vec3N color,
+                                        intN bg, float4 background) {
+  color = v3_select(color, v3s(background.x, background.y, background.z), bg);
+  const floatN alpha = select((floatN)(1.0f), (floatN)(0.0f), bg);
+  store_pixels(out, out_format, srgb_table, base, count, color.x, color.y, color.z, alpha);
+}
+
+// Packet `index` of the frame: pixels [index LANES, index LANES + LANES) of the n_pixels, the
+// last packet cut short. Its statistics go to *counts (entry.cl adds them up).
+inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts, SHADE_PARAMS) {
+  // The index is tested against the packet count before anything is multiplied: the global size
+  // is padded, and a padded packet's index * LANES could pass 2^31 on a frame near the host's
+  // limit of 2^31 - 65 pixels. Past the test, base < n_pixels.
+  if (n_pixels <= 0 || index >= (size_t)((n_pixels - 1) / LANES + 1)) return;
+  const int packet = (int)index;
+  const int base = packet * LANES;
+  const int count = min(LANES, n_pixels - base);
+  CHANNELS_OF(py, pz);  // interleaved targets: each plane at its channel (gbuffer.cl)
+  CHANNELS_OF(ny, nz);
+#if GSTRIDE == 4
+  v0 += 1;
+  u1 += 2;
+  v1 += 3;
+#endif
+
+  Lights lights = {point_lights, directional_lights, spot_lights, tile_lists, tile_lists,
+                   n_point_all,  n_directional,      n_spot_all,  false,      false};
+  choose_lights(base, base + count - 1, width, culled, tile_counts, tile_lists, tile_stride, spot_offset, &lights);
+  prefetch_packet(packet, px, py, pz, nx, ny, nz, mat, u0, v0, out, out_format);
+  GBufferLanes g;
+  load_surface(packet, base, n_pixels, px, py, pz, nx, ny, nz, mat, n_materials, width, row0, frame_height, recon_hi,
+               recon_lo, eye_hi, eye_lo, &g);
 
   // Statistics the host reports: background pixels, and surface pixels whose material index is
   // out of range (an error the host raises; the pixel is shaded with material 0 meanwhile).
-  if (any_skip) {
-    const int count = min(LANES, n_pixels - base);
-    const int count_bg = count_lanes(bg, count), count_bad = count_lanes(bad_material, count);
+  if (g.any_skip) {
+    const int count_bg = count_lanes(g.bg, count), count_bad = count_lanes(g.bad_material, count);
     counts->background += count_bg;
     counts->bad_material += count_bad;
   }
 
   // A packet of sky alone (a fifth to a third of a typical frame) is written now.
-  if (ALL(bg)) {
-    store_pixels(out, out_format, srgb_table, base, min(LANES, n_pixels - base), (floatN)(background.x),
-                 (floatN)(background.y), (floatN)(background.z), (floatN)(0.0f));
+  if (ALL(g.bg)) {
+    store_pixels(out, out_format, srgb_table, base, count, (floatN)(background.x), (floatN)(background.y),
+                 (floatN)(background.z), (floatN)(0.0f));
     return;
   }
 
   int idx[LANES];
-  VSTOREI(m, 0, idx);
-  const bool uniform = ONE_MATERIAL || ALL(m == idx[0]);
+  VSTOREI(g.m, 0, idx);
+  const bool uniform = ONE_MATERIAL || ALL(g.m == idx[0]);
+  const vec3N T = texture_colour(materials, idx, uniform, u0, v0, u1, v1, packet, n_pixels, tex_info, texels);
 
-  // T: SPEC s.3. The host stores w = mix where both textures are present, 0 for tex0 alone, 1
-  // for tex1 alone; a lane without a texture samples 1.
-  vec3N T = v3s(1.0f, 1.0f, 1.0f);
-#if HAS_TEXTURES
-  {
-    const intN tex0 = TO_INTN(material_param(materials, idx, uniform, M_TEX0));
-    const floatN w = material_param(materials, idx, uniform, M_MIX);
-    const vec3N A = sample_texture(tex0, u0, v0, packet, n_pixels, tex_info, texels);
-#if HAS_TWO_TEXTURES
-    const intN tex1 = TO_INTN(material_param(materials, idx, uniform, M_TEX1));
-    const vec3N B = sample_texture(tex1, u1, v1, packet, n_pixels, tex_info, texels);
-    const vec3N mixed = v3_add(v3_scale(A, 1.0f - w), v3_scale(B, w));
-    T = v3_select(v3_select(mixed, A, w == 0.0f), B, w == 1.0f);
-#else
-    T = A;
-#endif
-  }
-#endif
-
-  vec3N color;
   const intN lit = material_param(materials, idx, uniform, M_LIT) != 0.0f;
-  const intN shaded = lit & (bg == 0);
-  // Without lights (a frame may have none: the light count is not part of the variant) the
-  // result is the ambient term alone, and n, V and the loops are skipped.
-  const bool any_light = n_point + n_directional + n_spot > 0;
+  const intN shaded = lit & (g.bg == 0);
+  vec3N color = T;  // a packet without a lit surface lane
   if (ANY(shaded)) {
+    // Without lights (a frame may have none: the light count is not part of the variant) the
+    // result is the ambient term alone, and n, V and the loops are skipped.
     vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
-    if (any_light) {
-      Surface sf;
-      floatN length;  // not needed here
-      sf.n = direction_to(N, v3s(0.0f, 0.0f, 1.0f), &length);
-      // V = (E - P) / |E - P|; an eye at the point has V = n.
-      const vec3N toE = v3_add(v3_sub(v3s(eye_hi.x, eye_hi.y, eye_hi.z), P), v3s(eye_lo.x, eye_lo.y, eye_lo.z));
-      sf.V = direction_to(toE, sf.n, &length);
-      sf.nV = v3_dot(sf.n, sf.V);
-      sf.R_V = v3_fma(sf.n, 2.0f * sf.nV, v3_scale(sf.V, -1.0f));
-#if HAS_COOK_TORRANCE
-      sf.rcp_nV = 1.0f / sf.nV;
-#endif
-      // Each loop takes the fast light directions; a packet where some lane's light distance
-      // left their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
-#define LIGHTS_(MODEL, S, ROBUST)                                                                       \
-  shade_lights(&sf, P, point_lights, n_point, point_index, indexed, directional_lights, n_directional, spot_lights, n_spot, \
-               spot_index, spot_indexed, &d, &sp, MODEL, S, ROBUST, &lo, &hi)
-#define LIGHTS(MODEL, S)                                      \
-  do {                                                        \
-    floatN lo = FLT_MAX, hi = 0.0f;                           \
-    LIGHTS_(MODEL, S, 0);                                     \
-    if (ANY((lo < 0x1p-100f) | (hi > 0x1p100f))) {            \
-      d = sp = v3s(0.0f, 0.0f, 0.0f);                         \
-      LIGHTS_(SPEC_MIXED, S_RUNTIME, 1);                      \
-    }                                                         \
-  } while (0)
-      // The lights, once per material of the packet (most packets have one): each material takes
-      // the loop compiled for it, its shininess a constant where the host made it one (case >= 1),
-      // else its model's loop with the shininess read at run time. The loops have no branch on
-      // the model and no per-lane select between models.
-      intN todo = shaded;
-      for (;;) {
-        int mk = idx[0];
-        if (!uniform) {
-          int t[LANES];
-          VSTOREI(todo, 0, t);
-          for (int k = LANES - 1; k >= 0; --k)
-            if (t[k]) mk = idx[k];
-        }
-        __global const float* mat_k = materials + mk * MAT_STRIDE;
-        const float shininess = mat_k[M_S];
-        sf.s = (floatN)(shininess);
-        sf.s_int = shininess == floor(shininess) && shininess >= 0.0f && shininess <= 4096.0f ? (int)(shininess) : -1;
-        const int model = (int)(mat_k[M_MODEL]);
-        sf.model = (intN)(model);
-        sf.any_phong = model == SPEC_PHONG;
-        sf.any_blinn = model == SPEC_BLINN_PHONG;
-        sf.any_ct = model == SPEC_COOK_TORRANCE;
-#if HAS_COOK_TORRANCE
-        sf.inv_m2 = (floatN)(mat_k[M_INV_M2]);
-        sf.ct_norm = (floatN)(mat_k[M_CT_NORM]);
-        sf.f0 = v3s(mat_k[M_F0], mat_k[M_F0 + 1], mat_k[M_F0 + 2]);
-#endif
-        vec3N d = v3s(0.0f, 0.0f, 0.0f), sp = v3s(0.0f, 0.0f, 0.0f);
-        int kase = (int)(mat_k[M_CASE]);
-#if !RUNTIME_LOOPS
-        // Every lit material of the scene has a case (the host's RUNTIME_LOOPS=0; unlit lanes are
-        // never in `todo`): the run-time loops below are compiled out, and the clamp tells the
-        // compiler that no other value comes. Each loop is a whole inlined copy of
-        // shade_lights; without the three unused ones the 4K directional frame took 7-8% less
-        // (docs/PERFORMANCE.md).
-        kase = clamp(kase, 1, N_CASES);
-#endif
-        switch (kase) {
-#if N_CASES >= 1
-          case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
-#endif
-#if N_CASES >= 2
-          case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
-#endif
-#if N_CASES >= 3
-          case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
-#endif
-#if N_CASES >= 4
-          case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
-#endif
-#if N_CASES >= 5
-          case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
-#endif
-#if N_CASES >= 6
-          case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
-#endif
-#if N_CASES >= 7
-          case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
-#endif
-#if N_CASES >= 8
-          case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
-#endif
-          default:
-#if RUNTIME_LOOPS
-            switch (model) {
-#if HAS_PHONG
-              case SPEC_PHONG: LIGHTS(SPEC_PHONG, S_RUNTIME); break;
-#endif
-#if HAS_BLINN_PHONG
-              case SPEC_BLINN_PHONG: LIGHTS(SPEC_BLINN_PHONG, S_RUNTIME); break;
-#endif
-#if HAS_COOK_TORRANCE
-              case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
-#endif
-              default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
-            }
-#endif
-            break;
-        }
-        if (uniform) {
-          diffuse = d;
-          specular = sp;
-          break;
-        }
-        const intN lanes = m == mk;
-        diffuse = v3_select(diffuse, d, lanes);
-        specular = v3_select(specular, sp, lanes);
-        todo = todo & (lanes == 0);
-        if (!ANY(todo)) break;
-      }
-#undef LIGHTS
-#undef LIGHTS_
-    }
-
-    const vec3N ka = material_rgb(materials, idx, uniform, M_KA);
-    const vec3N kd = material_rgb(materials, idx, uniform, M_KD);
-    const vec3N ks = material_rgb(materials, idx, uniform, M_KS);
-    const vec3N kaT = v3_mul(ka, T), kdT = v3_mul(kd, T);
-    color = v3(fma(kaT.x, ambient.x, fma(kdT.x, diffuse.x, ks.x * specular.x)),
-               fma(kaT.y, ambient.y, fma(kdT.y, diffuse.y, ks.y * specular.y)),
-               fma(kaT.z, ambient.z, fma(kdT.z, diffuse.z, ks.z * specular.z)));
-#if HAS_UNLIT
-    color = v3_select(T, color, lit);  // SPEC: a material with "lit": false outputs T alone
-#endif
-  } else {
-    color = T;  // no lit surface in this packet
+    if (lights.n_point + lights.n_directional + lights.n_spot > 0)
+      shade_by_material(g.N, g.P, eye_hi, eye_lo, materials, idx, uniform, g.m, shaded, &lights, &diffuse, &specular);
+    color = combine_terms(materials, idx, uniform, T, lit, diffuse, specular, ambient);
   }
-  color = v3_select(color, v3s(background.x, background.y, background.z), bg);
-  const floatN alpha = select((floatN)(1.0f), (floatN)(0.0f), bg);
-
-  store_pixels(out, out_format, srgb_table, base, min(LANES, n_pixels - base), color.x, color.y, color.z, alpha);
+  finish_packet(out, out_format, srgb_table, base, count, color, g.bg, background);
 }
 
 SHADE_KERNEL(shade_packet)
