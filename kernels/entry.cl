@@ -5,11 +5,11 @@
 // A work-item shades PACKETS_PER_ITEM consecutive packets of LANES pixels (a schedule choice,
 // KernelConfig::packets_per_item): several on a CPU, 1 on a GPU. On PoCL's CPU device a kernel
 // with loops is a loop over the group's work-items whose private arrays live in per-work-item
-// slots of one stack array; a group of 32 one-packet items advanced some 45 pointers to those
-// slots per item, read-modify-writes that queued behind the image's stores, and its counters'
-// atomic adds (each a full fence on x86) waited for those stores to drain. One item of 32 packets
+// slots of one stack array; a group of one-packet items advances dozens of pointers to those
+// slots per item, read-modify-writes that queue behind the image's stores, and its counters'
+// atomic adds (each a full fence on x86) wait for those stores to drain. One item of many packets
 // per group does neither: its arrays are plain locals, and its counts are summed in registers
-// and added once (docs/PERFORMANCE.md, session 9).
+// and added once (docs/PERFORMANCE.md, packets_per_item).
 
 #include "layout.h"
 #include "packet.cl"  // gplane

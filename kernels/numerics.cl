@@ -32,8 +32,8 @@ inline vec3N normalize_scaled(vec3N a, vec3N fallback, floatN* length) {
 }
 
 // 1 / sqrt(x) for x in [2^-100, 2^100] without vsqrtps: PoCL lowers rsqrt() to a square root
-// and a division, and the square root is the most expensive operation of a light (measured:
-// 0.13 ns per lane for rsqrt() against 0.08 for this, docs/PERFORMANCE.md). The exponent-halving
+// and a division, and the square root is the most expensive operation of a light (this is the
+// cheaper of the two per lane: docs/PERFORMANCE.md, rsqrt_fast). The exponent-halving
 // bit trick (0x5f375a86, max relative error 3.4e-2) and three Newton-Raphson steps
 // y' = y (3/2 - x y^2 / 2), each of which squares the relative error: 3.4e-2 -> 1.8e-3 -> 4.7e-6
 // -> 3e-11. The last step is written as y + y r with the small residual r = 1/2 - (x/2 y) y
@@ -71,11 +71,11 @@ inline floatN rsqrt_estimate(floatN x) {
 //  0 (divider, the default): a square root and a division, correctly rounded each;
 //  1 (newton): rsqrt_fast's twelve FMA-pipe operations;
 //  2 (estimate): rsqrt_estimate's four operations where the target has AVX-512, else the divider.
-// All are within float rounding (1.25 ulp at most for 1 and 2). On the AMD EPYC of
-// docs/PERFORMANCE.md the divider was 3-4% faster than the estimate at 16 and 128 lights: the
-// light loop's other work keeps the FMA pipes busy, and Zen 5's divider keeps up beside them. A
-// CPU whose 16-wide square root and division take some 22 cycles of a shared port per packet and
-// light (Intel's published throughputs for Skylake-class Xeons; not measured here) may prefer 2.
+// All are within float rounding (1.25 ulp at most for 1 and 2). The divider is the default
+// because it is the fastest on the AMD EPYC of docs/PERFORMANCE.md: the light loop's other work
+// keeps the FMA pipes busy, and Zen 5's divider keeps up beside them. A CPU whose 16-wide square
+// root and division share a slow port (Skylake-class Xeons, by Intel's published throughputs)
+// may prefer 2.
 #ifndef RSQRT_METHOD
 #define RSQRT_METHOD 0
 #endif
@@ -183,7 +183,7 @@ inline floatN log2_one_minus(floatN t) {
 inline floatN exp2_neg(floatN x) {
   x = fmax(x, -150.0f);
   // Round to the nearest integer by adding 1.5 * 2^23, whose last bit is the ones: two additions
-  // and an integer subtraction (PoCL's convert_int_rte took ten instructions). FP_CONTRACT is
+  // and an integer subtraction (PoCL's convert_int_rte expands to a longer sequence). FP_CONTRACT is
   // off and the math is not relaxed, so the compiler keeps (x + C) - C as written.
   const floatN r = x + 0x1.8p23f;
   const intN k = CLS_CAT(as_int, LANES_SUFFIX)(r) - 0x4b400000;

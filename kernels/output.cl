@@ -27,8 +27,8 @@ inline void store_half4(__global ushort* restrict out, int base, int count, floa
 #endif
 #if LANES == 16 && defined(__ENDIAN_LITTLE__)
   // A whole packet: each pixel's R, G and B, A halves as two little-endian words, interleaved by
-  // two shuffles and written as two 64-byte stores (the lane loop below cost 2 ms of a 1080p
-  // frame: docs/PERFORMANCE.md).
+  // two shuffles and written as two 64-byte stores, where the lane loop below makes a store per
+  // pixel (docs/PERFORMANCE.md, the output formats' cost).
   if (count == 16) {
     const uint16 rg = convert_uint16(vload16(0, hr)) | (convert_uint16(vload16(0, hg)) << 16);
     const uint16 ba = convert_uint16(vload16(0, hb)) | (convert_uint16(vload16(0, ha)) << 16);
@@ -47,10 +47,11 @@ inline void store_half4(__global ushort* restrict out, int base, int count, floa
 // The code is float's own curve, v = 255 s + 1/2 truncated, wherever that cannot differ from the
 // host's. The curve's error is under 1e-6 of s: log2_normal's about an ulp of |log2 c| <= 8.4,
 // divided by 2.4, and exp2_neg's few ulp. That is 2.6e-4 of a code, and a lane whose v lies
-// further than 2^-8 of a code (15 times that) from an integer has the host's code. Measured
-// (test_output's colours within 4 ulp of every code boundary): a band of 2^-12 still gave the
-// host's codes, 2^-16 did not. A channel where some lane lies nearer than 2^-8 (about one in
-// eight) takes the exact count. 1080p went from 17 to 5.6 ms (docs/PERFORMANCE.md).
+// further than 2^-8 of a code (15 times that) from an integer has the host's code; the band is
+// wide enough to keep test_output's colours, within 4 ulp of every code boundary, at the host's
+// codes with a margin. A channel where some lane lies nearer than 2^-8 (about one in eight)
+// takes the exact count; the others skip its table reads, which are most of the exact count's
+// cost (docs/PERFORMANCE.md, sRGB8 output).
 // The exact count: the number of thresholds table[1..255] at or below x, where table[k] is the
 // least float the host's encoder takes to k or more (renderer.cpp finds each by bisection over
 // the floats, once). The host's encoder is monotone, so this count is its code for every float,
@@ -65,9 +66,9 @@ inline intN srgb8_code(floatN x, __global const float* restrict table) {
   const floatN s = select(curve, 12.92f * c, c <= 0.0031308f);
   // Clamped as a float before the conversion (a float beyond int's range converts to anything),
   // and each index clamped again where it is used, so the table is read inside its 257 floats
-  // whatever the arithmetic gave. With the integer clamp alone, oclgrind 21.10 (-cl-opt-disable)
-  // reported reads far outside the table; the cause was not found (PoCL's images were right, and
-  // where the arithmetic is right both clamps give the same code).
+  // whatever the arithmetic gives. The integer clamp alone does not satisfy oclgrind 21.10
+  // (-cl-opt-disable), which reports reads far outside the table with it, for a cause not known
+  // (PoCL's images are right, and where the arithmetic is right both clamps give the same code).
   const floatN v = fmin(fmax(s * 255.0f + 0.5f, 0.0f), 255.0f);
   intN q = TO_INTN(v);
   const floatN frac = v - TO_FLOATN(q);

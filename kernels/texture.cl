@@ -86,8 +86,8 @@ inline intN bilinear_base(floatN x, floatN x_lo, floatN size, floatN* f) {
 // the float4 texels are loaded straight into four float16 registers, lane q of register j
 // holding texel 4q + j, and transposed in registers by two rounds of shuffles (unpack of
 // floats, then of float pairs): no lane loop storing each channel to a private array and
-// reading the packets back (that loop, 14 instructions a lane, was 60% of a frame without
-// lights). The values are the texels' own, moved, not computed.
+// reading the packets back (that loop's stores and loads per lane would be most of a frame
+// without lights). The values are the texels' own, moved, not computed.
 // -DNO_SHUFFLE_TRANSPOSE=1 takes the lane loop at 16 lanes too: oclgrind 21.10's
 // --uninitialized check crashes on the register transpose (docs/ROBUSTNESS-CHECKS.md); the same
 // texels are read either way.

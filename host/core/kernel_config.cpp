@@ -52,8 +52,9 @@ const char* model_name(int id) {
 }
 
 constexpr int kMaxCases = 8;  // kernels/shade.cl's switch has this many constant cases
-// A CPU work-item's packets (kernels/entry.cl): 16, 32 and 64 measured the same within noise on
-// the AMD EPYC of docs/PERFORMANCE.md, all faster than groups of one-packet items.
+// A CPU work-item's packets (kernels/entry.cl): enough that a group is one item whose arrays are
+// plain locals, which is faster than groups of one-packet items; past that the count makes no
+// difference on the AMD EPYC of docs/PERFORMANCE.md (packets_per_item).
 constexpr int kCpuPacketsPerItem = 32;
 
 }  // namespace
@@ -61,7 +62,7 @@ constexpr int kCpuPacketsPerItem = 32;
 int kernel_model_id(const Material& m) { return model_id(m); }
 
 // The light loop's 1/sqrt: CLSHADE_RSQRT where set, else the divider (the fastest of the three
-// on the AMD EPYC of docs/PERFORMANCE.md, session 9).
+// on the AMD EPYC of docs/PERFORMANCE.md, CLSHADE_RSQRT).
 static KernelConfig::Rsqrt rsqrt_from_environment() {
   using R = KernelConfig::Rsqrt;
   const char* env = std::getenv("CLSHADE_RSQRT");
