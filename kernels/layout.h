@@ -69,6 +69,12 @@ enum {
   CULL_BOX_FLOATS = 6,// a tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
   CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
 
+  // --- The light sum (shade.cl) ------------------------------------------------------------------
+  // Lights are summed in blocks of SUM_BLOCK consecutive indices of the scene's arrays, then the
+  // blocks: at most (SUM_BLOCK - 1 + n / SUM_BLOCK) u of the total lost over n lights, against
+  // (n - 1) u for the plain sum (host/tools/stability.cpp states the bound from it).
+  SUM_BLOCK = 64,
+
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
   // Work-item (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
   // device's threads do not fight over one cache line with their atomic adds.
@@ -85,10 +91,6 @@ enum {
   // The fewest lights are kept as a maximum (one atomic kind for both extremes) of this bias
   // minus the count; the bias passes any light count a buffer can hold.
   C_FEWEST_BIAS = 1 << 30,
-
-  // --- The light sum (shade.cl, and the stability catalogue's bound) ---------------------------
-  // Terms are summed in blocks of SUM_BLOCK consecutive light indices of the scene's array.
-  SUM_BLOCK = 64,
 
   // --- Culling planes (renderer.cpp writes, cull.cl reads) ----------------------------------------
   // Planes of the lights padded to a multiple of 16: the point lights' x, y, z, 1/reach, then the
@@ -149,6 +151,7 @@ static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < SPOT_STRIDE, "a spot's rec
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
 static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
 static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SPOT_FULL < COUNTER_STRIDE, "counter lines");
+static_assert(SUM_BLOCK >= 1, "a block of the light sum holds at least one light");
 #endif
 
 #endif  // CLSHADE_LAYOUT_H
