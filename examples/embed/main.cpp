@@ -1,9 +1,12 @@
-// clshade inside another program: the program makes its own G-buffer in memory (an analytic
-// sphere over a plane, ray-cast per pixel below), builds the scene in code, shades a few frames
-// with a moving light and eye through one Renderer (update() per frame: no rebuild, no new
-// buffer), and writes the last frame as a PNG.
+// clshade inside another program: the program makes its own G-buffers in memory (an analytic
+// sphere over a plane, ray-cast per pixel below), builds the scene in code (64 ranged point
+// lights circling the ball), and shades a 1280x720 animation through one Renderer, twice: frame
+// by frame with shade(), then with two frames in flight through enqueue() and collect(), the
+// program ray-casting the next G-buffer while the device shades the last one. It prints each
+// frame's device time (shading and culling apart) and writes the last frame as a PNG.
 //
-//   embed [OUT.png]     (default embed.png; the device: CLSHADE_DEVICE, else PoCL's CPU device)
+//   embed [OUT.png] [FRAMES]   (default embed.png, 30 frames; the device: CLSHADE_DEVICE, else
+//                              PoCL's CPU device)
 #include <clshade/context.hpp>   // clshade::clshade (core)
 #include <clshade/gbuffer.hpp>
 #include <clshade/image.hpp>     // write_image: clshade::io
@@ -11,7 +14,9 @@
 #include <clshade/scene.hpp>
 #include <clshade/version.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <limits>
 #include <numbers>
@@ -57,15 +62,34 @@ void fill_gbuffer(clshade::GBuffer& g, Vec3 eye, Vec3 target) {
     }
 }
 
+// The animation's frame k of n: the lights circle the ball, the eye swings a quarter turn around
+// it, looking down enough that the floor fills the frame.
+void animate(clshade::Scene& scene, int k, int n) {
+  const double t = double(k) / n;
+  for (std::size_t i = 0; i < scene.lights.size(); ++i) {
+    const double a = 2 * std::numbers::pi * (t + double(i) / double(scene.lights.size()));
+    const double r = 1.5 + 2.5 * double(i % 8) / 8;
+    scene.lights[i].position = {r * std::cos(a), 0.3 + 0.2 * double(i % 5), r * std::sin(a)};
+  }
+  const double b = 0.5 * std::numbers::pi * t;
+  scene.eye = {6 * std::sin(b), 4.5, 6 * std::cos(b)};
+}
+
+void print_frame(const char* how, const clshade::FrameResult& f) {
+  std::printf("%s frame %2zu: %.3f ms on the device (shading %.3f, culling %.3f)\n", how, f.number, f.device_ms,
+              f.shade_ms, f.cull.ms);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const char* out = argc > 1 ? argv[1] : "embed.png";
+  const int frames = argc > 2 ? std::max(2, std::atoi(argv[2])) : 30;
   try {
     clshade::Context context;  // PoCL's CPU device, or CLSHADE_DEVICE
     std::printf("clshade %s on %s\n", CLSHADE_VERSION_STRING, context.info().name.c_str());
 
-    // The scene in code: a grey floor, a red Blinn-Phong ball, one point light.
+    // The scene in code: a grey floor, a red Blinn-Phong ball, 64 point lights of range 2.5.
     clshade::Scene scene;
     scene.ambient = {0.05, 0.05, 0.05};
     scene.background = {0.1, 0.1, 0.15};
@@ -77,29 +101,42 @@ int main(int argc, char** argv) {
     ball.specular = clshade::SpecularModel::BlinnPhong;
     scene.materials = {floor, ball};  // indices kFloor, kBall
     clshade::Light light;             // a point light by default
-    light.intensity = {1.2, 1.2, 1.2};
-    light.attenuation = {1, 0, 0.01};
-    scene.lights = {light};
+    light.intensity = {0.15, 0.15, 0.15};
+    light.attenuation = {1, 0, 0.2};
+    light.range = 2.5;  // culled per tile: a pixel takes only the lights that reach it
+    scene.lights.assign(64, light);
+    animate(scene, 0, frames);
 
-    // One renderer for every frame: its kernel is built (or taken from the cache) once. The
-    // G-buffer and image are kept from frame to frame, so on a CPU device the buffers over them
-    // are made once too.
+    // One renderer for every frame: its kernel is built (or taken from the cache) once, and the
+    // frames change only its frame state (update(): no rebuild). G-buffers and images are kept
+    // from frame to frame, so on a CPU device the buffers over them are made once too.
     clshade::Renderer renderer(context, scene);
-    clshade::GBuffer g(320, 240);
+    clshade::GBuffer g(1280, 720);
     clshade::Image image;
-    const int frames = 4;
     for (int k = 0; k < frames; ++k) {
-      // The light circles above the ball; the eye swings a quarter turn around it, looking down
-      // enough that the floor fills the frame (background pixels would be transparent: A = 0).
-      const double a = 2 * std::numbers::pi * k / frames, b = 0.5 * std::numbers::pi * k / frames;
-      scene.lights[0].position = {3 * std::cos(a), 4, 3 * std::sin(a)};
-      scene.eye = {6 * std::sin(b), 4.5, 6 * std::cos(b)};
+      animate(scene, k, frames);
       fill_gbuffer(g, scene.eye, {0, 0.5, 0});
-
-      renderer.update(scene);  // new eye and light: uploaded, nothing rebuilt
+      renderer.update(scene);
       renderer.shade(g, image);
-      const clshade::FrameStats& s = renderer.stats();
-      std::printf("frame %d: %.3f ms on the device%s\n", k, s.frame.device_ms, s.lifetime.rebuilt ? " (rebuilt)" : "");
+      print_frame("shade()  ", renderer.stats().frame);
+    }
+
+    // Two frames in flight: the program fills one G-buffer while the device shades the other.
+    // A frame's G-buffer and image stay untouched until collect() has returned it.
+    clshade::GBuffer gs[2] = {clshade::GBuffer(1280, 720), clshade::GBuffer(1280, 720)};
+    clshade::Image images[2];
+    for (int k = 0; k < frames; ++k) {
+      if (renderer.outstanding() == 2)
+        for (const clshade::FrameResult& f : renderer.collect()) print_frame("enqueue()", f);
+      animate(scene, k, frames);
+      fill_gbuffer(gs[k % 2], scene.eye, {0, 0.5, 0});
+      renderer.update(scene);  // frames in flight keep the scene they were enqueued with
+      renderer.enqueue(gs[k % 2], images[k % 2]);
+    }
+    for (const clshade::FrameResult& f : renderer.collect()) print_frame("enqueue()", f);
+    if (images[(frames - 1) % 2].rgba != image.rgba) {
+      std::fprintf(stderr, "embed: the last frame differs between shade() and enqueue()\n");
+      return 1;
     }
 
     clshade::write_image(image, out);  // 8-bit sRGB PNG (clshade::io)
