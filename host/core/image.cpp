@@ -1,9 +1,8 @@
-// Image conversions (image.hpp) and SPEC s.6's 8-bit encoding (declared in compare.hpp, used by
-// image_io.cpp's writer and by compare.cpp), in the core library: no OpenImageIO.
+// Image conversions and SPEC s.6's 8-bit encoding (image.hpp; the encoding used by image_io.cpp's
+// writer and by compare.cpp), in the core library: no OpenImageIO.
 #include <algorithm>
 #include <cmath>
 
-#include "clshade/compare.hpp"
 #include "clshade/image.hpp"
 #include "clshade/scene.hpp"
 

@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "clshade/compare.hpp"
 #include "clshade/error.hpp"
 #include "input_file.hpp"
 #include "write_whole.hpp"

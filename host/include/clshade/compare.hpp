@@ -29,7 +29,4 @@ struct ErrorStats {
 // Throws Error when the sizes differ.
 ErrorStats compare_images(const ImageD& reference, const ImageD& test, double rel_floor = 1e-3);
 
-// The 8-bit value of SPEC s.6: clamp to [0, 1], sRGB-encode, round.
-int encode_srgb8(double linear);
-
 }  // namespace clshade

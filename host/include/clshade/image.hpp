@@ -35,6 +35,11 @@ std::size_t bytes_per_pixel(PixelFormat format);
 const char* pixel_format_name(PixelFormat format);  // "float", "half", "srgb8"
 bool parse_pixel_format(const std::string& name, PixelFormat* out);  // false for an unknown name
 
+// The 8-bit value of SPEC s.6: clamp to [0, 1], sRGB-encode, round (NaN to 0). Defined in the
+// core library: the PNG writer, the SRGBA8 output's thresholds (the renderer) and the error
+// figures' 8-bit steps (compare.hpp) all encode with it.
+int encode_srgb8(double linear);
+
 enum class Encoding { SRGB, Raw };  // for 8-bit outputs: sRGB-encode after clamping, or clamp only
 
 // Writes by extension: .exr linear float RGBA; .png .jpg .jpeg .tif .tiff 8-bit (clamped to
