@@ -4,7 +4,8 @@ project(clshade VERSION 0.1.0 LANGUAGES CXX)
 # Three libraries (README "Targets"):
 #   clshade        (clshade::clshade) the renderer: OpenCL only
 #   clshade_io     (clshade::io)      scene, texture, G-buffer and image files: OpenImageIO, JSON
-#   clshade_tools  (clshade::tools)   ray-caster, double reference, error figures, stability catalogue
+#   clshade_tools  (clshade::tools)   ray-caster, double reference, error figures, the judge of the
+#                                     stated bound, stability catalogue
 # and the `clshade` command over all three. Static unless BUILD_SHARED_LIBS is set.
 
 if(PROJECT_IS_TOP_LEVEL)
@@ -118,6 +119,7 @@ clshade_library(clshade_tools tools
   host/tools/raycast.cpp
   host/tools/reference.cpp
   host/tools/compare.cpp
+  host/tools/judge.cpp
   host/tools/stability.cpp
   host/tools/formulations.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)

@@ -1,7 +1,8 @@
 #pragma once
 // Shared by the kernel tests: fresh random inputs (seed printed, CLSHADE_TEST_SEED repeats a
 // run), random scenes and G-buffers that use every SPEC feature, and the kernel-against-
-// reference check with its stated bound.
+// reference check with the stated bound (the library's judge, clshade/judge.hpp) as gtest
+// failures.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -203,110 +204,39 @@ inline GBuffer random_gbuffer(Random& r, int w, int h, int n_materials) {
   return g;
 }
 
-// The stated bound of the float32 kernels against the double reference, per channel:
-//   |kernel - reference| <= kRelative * |reference| + kAbsolute * size
-// where size is the pixel's own terms' size without their cosines (ReferenceOptions::term_size:
-// Ia ka T + sum of a Ip (kd T + ks (1 + S))), so that one bright pixel (a Cook-Torrance
-// highlight, a light of 1e30) gives no slack to the others. Tests that do not ask the reference
-// for sizes take the image's largest value (at least 1) instead. Why these figures:
-// every term of SPEC's sum is non-negative, so float32's relative rounding (6e-8 per operation)
-// stays relative through the sum; the terms' own error is dominated by x^s, whose error grows
-// like |log2 x^s| * 6e-8 with the compensated (1 - t)^s of kernels/numerics.cl (about 1e-6 for a
-// highlight 1e-6 of its peak), and by the direction of L and V (float32 positions). 2e-5 leaves
-// a factor of 10 over what the random tests measured. The absolute floor covers values that are
-// sums of large terms times a cosine near zero, where the relative error of the cosine is big:
-// a cosine's absolute error is a few float roundings of the unit vectors (1e-7 at most for
-// positions of moderate size), which the term's size (its value without the cosine) scales.
-constexpr double kRelative = 2e-5;
-constexpr double kAbsolute = 1e-6;
+// The stated bound (kStatedRelative, kStatedAbsolute) and its judge, judge_image(), are the
+// library's (clshade/judge.hpp argues the figures): the tests, the stability catalogue and
+// `clshade selftest` judge alike. Here its verdict becomes gtest failures.
 
-struct Agreement {
-  double max_abs = 0, max_rel = 0, worst_ratio = 0;  // worst |err| / bound
-  size_t worst_pixel = 0, skipped = 0, nonfinite = 0, unwritten = 0, checked = 0;
-};
-
-// Compares a kernel image with the reference, skipping pixels the reference marks as near a
-// discontinuity. Checks alpha exactly (1 surface, 0 background).
-// The bound is kRelative |ref| + kAbsolute scale unless given (a precision mode's own, with an
-// absolute term `extra` of its own: host/core/test_precision.cpp).
-// With `sizes` (ReferenceOptions::term_size), the absolute term is absolute times the pixel's
-// own terms' size instead of the image's largest value.
-inline Agreement agreement(const ImageD& ref, const Image& k, const std::vector<uint8_t>& near,
-                           double relative = kRelative, double absolute = kAbsolute, double extra = 0,
-                           const std::vector<double>* sizes = nullptr, const std::vector<double>* jumps = nullptr) {
-  Agreement a;
-  double scale = 1;
-  for (size_t i = 0; i < ref.pixels(); ++i)
-    for (int c = 0; c < 3; ++c) scale = std::max(scale, std::abs(ref.rgba[4 * i + size_t(c)]));
-  for (size_t i = 0; i < ref.pixels(); ++i) {
-    bool bad = false;
-    for (int c = 0; c < 4; ++c)
-      if (!std::isfinite(k.rgba[4 * i + size_t(c)])) bad = true;
-    if (bad) {
-      ++a.nonfinite;
-      a.worst_ratio = INFINITY;
-      a.worst_pixel = i;
-      continue;
-    }
-    if (k.rgba[4 * i + 3] != ref.rgba[4 * i + 3]) {
-      ++a.unwritten;
-      a.worst_ratio = INFINITY;
-      a.worst_pixel = i;
-      continue;
-    }
-    if (!near.empty() && near[i]) {
-      // With the jumps known, skip only a pixel whose jump could pass its smallest channel
-      // bound; the others are checked like any pixel.
-      bool skip = true;
-      if (jumps) {
-        double least = INFINITY;
-        for (int c = 0; c < 3; ++c) {
-          const double r = ref.rgba[4 * i + size_t(c)];
-          const double floor = sizes ? (*sizes)[3 * i + size_t(c)] : scale;
-          least = std::min(least, relative * std::abs(r) + absolute * floor + extra);
-        }
-        skip = (*jumps)[i] > least;
-      }
-      if (skip) {
-        ++a.skipped;
-        continue;
-      }
-    }
-    ++a.checked;
-    for (int c = 0; c < 3; ++c) {
-      const double r = ref.rgba[4 * i + size_t(c)], v = k.rgba[4 * i + size_t(c)];
-      const double err = std::abs(v - r);
-      const double floor = sizes ? (*sizes)[3 * i + size_t(c)] : scale;
-      const double bound = relative * std::abs(r) + absolute * floor + extra;
-      a.max_abs = std::max(a.max_abs, err);
-      if (std::abs(r) > 1e-3 * scale) a.max_rel = std::max(a.max_rel, err / std::abs(r));
-      if (err / bound > a.worst_ratio) {
-        a.worst_ratio = err / bound;
-        a.worst_pixel = i;
-      }
-    }
-  }
-  return a;
+// The bound of a check that does not ask the reference for sizes: relative |ref| + absolute
+// times the image's largest value (at least 1) + extra.
+inline Bound bound_of(double relative = kStatedRelative, double absolute = kStatedAbsolute, double extra = 0) {
+  Bound b;
+  b.relative = relative;
+  b.absolute = absolute;
+  b.extra = extra;
+  return b;
 }
 
-inline std::string describe(const Agreement& a, const ImageD& ref, const Image& k) {
-  const size_t i = a.worst_pixel;
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "checked %zu pixels, skipped %zu near discontinuities; max abs %.3g, max rel %.3g, worst "
-                "err/bound %.3g at pixel %zu (x %zu, y %zu): reference (%.9g %.9g %.9g %g) kernel (%.9g %.9g %.9g "
-                "%g); nonfinite %zu, alpha wrong %zu",
-                a.checked, a.skipped, a.max_abs, a.max_rel, a.worst_ratio, i, i % size_t(std::max(ref.width, 1)),
-                i / size_t(std::max(ref.width, 1)), ref.rgba[4 * i], ref.rgba[4 * i + 1], ref.rgba[4 * i + 2],
-                ref.rgba[4 * i + 3], double(k.rgba[4 * i]), double(k.rgba[4 * i + 1]), double(k.rgba[4 * i + 2]),
-                double(k.rgba[4 * i + 3]), a.nonfinite, a.unwritten);
-  return buf;
+// Skipping every pixel the reference marks as near a discontinuity (no jumps known).
+inline JudgeInputs skipping(const std::vector<uint8_t>& near) {
+  JudgeInputs in;
+  in.near = &near;
+  return in;
+}
+
+// The judgement as failures: the bound, finiteness and alpha each on its own, the worst pixel
+// described.
+inline void expect_pass(const Judgement& a, const ImageD& ref, const Image& k, const std::string& what) {
+  EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << a.describe(ref, k);
+  EXPECT_EQ(a.nonfinite, 0u) << what << ": non-finite pixels";
+  EXPECT_EQ(a.alpha_wrong, 0u) << what << ": pixels with a wrong alpha (written wrongly or not at all)";
 }
 
 // The kernel's image `k` against the reference of `scene` on `g`, with the stated bound and the
 // share of skipped pixels held (below); `g` is the planar G-buffer the kernel's input means (the
 // same one, or the one a layout encodes).
-inline Agreement expect_within_bound(const Scene& scene, const GBuffer& g, const Image& k, const std::string& what) {
+inline Judgement expect_within_bound(const Scene& scene, const GBuffer& g, const Image& k, const std::string& what) {
   std::vector<uint8_t> near;
   std::vector<double> sizes, jumps;
   ReferenceOptions opt;
@@ -314,12 +244,14 @@ inline Agreement expect_within_bound(const Scene& scene, const GBuffer& g, const
   opt.term_size = &sizes;
   opt.jump = &jumps;
   const ImageD ref = reference_shade(scene, g, opt);
-  const Agreement a = agreement(ref, k, near, kRelative, kAbsolute, 0, &sizes, &jumps);
-  EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
-  EXPECT_EQ(a.nonfinite, 0u) << what;
-  EXPECT_EQ(a.unwritten, 0u) << what;
+  JudgeInputs in;
+  in.near = &near;
+  in.jumps = &jumps;
+  in.sizes = &sizes;
+  const Judgement a = judge_image(ref, k, Bound{}, in);
+  expect_pass(a, ref, k, what);
   // The skipped share must stay small for the check to mean something. Only pixels whose jump
-  // could pass their bound are skipped (agreement()). Each light puts a pixel that near one of
+  // could pass their bound are skipped (judge_image()). Each light puts a pixel that near one of
   // its discontinuities with a probability of about 1e-4 in these random scenes (measured: 24 of
   // 253 pixels at 1000 lights, 19 of 1769 at 64, 8 of 307039 at 7; printed below): allowed are
   // twice that per light, 0.2% and 3 pixels.
@@ -333,14 +265,14 @@ inline Agreement expect_within_bound(const Scene& scene, const GBuffer& g, const
 // Shades `scene` with an existing renderer into `k` (NaN-poisoned first) and the reference, and
 // checks the bound. The renderer must hold `scene` (constructor or update()); a caller that
 // shades many frames passes the same image each time, as a frame loop would.
-inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const GBuffer& g, Image& k,
+inline Judgement expect_agreement(Renderer& renderer, const Scene& scene, const GBuffer& g, Image& k,
                                   const std::string& what) {
   k.width = g.width;
   k.height = g.height;
   k.rgba.resize(g.pixels() * 4);
   std::fill(k.rgba.begin(), k.rgba.end(), NAN);  // poison: every pixel must be written
   renderer.shade(g, k);
-  const Agreement a = expect_within_bound(scene, g, k, what);
+  const Judgement a = expect_within_bound(scene, g, k, what);
   size_t bg = 0;
   for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
   EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
@@ -348,7 +280,7 @@ inline Agreement expect_agreement(Renderer& renderer, const Scene& scene, const 
 }
 
 // The same with a renderer made for the scene (with `config` if given).
-inline Agreement expect_agreement(const Scene& scene, const GBuffer& g, const std::string& what,
+inline Judgement expect_agreement(const Scene& scene, const GBuffer& g, const std::string& what,
                                   const KernelConfig* config = nullptr) {
   Renderer renderer = config ? Renderer(context(), scene, *config) : Renderer(context(), scene);
   Image k;

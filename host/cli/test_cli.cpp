@@ -295,7 +295,8 @@ TEST_F(Cli, VariantGeneral) {
   const clshade::ImageD g = clshade::read_image(path("g.exr")), s = clshade::read_image(path("s.exr"));
   ASSERT_EQ(g.rgba.size(), s.rgba.size());
   for (size_t i = 0; i < g.rgba.size(); ++i)
-    ASSERT_NEAR(g.rgba[i], s.rgba[i], 2 * (2e-5 * std::abs(g.rgba[i]) + 1e-6)) << "value " << i;
+    ASSERT_NEAR(g.rgba[i], s.rgba[i], 2 * (clshade::kStatedRelative * std::abs(g.rgba[i]) + clshade::kStatedAbsolute))
+        << "value " << i;
   const Result bad = run({"render", kLecture, "-o", path("b.png"), "--variant", "fastest"});
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--variant fastest"), std::string::npos) << bad.err;
@@ -466,7 +467,8 @@ std::string make_depth_scene(const std::function<std::string(const std::string&,
 }
 
 // (b) `clshade render` of a scene with a camera and a depth-only G-buffer, against `clshade
-// reference` of the same, held to the kernels' stated bound (common.hpp: kRelative, kAbsolute).
+// reference` of the same, held to the kernels' stated bound (clshade/judge.hpp: kStatedRelative,
+// kStatedAbsolute).
 TEST_F(Cli, DepthGBufferRendersWithinTheKernelBound) {
   auto variant = [this](const std::string& name, std::function<void(json&)> edit) { return lecture_variant(name, edit); };
   std::string geometry;
@@ -495,10 +497,8 @@ TEST_F(Cli, DepthGBufferRendersWithinTheKernelBound) {
   const clshade::ImageD ref_file = clshade::read_image(ref);
   EXPECT_TRUE(clshade::to_float(exact).rgba == clshade::to_float(ref_file).rgba) << "the CLI's reference differs";
   const clshade::Image k = clshade::to_float(clshade::read_image(kern));
-  const clshade::test::Agreement a = clshade::test::agreement(exact, k, near);
-  EXPECT_LE(a.worst_ratio, 1.0) << clshade::test::describe(a, exact, k);
-  EXPECT_EQ(a.nonfinite, 0u);
-  EXPECT_EQ(a.unwritten, 0u);
+  const clshade::Judgement a = clshade::judge_image(exact, k, clshade::test::bound_of(), clshade::test::skipping(near));
+  clshade::test::expect_pass(a, exact, k, "render vs reference");
   EXPECT_LE(a.skipped, g.pixels() / 50);
   std::printf("[ depth    ] render vs reference, 160x120 depth-only lecture scene: max abs %.3g, max rel %.3g, worst "
               "error / bound %.3g, %zu of %zu pixels skipped near discontinuities\n",

@@ -116,12 +116,13 @@ struct Mode {
 
 TEST(Degenerate, RulesByValue) {
   const GBuffer g = origin_pixel();
-  const Mode modes[] = {{Variant::Specialised, Precision::Precise, kRelative},
-                        {Variant::General, Precision::Precise, kRelative},
+  const Mode modes[] = {{Variant::Specialised, Precision::Precise, kStatedRelative},
+                        {Variant::General, Precision::Precise, kStatedRelative},
                         {Variant::Specialised, Precision::Fast, 2e-4},
-                        {Variant::General, Precision::PolyPow, 2e-5 + 1e-5},
-                        {Variant::Specialised, Precision::SchlickPow, 2e-5 + 0.21},
-                        {Variant::Specialised, Precision::HalfGBuffer, kRelative},  // the inputs are exact in half
+                        {Variant::General, Precision::PolyPow, kStatedRelative + 1e-5},
+                        {Variant::Specialised, Precision::SchlickPow, kStatedRelative + 0.21},
+                        // The inputs are exact in half.
+                        {Variant::Specialised, Precision::HalfGBuffer, kStatedRelative},
                         // Exact inputs in float: the final rounding alone (where the device has fp64).
                         {Variant::General, Precision::Fp64, 1e-7}};
   for (const Case& c : cases()) {
@@ -136,7 +137,7 @@ TEST(Degenerate, RulesByValue) {
     for (const Mode& m : modes) {
       if (!precision_supported(context(), m.precision)) continue;
       // Schlick's power is exact where x is 0 or 1, which is all these cases have.
-      const double rel = m.precision == Precision::SchlickPow ? 2e-5 : m.relative;
+      const double rel = m.precision == Precision::SchlickPow ? kStatedRelative : m.relative;
       Renderer r(context(), c.scene, kernel_config(c.scene, context(), m.variant, m.precision));
       Image img(g.width, g.height);
       std::fill(img.rgba.begin(), img.rgba.end(), std::nanf(""));

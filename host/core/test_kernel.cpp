@@ -1,7 +1,7 @@
 // The kernels against the double reference: every SPEC s.1 feature alone, random combinations
 // (fresh seed each run, printed), odd image sizes, light counts 0 to 1000, extreme inputs, the
 // device-buffer path, every packet width, and the golden images. The bound is stated in
-// common.hpp (kRelative, kAbsolute).
+// clshade/judge.hpp (kStatedRelative, kStatedAbsolute).
 #include <CL/opencl.hpp>
 
 #include <algorithm>
@@ -193,7 +193,7 @@ TEST(KernelRandom, EveryPacketWidthAgrees) {
 // light type and texture mode, and shininess drawn from integers that exercise every branch of
 // the constant power (0, 1, powers of two, odd and large exponents) and from non-integers. Both
 // variants hold the stated bound against the reference, so they differ from each other by at
-// most twice it: |a - b| <= 2 (kRelative max(|a|, |b|) + kAbsolute scale). A wrong constant (s
+// most twice it: |a - b| <= 2 (kStatedRelative max(|a|, |b|) + kStatedAbsolute scale). A wrong constant (s
 // off by one) moves a highlight by about 1/s of itself, a hundred times that.
 TEST(KernelRandom, SpecialisedVariantAgreesWithGeneralAndReference) {
   Random r("KernelSpecialisedVariant");
@@ -241,7 +241,7 @@ TEST(KernelRandom, SpecialisedVariantAgreesWithGeneralAndReference) {
     size_t bad = 0;
     for (size_t i = 0; i < a.rgba.size(); ++i) {
       const double x = a.rgba[i], y = b.rgba[i];
-      const double bound = 2 * (kRelative * std::max(std::abs(x), std::abs(y)) + kAbsolute * scale);
+      const double bound = 2 * (kStatedRelative * std::max(std::abs(x), std::abs(y)) + kStatedAbsolute * scale);
       if (!(std::abs(x - y) <= bound) && ++bad <= 3) ADD_FAILURE() << what << ": value " << i << ": " << x << " vs " << y;
     }
     EXPECT_EQ(bad, 0u) << what;
@@ -853,16 +853,15 @@ TEST_P(Golden, KernelMatchesReferenceAndExpected) {
   const std::string dir = std::string(CLSHADE_GOLDEN_DIR) + "/" + GetParam();
   const Scene s = load_scene(dir + "/scene.json");
   const GBuffer g = scene_gbuffer(s);
-  const Agreement own = expect_agreement(s, g, GetParam() + " against the reference");
+  const Judgement own = expect_agreement(s, g, GetParam() + " against the reference");
 
   const ImageD expected = read_image(dir + "/expected.exr");
   Renderer renderer(context(), s);
   Image k(g.width, g.height);
   std::fill(k.rgba.begin(), k.rgba.end(), NAN);
   renderer.shade(g, k);
-  const Agreement a = agreement(expected, k, {});
-  EXPECT_LE(a.worst_ratio, 1.0) << describe(a, expected, k);
-  EXPECT_EQ(a.nonfinite + a.unwritten, 0u);
+  const Judgement a = judge_image(expected, k, bound_of());
+  expect_pass(a, expected, k, GetParam() + " against expected.exr");
   std::cout << "[ golden   ] " << GetParam() << ": against the reference max abs " << own.max_abs << ", max rel "
             << own.max_rel << "; against expected.exr max abs " << a.max_abs << ", max rel " << a.max_rel << "\n";
 }

@@ -9,7 +9,8 @@
 // the specular terms of all lights can add to a pixel (every other factor of a term is at most
 // 1; attenuation and window <= 1, cone <= 1). The power approximations' error is a share of a
 // term's peak, so it is bounded by a share of L:
-//  - precise: 2e-5 and 1e-6 (common.hpp's argument), per_light 0.
+//  - precise: 2e-5 and 1e-6 (kStatedRelative, kStatedAbsolute: clshade/judge.hpp's argument),
+//    per_light 0.
 //  - poly-pow: log2 with relative error 1.3e-5 and exp2 with 2.6e-6 (numerics.cl) give x^s
 //    within y (1.3e-5 |ln y| + 2.6e-6) of y = x^s, at most 7.4e-6 over y in [0, 1] (y |ln y| <=
 //    1/e): per_light 1e-5.
@@ -123,11 +124,10 @@ TEST(Precision, EachModeWithinItsBound) {
       std::fill(k.rgba.begin(), k.rgba.end(), std::nanf(""));
       renderer.shade(g, k);
       const double extra = m.per_light * specular_sum(s);
-      const Agreement a = agreement(half ? ref_half : ref, k, half ? near_half : near, m.relative, m.absolute, extra);
+      const Judgement a = judge_image(half ? ref_half : ref, k, bound_of(m.relative, m.absolute, extra),
+                                      skipping(half ? near_half : near));
       const std::string what = std::string(precision_name(m.precision)) + ", round " + std::to_string(round);
-      EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, half ? ref_half : ref, k);
-      EXPECT_EQ(a.nonfinite, 0u) << what;
-      EXPECT_EQ(a.unwritten, 0u) << what;
+      expect_pass(a, half ? ref_half : ref, k, what);
       std::printf("[ mode     ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g\n", what.c_str(), a.max_abs,
                   a.max_rel, a.worst_ratio);
       EXPECT_NE(renderer.stats().build_options.find(m.precision == Precision::Fast   ? "-cl-fast-relaxed-math"
@@ -136,7 +136,7 @@ TEST(Precision, EachModeWithinItsBound) {
                                                                                       : "-DFAST_MATH=0"),
                 std::string::npos);
       if (half) {  // what the mode costs: against the reference on the float inputs
-        const Agreement f = agreement(ref, k, near, m.relative, m.absolute, extra);
+        const Judgement f = judge_image(ref, k, bound_of(m.relative, m.absolute, extra), skipping(near));
         std::printf("[ mode     ] %s against the float inputs' reference: max abs %.3g, max rel %.3g\n", what.c_str(),
                     f.max_abs, f.max_rel);
       }
@@ -256,11 +256,9 @@ TEST(Precision, Fp64IsTheReferenceOnTheFloatInputs) {
     Image k(g.width, g.height);
     std::fill(k.rgba.begin(), k.rgba.end(), std::nanf(""));
     renderer.shade(g, k);
-    const Agreement a = agreement(ref, k, {}, std::ldexp(1.0, -24) + 1e-12, 1e-300, std::ldexp(1.0, -150));
+    const Judgement a = judge_image(ref, k, bound_of(std::ldexp(1.0, -24) + 1e-12, 1e-300, std::ldexp(1.0, -150)));
     const std::string what = "round " + std::to_string(round) + ", " + std::to_string(s.lights.size()) + " lights";
-    EXPECT_LE(a.worst_ratio, 1.0) << what << ": " << describe(a, ref, k);
-    EXPECT_EQ(a.nonfinite, 0u) << what;
-    EXPECT_EQ(a.unwritten, 0u) << what;
+    expect_pass(a, ref, k, what);
     size_t bg = 0;
     for (size_t i = 0; i < g.pixels(); ++i) bg += is_background(g, i);
     EXPECT_EQ(renderer.stats().background_pixels, bg) << what;
@@ -331,8 +329,9 @@ TEST(Precision, Fp64WhatEachFloatInputCosts) {
       const ImageD d = reference_shade(as_fp64_kernel_sees(s, part == 9 ? ~0u : 1u << part), g);
       Image k(g.width, g.height);
       for (size_t i = 0; i < k.rgba.size(); ++i) k.rgba[i] = float(d.rgba[i]);
-      const Agreement a = agreement(ref, k, near, b.relative, b.absolute, b.per_light * specular_sum(s));
-      EXPECT_LE(a.worst_ratio, 1.0) << names[part] << ", round " << round << ": " << describe(a, ref, k);
+      const Judgement a =
+          judge_image(ref, k, bound_of(b.relative, b.absolute, b.per_light * specular_sum(s)), skipping(near));
+      EXPECT_LE(a.worst_ratio, 1.0) << names[part] << ", round " << round << ": " << a.describe(ref, k);
       max_rel[part] = std::max(max_rel[part], a.max_rel);
       worst[part] = std::max(worst[part], a.worst_ratio);
     }

@@ -1,6 +1,6 @@
 // The numerical-stability catalogue (stability.hpp, docs/NUMERICS.md). Each case says, beside
 // its construction, what its result's condition number is and why its bound holds. The common
-// argument (tests/common.hpp, docs/MODEL.md): every term of SPEC's sum is non-negative, so
+// argument (clshade/judge.hpp, docs/MODEL.md): every term of SPEC's sum is non-negative, so
 // float32's unit roundoff u = 2^-24 (6e-8) per operation stays relative through the sum; the
 // kernels form each ill-conditioned quantity in a well-conditioned way (numerics.cl, brdf.cl,
 // shade.cl), so a term's error is a few u times its condition number in the quantities they
@@ -17,6 +17,7 @@
 #include <cstring>
 
 #include "clshade/context.hpp"
+#include "clshade/judge.hpp"
 #include "clshade/opencl.hpp"
 #include "clshade/reference.hpp"
 #include "clshade/renderer.hpp"
@@ -25,7 +26,8 @@ namespace clshade {
 namespace {
 
 constexpr double kU = 0x1p-24;  // float32's unit roundoff
-constexpr double kRel = 2e-5, kAbs = 1e-6;
+// The stated bound's coefficients (judge.hpp argues them), short.
+constexpr double kRel = kStatedRelative, kAbs = kStatedAbsolute;
 
 // A small deterministic generator (splitmix64): the catalogue is the same on every machine.
 struct Rng {
@@ -635,7 +637,7 @@ std::vector<StabilityCase> random_stability_cases(std::uint64_t seed, int count)
     StabilityCase c = make("R" + std::to_string(k + 1), 0,
                            "random scene: " + std::to_string(n_lights) + " lights, " + std::to_string(n_mat) +
                                " materials, " + std::to_string(n_tex) + " textures",
-                           "moderate (random)", "The stated bound (tests/common.hpp's argument).", s, px);
+                           "moderate (random)", "The stated bound (clshade/judge.hpp's argument).", s, px);
     c.gbuffer.width = 33;
     c.gbuffer.height = 17;
     out.push_back(std::move(c));
@@ -686,57 +688,32 @@ StabilityResult run_stability_case(Context& context, const StabilityCase& c, Var
   const bool half = precision == Precision::HalfGBuffer;
   const ImageD ref = half ? reference_shade(c.scene, rounded_to_half(g), opt) : reference_shade(c.scene, g, opt);
 
+  // The case's coefficients with what the mode adds to the stated ones.
   const PrecisionBound mb = precision_bound(precision);
-  const double relative = c.relative + (mb.relative - kRel);
-  const double extra = mb.per_light * specular_sum(c.scene);
-  double worst_finite = 0;
-  for (std::size_t i = 0; i < g.pixels(); ++i) {
-    const double absolute = c.absolute + (mb.absolute - kAbs) + (c.absolute_pixel.empty() ? 0 : c.absolute_pixel[i]);
-    bool finite = true;
-    for (int ch = 0; ch < 4; ++ch) finite = finite && std::isfinite(k.rgba[4 * i + std::size_t(ch)]);
-    if (!finite) {
-      ++res.nonfinite;
-      res.worst_ratio = INFINITY;
-      continue;
-    }
-    if (double(k.rgba[4 * i + 3]) != ref.rgba[4 * i + 3]) {
-      ++res.alpha_wrong;
-      res.worst_ratio = INFINITY;
-      continue;
-    }
-    auto bound_of = [&](int ch) {
-      return relative * std::abs(ref.rgba[4 * i + std::size_t(ch)]) + absolute * sizes[3 * i + std::size_t(ch)] + extra;
-    };
-    if (near[i] && c.skip_near) {
-      // Skipped only where the jump could pass the pixel's smallest channel bound.
-      const double least = std::min({bound_of(0), bound_of(1), bound_of(2)});
-      if (jumps[i] > least) {
-        ++res.skipped;
-        continue;
-      }
-    }
-    ++res.checked;
-    for (int ch = 0; ch < 3; ++ch) {
-      const double r = ref.rgba[4 * i + std::size_t(ch)], v = k.rgba[4 * i + std::size_t(ch)];
-      const double err = std::abs(v - r), bound = bound_of(ch);
-      if (std::getenv("CLSHADE_STABILITY_DEBUG") && err > bound)
-        std::fprintf(stderr, "pixel %zu ch %d ref %.9g kernel %.9g bound %.3g\n", i, ch, r, v, bound);
-      res.max_abs = std::max(res.max_abs, err);
-      if (std::abs(r) > 0 && std::abs(r) >= 1e-3 * sizes[3 * i + std::size_t(ch)])
-        res.max_rel = std::max(res.max_rel, err / std::abs(r));
-      const double ratio = bound > 0 ? err / bound : (err > 0 ? INFINITY : 0);
-      if (ratio >= worst_finite) {
-        worst_finite = ratio;
-        res.worst_error = err;
-        res.worst_bound = bound;
-      }
-    }
-  }
+  Bound bound;
+  bound.relative = c.relative + (mb.relative - kStatedRelative);
+  bound.absolute = c.absolute + (mb.absolute - kStatedAbsolute);
+  bound.extra = mb.per_light * specular_sum(c.scene);
+  bound.absolute_pixel = &c.absolute_pixel;
+  JudgeInputs inputs;
+  if (c.skip_near) inputs.near = &near;
+  inputs.jumps = &jumps;
+  inputs.sizes = &sizes;
   // A mode that does not promise finite results (fast) is judged on its finite pixels, and its
   // non-finite ones are counted.
-  if (res.nonfinite == 0 && res.alpha_wrong == 0) res.worst_ratio = worst_finite;
-  const double worst = res.alpha_wrong > 0 || (res.nonfinite > 0 && mb.finite) ? INFINITY : worst_finite;
-  res.pass = worst <= 1.0;
+  inputs.finite_required = mb.finite;
+  if (std::getenv("CLSHADE_STABILITY_DEBUG")) inputs.log_over = stderr;
+  const Judgement j = judge_image(ref, k, bound, inputs);
+  res.max_abs = j.max_abs;
+  res.max_rel = j.max_rel_own;
+  res.worst_ratio = j.worst_ratio;
+  res.worst_error = j.worst_error;
+  res.worst_bound = j.worst_bound;
+  res.checked = j.checked;
+  res.skipped = j.skipped;
+  res.nonfinite = j.nonfinite;
+  res.alpha_wrong = j.alpha_wrong;
+  res.pass = j.pass;
   if (precision == Precision::Fast && !c.fast_math_domain) {
     res.judged = false;
     res.pass = true;  // reported, not judged

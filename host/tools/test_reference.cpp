@@ -973,3 +973,94 @@ TEST(Golden, LectureExampleSceneRaycasts) {
   }
   EXPECT_GT(surfaces, img.pixels() / 2);
 }
+
+// ------------------------------------------------------------------------------------------------
+// The judge (clshade/judge.hpp) on images made by hand: the bound at its edge, the floor from
+// sizes or from the image, the skip rule with and without jumps, and the failures that no
+// bound excuses (a non-finite value, a wrong alpha).
+
+namespace {
+
+// A 3x1 reference with values 1, 2, 4 (surface) and the kernel's copy of it.
+ImageD judge_reference() {
+  ImageD r(3, 1);
+  for (std::size_t i = 0; i < 3; ++i) {
+    for (std::size_t c = 0; c < 3; ++c) r.rgba[4 * i + c] = double(1u << i);
+    r.rgba[4 * i + 3] = 1;
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(Judge, StatedBoundAtItsEdge) {
+  const ImageD r = judge_reference();
+  Image k = to_float(r);
+  // The image's largest value is 4: pixel 0's bound is 2e-5 * 1 + 1e-6 * 4 = 2.4e-5.
+  const double bound = kStatedRelative * 1 + kStatedAbsolute * 4;
+  k.rgba[0] = float(1 + 0.9 * bound);
+  Judgement j = judge_image(r, k);
+  EXPECT_TRUE(j.pass);
+  EXPECT_EQ(j.checked, 3u);
+  EXPECT_NEAR(j.worst_finite, 0.9, 0.01);
+  EXPECT_EQ(j.worst_pixel, 0u);
+  k.rgba[0] = float(1 + 1.1 * bound);
+  j = judge_image(r, k);
+  EXPECT_FALSE(j.pass);
+  EXPECT_NEAR(j.worst_ratio, 1.1, 0.01);
+  EXPECT_EQ(j.worst_channel, 0);
+  // With sizes of 1 the floor is 1, not the image's 4: the same error fails by more.
+  const std::vector<double> sizes(9, 1.0);
+  JudgeInputs in;
+  in.sizes = &sizes;
+  j = judge_image(r, k, Bound{}, in);
+  EXPECT_FALSE(j.pass);
+  EXPECT_GT(j.worst_ratio, 1.1 * bound / (kStatedRelative + kStatedAbsolute) * 0.99);
+}
+
+TEST(Judge, SkipsOnlyWhereTheJumpCouldPassTheBound) {
+  const ImageD r = judge_reference();
+  Image k = to_float(r);
+  k.rgba[4] = 2.5f;  // pixel 1 took the other side of a discontinuity
+  const std::vector<std::uint8_t> near = {0, 1, 0};
+  JudgeInputs in;
+  in.near = &near;
+  Judgement j = judge_image(r, k, Bound{}, in);  // no jumps known: every flagged pixel skipped
+  EXPECT_TRUE(j.pass);
+  EXPECT_EQ(j.skipped, 1u);
+  EXPECT_EQ(j.checked, 2u);
+  std::vector<double> jumps = {0, 0.5, 0};
+  in.jumps = &jumps;
+  j = judge_image(r, k, Bound{}, in);  // a jump of 0.5 could pass: skipped
+  EXPECT_TRUE(j.pass);
+  EXPECT_EQ(j.skipped, 1u);
+  jumps[1] = 1e-9;  // a jump within the bound: checked like any pixel, and the 0.5 fails
+  j = judge_image(r, k, Bound{}, in);
+  EXPECT_FALSE(j.pass);
+  EXPECT_EQ(j.skipped, 0u);
+  EXPECT_EQ(j.worst_pixel, 1u);
+}
+
+TEST(Judge, NonFiniteAndWrongAlphaFail) {
+  const ImageD r = judge_reference();
+  Image k = to_float(r);
+  k.rgba[4 * 2 + 1] = std::numeric_limits<float>::quiet_NaN();
+  Judgement j = judge_image(r, k, Bound{1e30, 1e30});
+  EXPECT_FALSE(j.pass);
+  EXPECT_EQ(j.nonfinite, 1u);
+  EXPECT_EQ(j.worst_pixel, 2u);
+  EXPECT_TRUE(std::isinf(j.worst_ratio));
+  // A mode that does not promise finite values: the rest is judged, the pixel counted.
+  JudgeInputs in;
+  in.finite_required = false;
+  j = judge_image(r, k, Bound{}, in);
+  EXPECT_TRUE(j.pass);
+  EXPECT_EQ(j.nonfinite, 1u);
+  k = to_float(r);
+  k.rgba[3] = 0;  // a surface pixel shaded as background
+  j = judge_image(r, k, Bound{1e30, 1e30}, in);
+  EXPECT_FALSE(j.pass);
+  EXPECT_EQ(j.alpha_wrong, 1u);
+  EXPECT_NE(j.describe(r, k).find("alpha wrong 1"), std::string::npos) << j.describe(r, k);
+  EXPECT_THROW(judge_image(r, Image(2, 1)), Error);
+}

@@ -6,6 +6,7 @@
 #include "clshade/error.hpp"
 #include "clshade/gbuffer.hpp"
 #include "clshade/image.hpp"
+#include "clshade/judge.hpp"
 #include "clshade/kernel_config.hpp"
 #include "clshade/raycast.hpp"
 #include "clshade/reference.hpp"

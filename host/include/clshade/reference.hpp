@@ -21,7 +21,7 @@ struct ReferenceOptions {
   // window and cone; S at most 1 for Phong and Blinn-Phong, Cook-Torrance's own), the highlights
   // of Blinn-Phong and Cook-Torrance weighted up by their halfway vector's conditioning where L
   // and V nearly oppose (reference.cpp, halfway_sensitivity): what a float evaluation's absolute
-  // error is relative to, pixel by pixel (tests/common.hpp's bound).
+  // error is relative to, pixel by pixel (the stated bound, judge.hpp).
   std::vector<double>* term_size = nullptr;
   // When set, each pixel gets the largest change its value could make across the
   // discontinuities within `margin` (0 where there are none): with near_discontinuity's flag,

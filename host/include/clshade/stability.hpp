@@ -4,18 +4,20 @@
 // against the double reference (reference_shade) and for finiteness on any device, kernel
 // variant and precision mode. `clshade selftest` and host/tools/test_stability.cpp both run it.
 //
-// The bound of a case, per pixel and channel (the stated bound of tests/common.hpp and
+// The bound of a case, per pixel and channel (the stated bound of clshade/judge.hpp and
 // docs/MODEL.md, with the case's own coefficients where its conditioning asks for more):
 //   |kernel - reference| <= relative |reference| + (absolute + absolute_pixel[i]) size + c L
 // `size` the pixel's own terms' size (ReferenceOptions::term_size), L the specular sum of the
 // precision mode's bound (precision_bound). Pixels the reference marks as near a
-// discontinuity of the model are skipped only where their jump could pass that bound.
+// discontinuity of the model are skipped only where their jump could pass that bound. The
+// runner judges with judge_image() (judge.hpp), as the kernel tests do.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "clshade/gbuffer.hpp"
+#include "clshade/judge.hpp"
 #include "clshade/kernel_config.hpp"
 #include "clshade/scene.hpp"
 
@@ -31,7 +33,7 @@ struct StabilityCase {
   std::string argument;   // why the bound is what it is
   Scene scene;
   GBuffer gbuffer;
-  double relative = 2e-5, absolute = 1e-6;
+  double relative = kStatedRelative, absolute = kStatedAbsolute;
   std::vector<double> absolute_pixel;  // empty, or one extra coefficient of size per pixel
   // Skip pixels the reference marks as near a discontinuity (where their jump could pass the
   // bound). Off where the case is built so that float32 cannot take the other side: its
