@@ -3,14 +3,19 @@
 # (GCC) in build-asan, without the benchmarks, and runs the test suite with every report fatal
 # (docs/ROBUSTNESS-CHECKS.md). Usage: scripts/check_sanitizers.sh [BUILD_DIR] (default: build-asan).
 #
-# The subset: every test binary runs, the five labelled `slow` (test_kernel, test_frames,
-# test_precision, test_cache, test_cli: minutes each under the sanitizers, mostly PoCL compiling
-# kernel variants inside the process and the double reference on large frames) as NAME_quick
-# --gtest_filter subsets defined in tests/CMakeLists.txt, which keep every host path of the
-# renderer and the CLI (host and device G-buffers, in place and copied planes, culling, frame
-# loops, asynchronous frames and their counters, the error paths) and drop their repetition
-# over kernel variants. The kernels themselves run uninstrumented in PoCL; their variety is
-# scripts/check_oclgrind.sh's business.
+# The subset: every test binary runs, those labelled `slow` in tests/CMakeLists.txt (minutes each
+# under the sanitizers, mostly PoCL compiling kernel variants inside the process and the double
+# reference on large frames) as NAME_quick --gtest_filter subsets defined there, which keep every
+# host path of the renderer and the CLI (host and device G-buffers, in place and copied planes,
+# culling, frame loops, asynchronous frames and their counters, the error paths) and drop their
+# repetition over kernel variants. test_degenerate has no subset and is not built here. The
+# kernels themselves run uninstrumented in PoCL; their variety is scripts/check_oclgrind.sh's
+# business.
+#
+# The random scenes come from CLSHADE_TEST_SEED when it is set: .ci/run sets one for its plain
+# ctest run and this one, so that the scenes here are the ones shaded there and their kernels
+# come from the program caches instead of PoCL compiling them again under ASan. Unset, each
+# binary draws a fresh seed (printed) and builds its random scenes' kernels.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-asan}
@@ -34,8 +39,12 @@ built=$SECONDS
 export ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1
 export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-# The program caches (clshade's and PoCL's) are the user's: after CI's plain ctest run they hold
-# every kernel the subset builds, which halves its time; cold, every kernel is built here.
-# The bounded budget: the `slow` label is left out, and each test has at most 240 s.
-ctest --test-dir "$build" --output-on-failure -LE slow --timeout 240
+# The program caches (clshade's and PoCL's) are the user's: after CI's plain ctest run with the
+# same CLSHADE_TEST_SEED they hold every kernel the subset builds; cold, every kernel is built
+# here, inside the instrumented processes.
+# The bounded budget: the `slow` label is left out, and each test has at most 240 s. One per core
+# at a time (-j): a test spends most of its time on one thread (PoCL's LLVM, the host code under
+# ASan), so a second one uses the other core; the COST of each (tests/CMakeLists.txt) starts the
+# longest first.
+ctest --test-dir "$build" --output-on-failure -LE slow --timeout 240 -j"$jobs"
 echo "check_sanitizers: build $((built - start)) s, tests $((SECONDS - built)) s"

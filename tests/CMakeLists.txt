@@ -41,6 +41,18 @@ clshade_test(test_cache ${PROJECT_SOURCE_DIR}/host/core/test_cache.cpp)
 # G-buffers, in place and copied planes, culling, uploads, rebuilds, asynchronous frames and
 # their counters, the CLI's commands and its error paths) with few kernel builds.
 option(CLSHADE_TEST_SUBSETS "Also register the quick subsets of the slow test binaries" OFF)
+# Their order under `ctest -j` (COST: the longest first), from their times under the sanitizers
+# with cold kernel caches (docs/ROBUSTNESS-CHECKS.md): frames 234 s, cli 97 s, kernel 56 s,
+# precision 25 s, cache 22 s; the others were not measured alone (a guess of 30 s each).
+set(CLSHADE_QUICK_COST_test_frames 234)
+set(CLSHADE_QUICK_COST_test_cli 97)
+set(CLSHADE_QUICK_COST_test_kernel 56)
+set(CLSHADE_QUICK_COST_test_precision 25)
+set(CLSHADE_QUICK_COST_test_cache 22)
+set(CLSHADE_QUICK_COST_test_stability 30)
+set(CLSHADE_QUICK_COST_test_slices 30)
+set(CLSHADE_QUICK_COST_test_output 30)
+set(CLSHADE_QUICK_COST_test_layouts 30)
 set(CLSHADE_QUICK_test_kernel
   "KernelSpecialised.FeaturesDerivedFromTheScene:KernelErrors.*:KernelContext.*:KernelDeviceBuffers.*:KernelCulling.TileStatistics:KernelCulling.CutoffMustBeFiniteAndNonNegative:KernelExtreme.FarFromOrigin")
 set(CLSHADE_QUICK_test_frames
@@ -71,14 +83,18 @@ set(CLSHADE_QUICK_test_output
 set(CLSHADE_QUICK_test_layouts
   "Layouts.OctahedralRoundTrip:Layouts.InterleavedHalfTargets:Layouts.DepthWithAnInverseViewProjection")
 # test_degenerate is one test that builds a kernel per case and mode: slow under the
-# sanitizers, no subset.
+# sanitizers, no subset. The subsets' build (scripts/check_sanitizers.sh) does not run it, so it
+# does not build it either: `cmake --build` there skips it (build it by name to run it).
 set_tests_properties(test_degenerate PROPERTIES LABELS slow)
+if(CLSHADE_TEST_SUBSETS)
+  set_target_properties(test_degenerate PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability test_slices test_output
              test_layouts)
   set_tests_properties(${name} PROPERTIES LABELS slow)
   if(CLSHADE_TEST_SUBSETS)
     add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})
-    set_tests_properties(${name}_quick PROPERTIES LABELS quick)
+    set_tests_properties(${name}_quick PROPERTIES LABELS quick COST ${CLSHADE_QUICK_COST_${name}})
   endif()
 endforeach()
 
