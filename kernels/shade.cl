@@ -670,12 +670,13 @@ inline ALWAYS_INLINE vec3N combine_terms(__global const float* restrict material
   return color;
 }
 
-// The packet's count pixels from base, the background colour (alpha 0) at background lanes.
+// The packet's count pixels from base, the background colour at background lanes: its alpha is
+// background.w, 0 unless the caller asked for an opaque background (SPEC s.6's 0 the default).
 inline ALWAYS_INLINE void finish_packet(__global uchar* restrict out, int out_format,
                                         __global const float* restrict srgb_table, int base, int count, vec3N color,
                                         intN bg, float4 background) {
   color = v3_select(color, v3s(background.x, background.y, background.z), bg);
-  const floatN alpha = select((floatN)(1.0f), (floatN)(0.0f), bg);
+  const floatN alpha = select((floatN)(1.0f), (floatN)(background.w), bg);
   store_pixels(out, out_format, srgb_table, base, count, color.x, color.y, color.z, alpha);
 }
 
@@ -716,7 +717,7 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
   // A packet of sky alone (a fifth to a third of a typical frame) is written now.
   if (ALL(g.bg)) {
     store_pixels(out, out_format, srgb_table, base, count, (floatN)(background.x), (floatN)(background.y),
-                 (floatN)(background.z), (floatN)(0.0f));
+                 (floatN)(background.z), (floatN)(background.w));
     return;
   }
 

@@ -328,7 +328,7 @@ inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PA
     const d3 N = d3_make(nx[i], ny[i], nz[i]);
     // SPEC s.1: background where N is zero or P or N is not finite.
     if (!d3_finite(P) || !d3_finite(N) || (N.x == 0.0 && N.y == 0.0 && N.z == 0.0)) {
-      STORE(i, background.x, background.y, background.z, 0.0f);
+      STORE(i, background.x, background.y, background.z, background.w);  // w: the background's alpha
       ++count_bg;
       continue;
     }

@@ -99,8 +99,9 @@ const std::map<std::string, std::string> kHelp = {
      "  --pixel-format F    what the kernel writes: float (default, RGBA32F), half (RGBA16F, above\n"
      "                      65504 clamped; .exr only) or srgb8 (8-bit RGBA encoded on the device,\n"
      "                      the same bytes as the float image's PNG; .png .tif .jpg only)\n"
-     "  --stats             print statistics (pixels, lights, device, build and kernel time)\n"
-     "  --json              print the statistics as one JSON object on stdout\n"
+     "  --stats             print statistics (pixels, lights, device, build and device time)\n"
+     "  --json              print the statistics as one JSON object on stdout (docs/STATS.md)\n"
+     "  --opaque-background background pixels get alpha 1 (default 0, SPEC s.6)\n"
      "  --variant V         specialised (default: the kernel holds only what the scene uses, integer\n"
      "                      shininess as constants) or general (every feature, shininess at run time)\n"
      "  --culling on|off    light culling by reach per 16 x 16 tile (default on; the same image)\n"
@@ -291,7 +292,7 @@ int cmd_render(int argc, char** argv) {
   const Args a = parse("render", argc, argv,
                        {"output", "device", "gbuffer", "layer", "repeat", "encode", "variant", "culling", "light-cutoff",
                         "precision", "pixel-format"},
-                       {"stats", "json"}, 1);
+                       {"stats", "json", "opaque-background"}, 1);
   const std::string culling_arg = a.value("culling").value_or("on");
   if (culling_arg != "on" && culling_arg != "off")
     throw UsageError("render: --culling " + culling_arg + ": expected on or off");
@@ -335,6 +336,7 @@ int cmd_render(int argc, char** argv) {
   Renderer renderer(context, scene, config);
   renderer.set_culling(culling_arg == "on");
   renderer.set_light_cutoff(cutoff);
+  renderer.set_opaque_background(a.flag("opaque-background"));
   Image image;
   ImageHalf image_half;
   Image8 image8;

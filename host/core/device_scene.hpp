@@ -58,7 +58,10 @@ class DeviceScene {
   cl_float4 eye_hi() const { return {{eye_hi_[0], eye_hi_[1], eye_hi_[2], 0}}; }
   cl_float4 eye_lo() const { return {{eye_lo_[0], eye_lo_[1], eye_lo_[2], 0}}; }
   cl_float4 ambient() const { return {{ambient_[0], ambient_[1], ambient_[2], 0}}; }
-  cl_float4 background() const { return {{background_[0], background_[1], background_[2], 0}}; }
+  // The background's alpha rides in w: 0 (SPEC s.6), or 1 where an opaque background is asked for.
+  cl_float4 background() const { return {{background_[0], background_[1], background_[2], background_alpha_}}; }
+  void set_opaque_background(bool on) { background_alpha_ = on ? 1.0f : 0.0f; }
+  bool opaque_background() const { return background_alpha_ != 0.0f; }
 
   std::size_t buffers_created() const { return buffers_created_; }
   std::size_t texture_uploads() const { return texture_uploads_; }
@@ -76,6 +79,7 @@ class DeviceScene {
   float max_texel_ = 0;
   float eye_hi_[3] = {0, 0, 0}, eye_lo_[3] = {0, 0, 0};
   float ambient_[3] = {0, 0, 0}, background_[3] = {0, 0, 0};
+  float background_alpha_ = 0;
   std::size_t buffers_created_ = 0, texture_uploads_ = 0;
 };
 

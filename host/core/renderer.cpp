@@ -205,6 +205,8 @@ void Renderer::set_light_cutoff(double eps) {
 
 double Renderer::light_cutoff() const { return p_->culler.cutoff(); }
 void Renderer::set_culling(bool on) { p_->culling = on; }
+void Renderer::set_opaque_background(bool on) { p_->scene.set_opaque_background(on); }
+bool Renderer::opaque_background() const { return p_->scene.opaque_background(); }
 bool Renderer::culling() const { return p_->culling; }
 const KernelConfig& Renderer::config() const { return p_->config(); }
 std::size_t Renderer::outstanding() const { return p_->ring.outstanding(); }

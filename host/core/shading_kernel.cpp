@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "clshade/compare.hpp"  // encode_srgb8
 #include "device_scene.hpp"
 #include "layout.hpp"
 

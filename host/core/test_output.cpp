@@ -203,6 +203,48 @@ TEST(Output, SlicedFramesInEachFormat) {
   EXPECT_TRUE(b1.rgba == b2.rgba) << "sliced sRGB8 image differs";
 }
 
+// set_opaque_background: background pixels get alpha 1 in every format and both variants, and
+// nothing else changes (colours, surface pixels), bit for bit against the default frame; off
+// again, alpha is 0 again.
+TEST(Output, OpaqueBackgroundOnlySetsItsAlpha) {
+  Random r("Output.OpaqueBackground");
+  const Scene s = random_scene(r, 5);
+  const GBuffer g = random_gbuffer(r, 53, 21, int(s.materials.size()));
+  size_t background = 0;
+  for (size_t i = 0; i < g.pixels(); ++i) background += is_background(g, i);
+  ASSERT_GT(background, 0u) << "the random G-buffer has no background pixel";
+  for (const Variant v : {Variant::Specialised, Variant::General}) {
+    Renderer plain(context(), s, v), opaque(context(), s, v);
+    opaque.set_opaque_background(true);
+    EXPECT_TRUE(opaque.opaque_background());
+    const Image a = plain.shade(g), b = opaque.shade(g);
+    ImageHalf ah, bh;
+    Image8 a8, b8;
+    plain.shade(g, ah);
+    opaque.shade(g, bh);
+    plain.shade(g, a8);
+    opaque.shade(g, b8);
+    for (size_t i = 0; i < g.pixels(); ++i) {
+      const bool bg = is_background(g, i);
+      for (size_t c = 0; c < 4; ++c) {
+        const size_t k = 4 * i + c;
+        if (c == 3 && bg) {
+          ASSERT_EQ(a.rgba[k], 0.0f) << "pixel " << i;
+          ASSERT_EQ(b.rgba[k], 1.0f) << "pixel " << i;
+          ASSERT_EQ(bh.rgba[k], float_to_half(1.0f)) << "pixel " << i;
+          ASSERT_EQ(b8.rgba[k], 255) << "pixel " << i;
+        } else {
+          ASSERT_EQ(std::memcmp(&a.rgba[k], &b.rgba[k], sizeof(float)), 0) << "pixel " << i << " channel " << c;
+          ASSERT_EQ(ah.rgba[k], bh.rgba[k]) << "pixel " << i << " channel " << c;
+          ASSERT_EQ(a8.rgba[k], b8.rgba[k]) << "pixel " << i << " channel " << c;
+        }
+      }
+    }
+    opaque.set_opaque_background(false);
+    EXPECT_EQ(opaque.shade(g).rgba, a.rgba);
+  }
+}
+
 TEST(Output, FormatNamesRoundTrip) {
   for (PixelFormat f : {PixelFormat::RGBA32F, PixelFormat::RGBA16F, PixelFormat::SRGBA8}) {
     PixelFormat p = PixelFormat::RGBA32F;

@@ -117,6 +117,10 @@ class Renderer {
   // "inverse_view_projection") for a non-finite entry.
   void set_inverse_view_projection(const std::array<double, 16>& m);
   double light_cutoff() const;
+  // Background pixels get alpha 1 instead of SPEC s.6's 0 (their colour is the scene's
+  // `background` either way): for images composited as they are. Frame state: no rebuild.
+  void set_opaque_background(bool on);
+  bool opaque_background() const;
 
   // --- Synchronous frames ----------------------------------------------------------------------
   // Host memory in, host memory out. On a CPU device the G-buffer's planes and the image are
