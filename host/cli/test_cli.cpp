@@ -248,8 +248,14 @@ TEST_F(Cli, RenderWithoutStatsPrintsNothing) {
   const Result r = run({"render", kLecture, "--output=" + path("quiet.jpg")});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_TRUE(r.err.empty()) << r.err;
+  // Nothing but, where the variant was not cached, the one line that says it was built.
+  EXPECT_TRUE(r.err.empty() || (r.err.rfind("clshade: built a new kernel variant in ", 0) == 0 && lines(r.err) == 1))
+      << r.err;
   EXPECT_EQ(clshade::read_image(path("quiet.jpg")).width, 640);
+  // A second process takes the variant from the disk cache: no line.
+  const Result again = run({"render", kLecture, "--output=" + path("quiet2.jpg")});
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_TRUE(again.err.empty()) << again.err;
 }
 
 TEST_F(Cli, RenderJson) {

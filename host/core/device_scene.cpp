@@ -220,7 +220,9 @@ void DeviceScene::upload_textures(const std::vector<Texture>& textures, bool for
   for (size_t k = 0; k < textures.size(); ++k) {
     Texture& mine = scene_.textures[k];
     const Texture& t = textures[k];
-    mine.path = t.path;
+    // The texels are not kept here: a texture filled in code keeps a name for messages, so that
+    // the held scene passes the checks of later changes (set_lights()).
+    mine.path = t.path.empty() ? "<texels filled in code>" : t.path;
     mine.filter = t.filter;
     mine.wrap = t.wrap;
     mine.flip_y = t.flip_y;

@@ -8,7 +8,8 @@ namespace clshade {
 InputError::InputError(const std::string& file, const std::string& key, const std::string& problem)
     : Error((file.empty() ? std::string("<input>") : file) + (key.empty() ? "" : ": " + key) + ": " + problem),
       file_(file),
-      key_(key) {}
+      key_(key),
+      problem_(problem) {}
 
 CLError::CLError(const std::string& call, int code, const std::string& detail)
     : Error(call + " failed: " + cl_error_name(code) + " (" + std::to_string(code) + ")" +

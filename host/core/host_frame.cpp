@@ -29,9 +29,21 @@ void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelCo
                      "the renderer rebuilds P from depth: the G-buffer's depth plane must hold width * height values");
   if (config.layout.position == GBufferLayout::Position::DepthNDC && !inverse_vp_set)
     throw InputError("", "inverse_view_projection", "not set: call set_inverse_view_projection() before the first frame");
-  for (auto* p : planes)
-    if (p->size() != n) throw InputError("", "gbuffer", "a plane does not hold width * height values");
-  if (g.material.size() != n) throw InputError("", "gbuffer", "the material plane does not hold width * height values");
+  // Each plane by its name, as GBuffer calls it.
+  const std::pair<const std::vector<float>*, const char*> named[] = {
+      {&g.px, "px"}, {&g.py, "py"}, {&g.pz, "pz"}, {&g.nx, "nx"}, {&g.ny, "ny"}, {&g.nz, "nz"},
+      {&g.u0, "u0"}, {&g.v0, "v0"}, {&g.u1, "u1"}, {&g.v1, "v1"}, {&g.depth, "depth"}};
+  for (const std::vector<float>* p : planes)
+    if (p->size() != n)
+      for (const auto& [plane, name] : named)
+        if (plane == p)
+          throw InputError("", std::string("gbuffer.") + name,
+                           "holds " + std::to_string(p->size()) + " values, expected width * height = " +
+                               std::to_string(g.width) + " x " + std::to_string(g.height) + " = " + std::to_string(n));
+  if (g.material.size() != n)
+    throw InputError("", "gbuffer.material",
+                     "holds " + std::to_string(g.material.size()) + " values, expected width * height = " +
+                         std::to_string(g.width) + " x " + std::to_string(g.height) + " = " + std::to_string(n));
   if (n == 0) throw InputError("", "gbuffer", "an empty G-buffer (width and height must be at least 1)");
   const bool half = config.precision == Precision::HalfGBuffer;
   const size_t limit = context_.limits().max_host_bytes;

@@ -386,7 +386,20 @@ FrameRing::Slot& Renderer::Parts::launch_host(const GBuffer& g, void* image, Pix
 
 void Renderer::shade_host(const GBuffer& g, void* image, PixelFormat format) {
   p_->launch_host(g, image, format, true);
-  collect();
+  try {
+    collect();
+  } catch (const InputError& e) {
+    // The device counts bad material indices; the host's own G-buffer says where the first is.
+    if (e.key() != "mat") throw;
+    const int n_materials = int(p_->scene.scene().materials.size());
+    for (size_t i = 0; i < g.pixels(); ++i)
+      if ((g.material[i] < 0 || g.material[i] >= n_materials) && !is_background(g, i))
+        throw InputError(e.file(), e.key(),
+                         e.problem() + "; the first at (" +
+                             std::to_string(i % size_t(g.width)) + ", " + std::to_string(i / size_t(g.width)) +
+                             ") is " + std::to_string(g.material[i]));
+    throw;
+  }
 }
 
 template <class T>

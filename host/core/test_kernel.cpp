@@ -416,12 +416,32 @@ TEST(KernelErrors, MaterialIndexOutOfRangeIsAnError) {
   GBuffer g(5, 5);
   for (size_t i = 0; i < g.pixels(); ++i) g.nz[i] = 1;
   g.material[7] = 1;  // the scene has one material
+  g.material[12] = -3;
   Renderer renderer(context(), s);
   try {
     renderer.shade(g);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("material index"), std::string::npos) << e.what();
+    // The count, and the first such pixel of a host G-buffer by (x, y) and value.
+    EXPECT_EQ(e.key(), "mat");
+    EXPECT_NE(std::string(e.what()).find("2 surface pixels have a material index"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the first at (2, 1) is 1"), std::string::npos) << e.what();
+  }
+}
+
+// A plane of the wrong size is named, with its count and the one expected.
+TEST(KernelErrors, WrongPlaneSizeNamesThePlane) {
+  Scene s = one_material_scene(shiny(SpecularModel::Phong));
+  GBuffer g(5, 4);
+  g.v0.pop_back();
+  Renderer renderer(context(), s);
+  try {
+    renderer.shade(g);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "gbuffer.v0");
+    EXPECT_NE(std::string(e.what()).find("holds 19 values, expected width * height = 5 x 4 = 20"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -78,6 +78,50 @@ TEST(Texture, KernelSamplesAsReferenceAtHardCoordinates) {
       }
 }
 
+// A texture filled in code: no path needed, and its texels are taken as linear values as they
+// stand, whatever color_space says (it describes a file's decoding): an unlit nearest sample is
+// the texel's float, bit for bit, with color_space srgb as without. A texture with neither path
+// nor texels, or texels of the wrong count, is refused naming the key.
+TEST(Texture, FilledInCodeNeedsNoPathAndIsLinear) {
+  Random r("TextureInCode");
+  Texture t = random_texture(r, 4, 3);
+  t.path.clear();
+  t.filter = Filter::Nearest;
+  t.flip_y = true;
+  for (const std::optional<ColorSpace> cs : {std::optional<ColorSpace>(), std::optional(ColorSpace::SRGB)}) {
+    t.color_space = cs;
+    const Scene s = sampling_scene(t);
+    GBuffer g(t.width, t.height);
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const size_t i = size_t(y) * size_t(g.width) + size_t(x);
+        g.nz[i] = 1;
+        g.u0[i] = (float(x) + 0.5f) / float(t.width);  // texel centres, row 0 the top (flip_y)
+        g.v0[i] = 1 - (float(y) + 0.5f) / float(t.height);
+      }
+    Renderer renderer(context(), s);
+    const Image k = renderer.shade(g);
+    for (size_t i = 0; i < g.pixels(); ++i)
+      for (size_t c = 0; c < 3; ++c)
+        ASSERT_EQ(k.rgba[4 * i + c], float(t.texels[4 * i + c])) << "pixel " << i << " channel " << c;
+    renderer.set_lights({});  // a later change checks the held scene, which has no texels
+  }
+  auto refused_key = [](const Scene& bad) {
+    try {
+      validate_scene(bad);
+    } catch (const InputError& e) {
+      return e.key();
+    }
+    return std::string("(accepted)");
+  };
+  Scene bad = sampling_scene(t);
+  bad.textures[0].texels.clear();
+  EXPECT_EQ(refused_key(bad), "textures[0].path");
+  bad = sampling_scene(t);
+  bad.textures[0].texels.pop_back();
+  EXPECT_EQ(refused_key(bad), "textures[0].texels");
+}
+
 // Bilinear weights on a wide texture: in float32, u - floor(u) for negative u (and mirror's
 // u - 2 floor(u / 2)) rounds by up to 6e-8, which a 4096-texel texture turns into 2.4e-4 of a
 // weight; kernels/texture.cl recovers that rounding. Texels in [0, 1], so 4e-7 is a few float

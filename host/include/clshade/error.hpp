@@ -18,9 +18,10 @@ class InputError : public Error {
   InputError(const std::string& file, const std::string& key, const std::string& problem);
   const std::string& file() const { return file_; }
   const std::string& key() const { return key_; }
+  const std::string& problem() const { return problem_; }
 
  private:
-  std::string file_, key_;
+  std::string file_, key_, problem_;
 };
 
 // An OpenCL call failed: names the call and the error ("clEnqueueNDRangeKernel failed:

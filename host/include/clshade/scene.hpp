@@ -48,7 +48,9 @@ enum class Wrap { Repeat, Clamp, Mirror };
 enum class ColorSpace { SRGB, Linear, Raw };
 
 struct Texture {
-  std::string path;  // as written in the scene (for messages and for saving the scene)
+  // As written in the scene (for messages and for saving the scene); may be empty for a texture
+  // whose texels are filled in code.
+  std::string path;
   Filter filter = Filter::Nearest;
   Wrap wrap = Wrap::Repeat;
   bool flip_y = true;  // v = 0 is the image's bottom row
@@ -56,7 +58,9 @@ struct Texture {
   int width = 0;
   int height = 0;
   // Linear RGBA after decoding (sRGB decoded, raw scaled), row 0 = the image's top row,
-  // width * height * 4 values. Filled by load_scene(), or by the caller.
+  // width * height * 4 values. Filled by load_scene(), or by the caller: texels given in code
+  // are taken as linear values as they stand. `color_space` says how a file's values are
+  // decoded when it is read; nothing applies it to texels already here.
   std::vector<double> texels;
 };
 
