@@ -14,10 +14,13 @@ enum {
   // --- A point light: POINT_STRIDE floats ------------------------------------------------------
   LP_POS_HI = 0,      // [3] position, hi parts
   LP_POS_LO = 3,      // [3] position, lo parts
-  LP_IP = 6,          // [3] intensity Ip (R, G, B)
-  LP_ATT = 9,         // [3] attenuation c1, c2, c3
-  LP_F_CONST = 12,    // min(1 / c1, 1), f_att where c2 = c3 = 0 (1 where c1 = 0)
-  LP_IS_CONST = 13,   // 1 where c2 = c3 = 0 (f_att is LP_F_CONST), else 0
+  // Intensity and attenuation are divided by a power of two 2^e, the values of f_att multiplied
+  // by it (e = 0 for lights of ordinary size; device_scene.cpp's record_scale), so the product
+  // of the two is Ip f_att.
+  LP_IP = 6,          // [3] intensity Ip / 2^e (R, G, B)
+  LP_ATT = 9,         // [3] attenuation c1, c2, c3, each / 2^e
+  LP_F_CONST = 12,    // 2^e min(1 / c1, 1), f_att scaled where c2 = c3 = 0 (2^e where c1 = 0)
+  LP_IS_CONST = 13,   // +2^e where c2 = c3 = 0 (f_att is LP_F_CONST), else -2^e; the magnitude bounds f_att
   LP_INV_RANGE = 14,  // 1 / range (0: no range, the window is 1)
   LP_INV_RANGE2 = 15, // 1 / range^2
   POINT_STRIDE = 16,

@@ -296,8 +296,10 @@ inline ALWAYS_INLINE floatN pow_one_minus_int(floatN t, const int S) {
 }
 #undef POW_STEP
 
-// SPEC's attenuation min(1 / (c1 + c2 d + c3 d^2), 1), in Horner form so that c3 = 0 with a huge
-// d gives 0, not 0 * inf. A zero denominator gives 1 / 0 = inf and then 1, as SPEC asks.
-inline floatN attenuation(floatN d, float c1, float c2, float c3) {
-  return fmin(1.0f / fma(d, fma(d, c3, c2), c1), 1.0f);
+// SPEC's attenuation min(1 / (c1 + c2 d + c3 d^2), 1) in a record's scale: coefficients divided
+// by 2^e and the bound 1 multiplied by it (`bound` = 2^e; layout.h), which is exact, so the
+// result is 2^e f_att. In Horner form so that c3 = 0 with a huge d gives 0, not 0 * inf. A zero
+// denominator gives 1 / 0 = inf and then the bound, as SPEC asks.
+inline floatN attenuation(floatN d, float c1, float c2, float c3, float bound) {
+  return fmin(1.0f / fma(d, fma(d, c3, c2), c1), bound);
 }

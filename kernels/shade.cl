@@ -146,8 +146,8 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
 #if CONST_ATTENUATION
   floatN f = (floatN)(l[LP_F_CONST]);
 #else
-  floatN f = l[LP_IS_CONST] != 0.0f ? (floatN)(l[LP_F_CONST])
-                                         : attenuation(d, l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2]);
+  floatN f = l[LP_IS_CONST] > 0.0f ? (floatN)(l[LP_F_CONST])
+                                   : attenuation(d, l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2], -l[LP_IS_CONST]);
 #endif
 #if HAS_RANGE
   // SPEC s.1's window max(0, 1 - (d/r)^4)^2 with q = (d/r)^2; LP_INV_RANGE = 1/r and LP_INV_RANGE2 = 1/r^2 are 0

@@ -192,13 +192,15 @@ inline d3 texture_colour_d(__global const float* restrict mat, __global const in
 
 // f_att = min(1 / (c1 + c2 d + c3 d^2), 1), 1 for a zero denominator; terms with a zero
 // coefficient are left out (0 * inf would be NaN), an infinite denominator gives 0. The
-// coefficients are the record's floats; its precomputed constant attenuation is not used.
-inline double attenuation_d(double c1, double c2, double c3, double d) {
+// coefficients are the record's floats in its scale (layout.h: divided by 2^e, the bound 1
+// becoming `bound` = 2^e, so the result is 2^e f_att); its precomputed constant attenuation is
+// not used.
+inline double attenuation_d(double c1, double c2, double c3, double d, double bound) {
   double denom = c1;
   if (c2 != 0.0) denom += c2 * d;
   if (c3 != 0.0) denom += (c3 * d) * d;
-  if (denom == 0.0) return 1.0;
-  return dmin(1.0 / denom, 1.0);
+  if (denom == 0.0) return bound;
+  return dmin(1.0 / denom, bound);
 }
 
 // The range window max(0, 1 - (d/r)^4)^2 from the record's 1/r (0: no range, window 1): exactly
@@ -299,7 +301,8 @@ inline double toward_light_d(__global const float* l, d3 P, d3 n, d3* L) {
   const d3 toward = d3_sub(Q, P);
   const double d = d3_length(toward);
   *L = d3_normalize_or(toward, n);  // d = 0: L = n
-  return attenuation_d(l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2], d) * range_window_d(d, l[LP_INV_RANGE]);
+  return attenuation_d(l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2], d, fabs((double)l[LP_IS_CONST])) *
+         range_window_d(d, l[LP_INV_RANGE]);
 }
 
 inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PARAMS) {

@@ -36,19 +36,38 @@ float* new_record(std::vector<float>& out, int stride) {
   return out.data() + (out.size() - size_t(stride));
 }
 
+// The power of two 2^e a light's intensity and attenuation coefficients are divided by in its
+// record: 0 for lights of ordinary size, whose records hold their values as they are. A light
+// whose intensity lies outside [2^-64, 2^64] (an HDR intensity of 1e30, say) has e near the
+// exponent of its largest channel, so that Ip f_att forms from factors of ordinary size: with
+// Ip = 1e30 and c3 = 1e32, f_att at d = 1e5 is 1e-42, below float's normal range, while
+// Ip f_att = 1e-12 is well within it. e is kept where the scaled coefficients stay below 2^100.
+int record_scale(const Light& l) {
+  const double ip = std::max({l.intensity[0], l.intensity[1], l.intensity[2]});
+  const double c = std::max({l.attenuation[0], l.attenuation[1], l.attenuation[2]});
+  if (!(ip > 0) || !std::isfinite(ip) || (ip >= 0x1p-64 && ip <= 0x1p64)) return 0;
+  int e = std::ilogb(ip);
+  if (c > 0 && std::isfinite(c)) e = std::max(e, std::ilogb(c) - 100);
+  return std::clamp(e, -120, 120);
+}
+
 // The fields a point light and a spot share (LP_ in layout.h). The position relative to
-// `origin`, in double before the split.
+// `origin`, in double before the split; intensity and attenuation divided by 2^e
+// (record_scale), exactly, so that the kernel's Ip' f_att' is Ip f_att.
 void write_position_and_attenuation(float* r, const Light& l, const Vec3& origin) {
+  const int e = record_scale(l);
   for (int k = 0; k < 3; ++k) {
     split(l.position[size_t(k)] - origin[size_t(k)], r[LP_POS_HI + k], r[LP_POS_LO + k]);
-    r[LP_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
-    r[LP_ATT + k] = to_float_clamped(l.attenuation[size_t(k)]);
+    r[LP_IP + k] = to_float_clamped(std::ldexp(l.intensity[size_t(k)], -e));
+    r[LP_ATT + k] = to_float_clamped(std::ldexp(l.attenuation[size_t(k)], -e));
   }
   // Constant attenuation (c2 = c3 = 0) is one number per light, computed here in double.
   const bool constant = l.attenuation[1] == 0 && l.attenuation[2] == 0;
   const double c1 = l.attenuation[0];
-  r[LP_F_CONST] = float(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0));
-  r[LP_IS_CONST] = constant ? 1.0f : 0.0f;
+  r[LP_F_CONST] = float(std::ldexp(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0), e));
+  // The flag and the bound of f_att in the record's scale, 2^e, in one: its sign says which
+  // attenuation the kernel takes.
+  r[LP_IS_CONST] = float(std::ldexp(constant ? 1.0 : -1.0, e));
   // The range window's 1 / r and 1 / r^2 (0 without a range: the window is then exactly 1).
   // Clamped to float's largest: a range below 3e-39 then still reaches d = 0 and nothing beyond.
   const double inv_r = std::isfinite(l.range) ? 1.0 / l.range : 0.0;

@@ -395,6 +395,38 @@ TEST(KernelExtreme, StiffInputsStayFiniteAndAgree) {
   }
 }
 
+// A point light of intensity 1e30 with a huge quadratic attenuation (c3 from 1e28 to 1e32) seen
+// from 1e3 to 1e5 away: f_att reaches 1e-42, below float's normal range, while Ip f_att, from
+// 1e-12 to 1e-4, is well conditioned. The record's power-of-two scaling (device_scene.cpp) keeps
+// every factor normal; within the stated bound over the family, in both variants.
+TEST(KernelExtreme, HugeIntensityWithHugeQuadraticAttenuation) {
+  Random r("KernelHugeAttenuation");
+  for (const double c3 : {1e28, 1e29, 1e30, 1e31, 1e32})
+    for (const Variant v : {Variant::Specialised, Variant::General}) {
+      Scene s = one_material_scene(shiny(SpecularModel::Phong));
+      s.ambient = {0, 0, 0};
+      s.eye = {0, 0, 10};
+      Light l = point({0, 0, 0});
+      l.intensity = {1e30, 5e29, 2e29};
+      l.attenuation = {1, 0, c3};
+      s.lights = {l};
+      GBuffer g(24, 16);
+      for (size_t i = 0; i < g.pixels(); ++i) {
+        const double d = std::pow(10.0, r.uniform(3, 5));  // log-uniform in [1e3, 1e5]
+        g.px[i] = float(r.uniform(-0.3, 0.3) * d), g.py[i] = float(r.uniform(-0.3, 0.3) * d), g.pz[i] = float(-d);
+        g.nx[i] = float(r.uniform(-0.2, 0.2)), g.ny[i] = float(r.uniform(-0.2, 0.2)), g.nz[i] = 1;
+      }
+      Renderer renderer(context(), s, v);
+      Image k;
+      char what[64];
+      std::snprintf(what, sizeof what, "Ip 1e30, c3 %g", c3);
+      const Judgement a = expect_agreement(renderer, s, g, k, what);
+      // Relative to each pixel's own value: the image is far below any absolute floor.
+      EXPECT_LE(a.max_rel_own, 2e-5) << what;
+      EXPECT_GT(a.checked, 0u);
+    }
+}
+
 // Positions 1e7 from the origin: the eye and lights near the surface, far from the origin.
 TEST(KernelExtreme, FarFromOrigin) {
   Random r("KernelFar");
