@@ -130,12 +130,19 @@ clshade_library(clshade_tools tools
   host/tools/compare.cpp
   host/tools/judge.cpp
   host/tools/stability.cpp
+  host/tools/stability_cases.cpp
+  host/tools/stability_random.cpp
   host/tools/formulations.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
-# stability.cpp states the light sum's bound from kernels/layout.h's SUM_BLOCK.
+# stability_cases.cpp states the light sum's bound from kernels/layout.h's SUM_BLOCK.
 target_include_directories(clshade_tools PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 
-add_executable(clshade-cli host/cli/main.cpp)
+add_executable(clshade-cli
+  host/cli/main.cpp
+  host/cli/cmd_render.cpp
+  host/cli/cmd_images.cpp
+  host/cli/cmd_devices.cpp
+  host/cli/cmd_selftest.cpp)
 set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
 target_link_libraries(clshade-cli PRIVATE clshade_tools nlohmann_json::nlohmann_json)
 if(BUILD_SHARED_LIBS)

@@ -72,7 +72,7 @@ enum {
   // --- The light sum (shade.cl) ------------------------------------------------------------------
   // Lights are summed in blocks of SUM_BLOCK consecutive indices of the scene's arrays, then the
   // blocks: at most (SUM_BLOCK - 1 + n / SUM_BLOCK) u of the total lost over n lights, against
-  // (n - 1) u for the plain sum (host/tools/stability.cpp states the bound from it).
+  // (n - 1) u for the plain sum (host/tools/stability_cases.cpp states the bound from it).
   SUM_BLOCK = 64,
 
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------

@@ -1,6 +1,6 @@
 // The numerical-stability catalogue (clshade/stability.hpp, docs/NUMERICS.md) on PoCL: every
 // named case in the general and specialised kernels and in each precision mode, within the bound
-// its conditioning gives (the argument is beside each case in host/tools/stability.cpp), finite,
+// its conditioning gives (the argument is beside each case in host/tools/stability_cases.cpp), finite,
 // with every alpha right; random scenes (seed printed) under the stated bound; what the device
 // does with denormals; and the stable formulations against their naive forms, which also shows
 // that the catalogue's bounds would catch a kernel that went back to a naive form.
