@@ -257,6 +257,26 @@ std::vector<StabilityCase> intensities() {
     c.relative = sum_bound;
     out.push_back(std::move(c));
   }
+  {
+    // Ip f_att well conditioned, its factors not: f_att down to 1e-42 (subnormal in float), or
+    // c3 d^2 past float's largest value (docs/NUMERICS.md, the record's power-of-two scale).
+    Scene s = base_scene({0.3, 0.4, 5});
+    s.ambient = {0, 0, 0};
+    for (const double c3 : {1e28, 1e30, 1e32}) s.lights.push_back(point({0, 0, 0}, {1, 0, c3}, {1e30, 1e30, 1e30}));
+    s.materials = {material(SpecularModel::None), material(SpecularModel::Phong, 10)};
+    Pixels px;
+    for (int m = 0; m < 2; ++m)
+      for (int i = 0; i <= 16; ++i) {
+        const double d = std::pow(10.0, 3 + i / 8.0);  // 1e3 .. 1e5
+        px.add({0.01 * d, -0.02 * d, -d}, {0.01 * i, 0.005 * i, 1}, m);
+      }
+    out.push_back(make("6d", 6, "intensity 1e30 under c3 = 1e28 .. 1e32 at d = 1e3 .. 1e5 (f_att to 1e-42)",
+                       "1: Ip f_att from 1e-12 to 1e-4, a product of factors outside float's normal range",
+                       "The product Ip / (c3 d^2) has condition number 1 in each input; the kernel forms it from "
+                       "the light's record in a power-of-two scale, exact, so every factor stays normal and the "
+                       "stated bound holds.",
+                       s, px));
+  }
   return out;
 }
 
