@@ -157,8 +157,7 @@ void DeviceScene::write(DeviceArray& array, const void* data, std::size_t bytes,
   buffers_created_ += write_array(context_, array, data, bytes, min_bytes, what);
 }
 
-void DeviceScene::upload_lights(const std::vector<Light>& given, const Vec3& origin) {
-  const std::vector<Light> lights = given;  // `given` may be scene_.lights itself
+void DeviceScene::upload_lights(const std::vector<Light>& lights, const Vec3& origin) {
   settle(point_lights_, "clEnqueueWriteBuffer(point lights)");
   settle(directional_lights_, "clEnqueueWriteBuffer(directional lights)");
   settle(spot_lights_, "clEnqueueWriteBuffer(spot lights)");
@@ -198,11 +197,10 @@ void DeviceScene::upload_lights(const std::vector<Light>& given, const Vec3& ori
         kMinLights * DIRECTIONAL_STRIDE * sizeof(float), "clCreateBuffer(directional lights)");
   write(spot_lights_, spots.data(), spots.size() * sizeof(float), kMinLights * SPOT_STRIDE * sizeof(float),
         "clCreateBuffer(spot lights)");
-  scene_.lights = lights;
+  if (&lights != &scene_.lights) scene_.lights = lights;
 }
 
-void DeviceScene::upload_materials(const std::vector<Material>& given, const std::vector<int>& case_of) {
-  const std::vector<Material> list = given;  // `given` may be scene_.materials itself
+void DeviceScene::upload_materials(const std::vector<Material>& list, const std::vector<int>& case_of) {
   settle(materials_, "clEnqueueWriteBuffer(materials)");
   std::vector<float>& materials = material_staging_;
   materials.clear();
@@ -230,7 +228,7 @@ void DeviceScene::upload_materials(const std::vector<Material>& given, const std
   }
   write(materials_, materials.data(), materials.size() * sizeof(float), kMinMaterials * MAT_STRIDE * sizeof(float),
         "clCreateBuffer(materials)");
-  scene_.materials = list;
+  if (&list != &scene_.materials) scene_.materials = list;
 }
 
 // All textures in one buffer of float4 texels; tex_info[k] = (width, height, offset, flags).

@@ -34,7 +34,7 @@ class DeviceScene {
   // before the split.
   void upload_lights(const std::vector<Light>& lights, const Vec3& origin);
   // case_of[k]: the light loop compiled for material k (KernelConfig::case_of; 0: the run-time one).
-  void upload_materials(const std::vector<Material>& materials, const std::vector<int>& case_of);
+  void upload_materials(const std::vector<Material>& list, const std::vector<int>& case_of);
   // Written only where what would be written differs from what is there, or with `force`.
   void upload_textures(const std::vector<Texture>& textures, bool force);
   // Waits for the writes from the staging memory (errors dropped: for destructors).

@@ -10,8 +10,7 @@ namespace clshade::detail {
 
 using namespace layout;
 
-FrameRing::FrameRing(Context& context) : context_(context) {
-  slots_ = std::make_unique<std::array<Slot, kSlots>>();
+FrameRing::FrameRing(Context& context) : context_(context), slots_(std::make_unique<std::array<Slot, kSlots>>()) {
   cl_int err = CL_SUCCESS;
   for (Slot& s : *slots_) {
     s.lines.assign(size_t(COUNTER_LINES) * COUNTER_STRIDE, 0);

@@ -36,10 +36,10 @@ std::vector<float> srgb8_thresholds() {
 // The specular models whose loops the variant holds.
 std::vector<std::string> models_kept(const KernelConfig& c) {
   std::vector<std::string> m;
-  if (c.phong) m.push_back("phong");
-  if (c.blinn_phong) m.push_back("blinn-phong");
-  if (c.cook_torrance) m.push_back("cook-torrance");
-  m.push_back("none");
+  if (c.phong) m.emplace_back("phong");
+  if (c.blinn_phong) m.emplace_back("blinn-phong");
+  if (c.cook_torrance) m.emplace_back("cook-torrance");
+  m.emplace_back("none");
   return m;
 }
 
