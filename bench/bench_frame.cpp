@@ -264,12 +264,14 @@ std::string cpu_model();
 // where the whole frame would take it too long.
 GBuffer every_kth_row(const GBuffer& g, int k) {
   GBuffer rows(g.width, (g.height + k - 1) / k);
+  if (g.has_uv1()) rows.add_uv1();
   const size_t w = size_t(g.width);
   for (int y = 0; y < rows.height; ++y) {
     const size_t i = size_t(y) * w, j = size_t(y) * size_t(k) * w;
     for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
                        &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
-      std::copy_n((g.*plane).begin() + std::ptrdiff_t(j), w, (rows.*plane).begin() + std::ptrdiff_t(i));
+      if (!(g.*plane).empty())  // empty u1, v1 (uv1 = uv0) stay empty
+        std::copy_n((g.*plane).begin() + std::ptrdiff_t(j), w, (rows.*plane).begin() + std::ptrdiff_t(i));
     std::copy_n(g.material.begin() + std::ptrdiff_t(j), w, rows.material.begin() + std::ptrdiff_t(i));
   }
   return rows;

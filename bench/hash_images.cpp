@@ -239,6 +239,7 @@ Scene random_scene(std::uint64_t seed) {
 
 // The ray-caster gives uv1 = uv0; a second mapping makes texture1's lookups differ.
 void vary_uv1(GBuffer& g) {
+  g.add_uv1();
   for (std::size_t i = 0; i < g.pixels(); ++i) {
     g.u1[i] = 1.7f * g.u0[i] + 0.31f;
     g.v1[i] = -0.6f * g.v0[i] + 0.17f;
@@ -547,7 +548,8 @@ Inputs layout_inputs(const GBuffer& g, const Layout& l, const Scene& scene) {
     d.px = device_copy(half_target(g.px, g.py, &g.pz, nullptr));
     d.nx = device_copy(l.layout.octahedral_normals ? half_target(oct.nx, oct.ny, nullptr, nullptr)
                                                    : half_target(g.nx, g.ny, &g.nz, nullptr));
-    d.u0 = device_copy(half_target(g.u0, g.v0, &g.u1, &g.v1));
+    const bool own_uv1 = g.has_uv1();  // empty u1 and v1: uv1 = uv0, in the target too
+    d.u0 = device_copy(half_target(g.u0, g.v0, own_uv1 ? &g.u1 : &g.u0, own_uv1 ? &g.v1 : &g.v0));
     d.material = device_copy(g.material);
     return in;  // device only
   }

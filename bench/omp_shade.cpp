@@ -278,8 +278,10 @@ void OmpShader::shade_chunk(const GBuffer& g, int base, int n_pixels, int32_t m0
   const float* nz = g.nz.data() + base;
   const float* u0 = g.u0.data() + base;
   const float* v0 = g.v0.data() + base;
-  const float* u1 = g.u1.data() + base;
-  const float* v1 = g.v1.data() + base;
+  // Empty u1 and v1 mean uv1 = uv0 (SPEC s.5), as the renderer reads them.
+  const bool own_uv1 = g.has_uv1();
+  const float* u1 = (own_uv1 ? g.u1.data() : g.u0.data()) + base;
+  const float* v1 = (own_uv1 ? g.v1.data() : g.v0.data()) + base;
   const int32_t* mat = g.material.data() + base;
   const float ex = eye_[0], ey = eye_[1], ez = eye_[2];
   const int n_materials = n_materials_;

@@ -19,6 +19,7 @@ constexpr int kW = 4, kH = 3, kN = kW * kH;
 // A 4x3 surface: P = (i, i + 0.25, -i), N = +z except one background pixel, uvs, mat = i % 3.
 clshade::GBuffer surface() {
   clshade::GBuffer g(kW, kH);
+  g.add_uv1();
   for (int i = 0; i < kN; ++i) {
     const auto k = std::size_t(i);
     g.px[k] = float(i);

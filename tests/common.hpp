@@ -76,7 +76,8 @@ inline DeviceGBuffer upload_gbuffer(const GBuffer& g) {
   d.height = g.height;
   d.px = buffer(g.px), d.py = buffer(g.py), d.pz = buffer(g.pz);
   d.nx = buffer(g.nx), d.ny = buffer(g.ny), d.nz = buffer(g.nz);
-  d.u0 = buffer(g.u0), d.v0 = buffer(g.v0), d.u1 = buffer(g.u1), d.v1 = buffer(g.v1);
+  d.u0 = buffer(g.u0), d.v0 = buffer(g.v0);
+  if (g.has_uv1()) d.u1 = buffer(g.u1), d.v1 = buffer(g.v1);  // else null: uv1 = uv0, as empty planes mean
   d.material = buffer(g.material);
   return d;
 }
@@ -177,6 +178,7 @@ inline Scene random_scene(Random& r, int n_lights, int n_materials = 4, int n_te
 // the time, uvs in [-3, 3], random materials, and ~5% background pixels of every kind.
 inline GBuffer random_gbuffer(Random& r, int w, int h, int n_materials) {
   GBuffer g(w, h);
+  g.add_uv1();
   const float inf = INFINITY, nan = NAN;
   for (size_t i = 0; i < g.pixels(); ++i) {
     g.px[i] = float(r.uniform(-2, 2));

@@ -26,9 +26,18 @@ void GBuffer::resize(int w, int h) {
                          " bytes of host memory, more than the host's " + std::to_string(host));
   width = w;
   height = h;
-  for (std::vector<float>* plane : {&px, &py, &pz, &nx, &ny, &nz, &u0, &v0, &u1, &v1}) plane->assign(n, 0.0f);
+  for (std::vector<float>* plane : {&px, &py, &pz, &nx, &ny, &nz, &u0, &v0}) plane->assign(n, 0.0f);
   material.assign(n, 0);
-  depth.clear();  // absent unless a depth file or positions_from_depth() puts it there
+  // Absent: uv1 is uv0 (SPEC s.5) until add_uv1() gives it planes; depth until a depth file or
+  // positions_from_depth() puts it there.
+  u1.clear();
+  v1.clear();
+  depth.clear();
+}
+
+void GBuffer::add_uv1() {
+  u1.assign(pixels(), 0.0f);
+  v1.assign(pixels(), 0.0f);
 }
 
 std::uint16_t float_to_half(float f) {

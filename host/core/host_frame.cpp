@@ -13,6 +13,8 @@ HostFrame::HostFrame(Context& context) : context_(context) {
 
 std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g, const GBufferLayout& layout) {
   std::array<const std::vector<float>*, 10> planes = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  // Empty u1 and v1 mean uv1 = uv0 (SPEC s.5): the kernel reads uv0's planes for them.
+  if (g.u1.empty() && g.v1.empty()) planes[8] = &g.u0, planes[9] = &g.v0;
   if (layout.octahedral_normals) planes[5] = &g.nx;
   if (layout.position != GBufferLayout::Position::Planes) planes[0] = planes[1] = planes[2] = &g.depth;
   return planes;
@@ -39,7 +41,8 @@ void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelCo
         if (plane == p)
           throw InputError("", std::string("gbuffer.") + name,
                            "holds " + std::to_string(p->size()) + " values, expected width * height = " +
-                               std::to_string(g.width) + " x " + std::to_string(g.height) + " = " + std::to_string(n));
+                               std::to_string(g.width) + " x " + std::to_string(g.height) + " = " + std::to_string(n) +
+                               (p == &g.u1 || p == &g.v1 ? " (or u1 and v1 both empty: uv1 = uv0)" : ""));
   if (g.material.size() != n)
     throw InputError("", "gbuffer.material",
                      "holds " + std::to_string(g.material.size()) + " values, expected width * height = " +

@@ -68,6 +68,7 @@ class HostFrame {
 // The ten float planes the kernel reads from a host G-buffer, in its argument order, as the
 // layout gives them: where a plane is not read (nz with octahedral normals, py and pz with
 // position from depth) another plane of the same size stands in, and px is the depth plane.
+// Empty u1 and v1 (uv1 = uv0) are u0 and v0.
 std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g, const GBufferLayout& layout);
 
 }  // namespace clshade::detail

@@ -528,6 +528,7 @@ bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 // material 0 and uvs in [0, 1].
 GBuffer floor_gbuffer(int w, int h, double x0, double y0, double dx, double dy) {
   GBuffer g(w, h);
+  g.add_uv1();
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t i = size_t(y) * size_t(w) + size_t(x);

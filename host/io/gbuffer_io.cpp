@@ -222,6 +222,7 @@ void check_planes(const GBuffer& g, const std::string& name) {
   const bool depth_only = g.px.empty() && g.py.empty() && g.pz.empty() && g.depth.size() == n && n > 0;
   for (int s = 0; s < MAT; ++s) {
     if (s <= PZ && depth_only) continue;
+    if (s >= U1 && !g.has_uv1()) continue;  // both empty: uv1 = uv0
     if (slot_plane(g, s)->size() != n)
       throw InputError(name, kSlotNames[s],
                        "plane has " + std::to_string(slot_plane(g, s)->size()) + " values; expected " +
@@ -339,13 +340,12 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   }
   in->close();
   data = {};
-  // Absent channels: zeros (SPEC s.5), except P when depth stands for it.
+  // Absent channels: zeros (SPEC s.5), except P when depth stands for it, and uv1 (a pair, read
+  // whole or refused above): empty u1 and v1, which mean uv1 = uv0 (itself 0 when absent).
+  const bool uv1_absent = lc.channel[U1] < 0;
   for (int s = PX; s <= V1; ++s)
-    if (lc.channel[s] < 0 && !(from_depth && s <= PZ)) slot_plane(g, s)->assign(total, 0.0f);
-  if (lc.channel[U1] < 0) {  // SPEC s.5: uv1 absent is uv0 (itself 0 when absent)
-    g.u1 = g.u0;
-    g.v1 = g.v0;
-  }
+    if (lc.channel[s] < 0 && !(from_depth && s <= PZ) && !(uv1_absent && s >= U1))
+      slot_plane(g, s)->assign(total, 0.0f);
   g.material.assign(total, 0);
   if (lc.channel[MAT] >= 0) fill_material(g, mat, path, lc.name[MAT]);
   return g;
@@ -361,6 +361,7 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
   for (int s = 0; s < kSlots; ++s) {
     if (s <= PZ && g.px.empty()) continue;
     if (s == DEPTH && g.depth.empty()) continue;
+    if ((s == U1 || s == V1) && !g.has_uv1()) continue;  // uv1 = uv0: the reader's default again
     slots.push_back(s);
   }
   const std::size_t nch = slots.size();

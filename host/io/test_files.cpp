@@ -120,6 +120,10 @@ Channels without(Channels c, const std::vector<std::string>& drop) {
 void expect_standard(const GBuffer& g, bool has_uv0 = true, bool has_uv1 = true, bool has_mat = true) {
   ASSERT_EQ(g.width, kW);
   ASSERT_EQ(g.height, kH);
+  if (!has_uv1) {  // empty planes: uv1 = uv0
+    EXPECT_TRUE(g.u1.empty());
+    EXPECT_TRUE(g.v1.empty());
+  }
   for (int i = 0; i < kN; ++i) {
     std::size_t k = std::size_t(i);
     EXPECT_EQ(g.px[k], float(i));
@@ -131,8 +135,10 @@ void expect_standard(const GBuffer& g, bool has_uv0 = true, bool has_uv1 = true,
     float u0 = has_uv0 ? float(i) / 8 : 0.0f, v0 = has_uv0 ? 1 - float(i) / 8 : 0.0f;
     EXPECT_EQ(g.u0[k], u0);
     EXPECT_EQ(g.v0[k], v0);
-    EXPECT_EQ(g.u1[k], has_uv1 ? 2.0f + float(i) : u0);
-    EXPECT_EQ(g.v1[k], has_uv1 ? 3.0f + float(i) : v0);
+    if (has_uv1) {
+      EXPECT_EQ(g.u1[k], 2.0f + float(i));
+      EXPECT_EQ(g.v1[k], 3.0f + float(i));
+    }
     EXPECT_EQ(g.material[k], has_mat ? i % 3 : 0);
   }
 }
@@ -173,6 +179,7 @@ TEST_F(FilesTest, GBufferRoundTripIsBitExact) {
   };
   int w = 1 + int(rng() % 70), h = 1 + int(rng() % 50);
   GBuffer g(w, h);
+  g.add_uv1();
   std::uniform_int_distribution<int32_t> mat(-(1 << 24), 1 << 24);  // exact as float
   for (std::size_t i = 0; i < g.pixels(); ++i) {
     for (std::vector<float>* p : {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1})
@@ -212,6 +219,28 @@ TEST_F(FilesTest, GBufferRoundTripIsBitExact) {
   EXPECT_EQ(names, (std::vector<std::string>{"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "mat", "uv0.U", "uv0.V",
                                              "uv1.U", "uv1.V"}));
   EXPECT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
+}
+
+TEST_F(FilesTest, GBufferWithoutUv1IsWrittenAndReadWithoutIt) {
+  GBuffer g(3, 2);
+  g.nz.assign(6, 1.0f);
+  g.u0 = {0.5f, 1, 2, 3, 4, 5};
+  g.v0 = {6, 7, 8, 9, 10, 11};
+  ASSERT_FALSE(g.has_uv1());
+  std::string file = path("g.exr");
+  write_gbuffer(g, file);
+  auto in = OIIO::ImageInput::open(file);
+  ASSERT_TRUE(in);
+  std::vector<std::string> names = in->spec().channelnames;
+  in->close();
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "mat", "uv0.U", "uv0.V"}));
+  const GBuffer r = read_gbuffer(file);
+  EXPECT_EQ(r.u0, g.u0);
+  EXPECT_EQ(r.v0, g.v0);
+  EXPECT_TRUE(r.u1.empty());
+  EXPECT_TRUE(r.v1.empty());
+  EXPECT_FALSE(r.has_uv1());
 }
 
 TEST_F(FilesTest, WriteGBufferOverwritesAndFailsCleanly) {
@@ -370,8 +399,8 @@ void expect_blender(const GBuffer& g, float offset) {
     EXPECT_EQ(g.nx[k], float(i) + 1 + offset);
     EXPECT_EQ(g.u0[k], float(i) + 300 + offset);
     EXPECT_EQ(g.v0[k], float(i) + 400 + offset);
-    EXPECT_EQ(g.u1[k], g.u0[k]);  // Blender writes one UV set
-    EXPECT_EQ(g.v1[k], g.v0[k]);
+    EXPECT_TRUE(g.u1.empty());  // Blender writes one UV set: uv1 = uv0
+    EXPECT_TRUE(g.v1.empty());
     EXPECT_EQ(g.material[k], i % 2);
   }
 }
@@ -606,8 +635,8 @@ TEST_F(FilesTest, PositionsFromDepthReproduceTheRayCaster) {
     const GBuffer ray = raycast(s);
     const GBuffer d = depth_only(ray, depth_of(s, ray, 1e10f));
     write_gbuffer(d, path("depth.exr"));
-    EXPECT_EQ(sorted_channels(path("depth.exr")),
-              (std::vector<std::string>{"N.X", "N.Y", "N.Z", "Z", "mat", "uv0.U", "uv0.V", "uv1.U", "uv1.V"}));
+    EXPECT_EQ(sorted_channels(path("depth.exr")),  // no uv1: the ray-caster's is uv0 (empty planes)
+              (std::vector<std::string>{"N.X", "N.Y", "N.Z", "Z", "mat", "uv0.U", "uv0.V"}));
 
     GBuffer g = read_gbuffer(path("depth.exr"));
     ASSERT_TRUE(needs_positions(g));
@@ -752,9 +781,8 @@ TEST_F(FilesTest, DepthWithPositionAndErrors) {
   both.px = {1.0f, 2.0f};
   both.depth = {7.0f, 8.0f};
   write_gbuffer(both, path("both.exr"));
-  EXPECT_EQ(sorted_channels(path("both.exr")),
-            (std::vector<std::string>{"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "Z", "mat", "uv0.U", "uv0.V", "uv1.U",
-                                      "uv1.V"}));
+  EXPECT_EQ(sorted_channels(path("both.exr")),  // no uv1: its planes are empty
+            (std::vector<std::string>{"N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z", "Z", "mat", "uv0.U", "uv0.V"}));
   g = read_gbuffer(path("both.exr"));
   EXPECT_EQ(g.px, both.px);
   EXPECT_TRUE(g.depth.empty());
@@ -856,7 +884,11 @@ TEST(GBuffer, ValidateRejectsOutOfRangeMaterialsAndBadPlanes) {
                      {"x.exr", "mat", "pixel (1, 1) has material index 3; the scene has 3 materials"});
   g.nz[4] = 0.0f;  // background: its index does not matter
   EXPECT_NO_THROW(validate_gbuffer(g, scene_with_materials(3), "x.exr"));
+  g.add_uv1();  // planes of its own; both empty (uv1 = uv0) passed above
+  EXPECT_NO_THROW(validate_gbuffer(g, scene_with_materials(3), "x.exr"));
   g.u1.pop_back();
+  expect_input_error([&] { validate_gbuffer(g, scene_with_materials(3), "x.exr"); }, {"x.exr", "uv1.U"});
+  g.u1.clear();  // v1 alone
   expect_input_error([&] { validate_gbuffer(g, scene_with_materials(3), "x.exr"); }, {"x.exr", "uv1.U"});
 }
 
@@ -1203,6 +1235,7 @@ TEST_F(FilesTest, LargeFilesReadInSeveralBandsAsInOne) {
   // 11 float channels of 1024 x 400 pixels: 18 MB, more than one 16 MiB band.
   const int w = 1024, h = 400;
   GBuffer g(w, h);
+  g.add_uv1();
   for (std::size_t i = 0; i < g.pixels(); ++i) {
     g.px[i] = float(i);
     g.py[i] = float(i % 977);

@@ -227,8 +227,8 @@ GBuffer raycast(const Scene& scene) {
       const std::size_t i = std::size_t(y) * std::size_t(geo.width) + std::size_t(x);
       g.px[i] = float(s.p.x), g.py[i] = float(s.p.y), g.pz[i] = float(s.p.z);
       g.nx[i] = float(s.n.x), g.ny[i] = float(s.n.y), g.nz[i] = float(s.n.z);
-      g.u0[i] = g.u1[i] = float(s.u);
-      g.v0[i] = g.v1[i] = float(s.v);
+      g.u0[i] = float(s.u);  // u1, v1 stay empty: uv1 = uv0 (SPEC s.4)
+      g.v0[i] = float(s.v);
       g.material[i] = nearest->material;
     }
   }

@@ -17,6 +17,8 @@
 #include <cfloat>
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <utility>
 
 #include "clshade/camera.hpp"
 #include "clshade/error.hpp"
@@ -451,6 +453,14 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
   CameraFrame camera;
   if (from_depth && count > 0) camera = camera_frame(scene.eye, *scene.camera, g.width, g.height, scene.source, "camera");
   const V3 forward = v3(camera.forward);
+  // Empty u1 and v1 mean uv1 = uv0 (SPEC s.5), as the renderer reads them; one of them alone is
+  // refused, as the renderer refuses it.
+  const bool own_uv1 = g.has_uv1();
+  for (const auto& [plane, name] : {std::pair{&g.u1, "gbuffer.u1"}, std::pair{&g.v1, "gbuffer.v1"}})
+    if (own_uv1 && plane->size() != count)
+      throw InputError(scene.source, name,
+                       "holds " + std::to_string(plane->size()) + " values, expected width * height = " +
+                           std::to_string(count) + " (or u1 and v1 both empty: uv1 = uv0)");
 
   for (std::size_t i = 0; i < count; ++i) {
     double* px = &out.rgba[i * 4];
@@ -477,7 +487,8 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
       throw InputError(scene.source, "mat", "pixel " + std::to_string(i) + " names material " + std::to_string(mi) +
                                                 ", the scene has " + std::to_string(scene.materials.size()));
     const Material& m = scene.materials[std::size_t(mi)];
-    const RGBA t = texture_colour(scene, m, g.u0[i], g.v0[i], g.u1[i], g.v1[i]);
+    const RGBA t = own_uv1 ? texture_colour(scene, m, g.u0[i], g.v0[i], g.u1[i], g.v1[i])
+                           : texture_colour(scene, m, g.u0[i], g.v0[i], g.u0[i], g.v0[i]);
     const V3 T{t[0], t[1], t[2]};
     px[3] = 1;
     if (!m.lit) {  // the lecture's multi-texture demo: T alone

@@ -95,6 +95,7 @@ struct Pixels {
   }
   GBuffer gbuffer() const {
     GBuffer g(int(v.size()), 1);
+    g.add_uv1();
     for (std::size_t i = 0; i < v.size(); ++i) {
       g.px[i] = v[i].p[0], g.py[i] = v[i].p[1], g.pz[i] = v[i].p[2];
       g.nx[i] = v[i].n[0], g.ny[i] = v[i].n[1], g.nz[i] = v[i].n[2];

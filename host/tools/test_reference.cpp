@@ -79,6 +79,7 @@ Scene scene_with(Material m, std::vector<Light> lights, Vec3 eye = {0, 0, 5}) {
 // A G-buffer of one pixel.
 GBuffer pixel(Vec3 p, Vec3 n = {0, 0, 1}, float u0 = 0, float v0 = 0, float u1 = 0, float v1 = 0, int mat = 0) {
   GBuffer g(1, 1);
+  g.add_uv1();
   g.px[0] = float(p[0]), g.py[0] = float(p[1]), g.pz[0] = float(p[2]);
   g.nx[0] = float(n[0]), g.ny[0] = float(n[1]), g.nz[0] = float(n[2]);
   g.u0[0] = u0, g.v0[0] = v0, g.u1[0] = u1, g.v1[0] = v1;
@@ -629,8 +630,7 @@ struct Texel {
 
 Texel at(const GBuffer& g, int x, int y) {
   const std::size_t i = std::size_t(y) * g.width + x;
-  EXPECT_EQ(g.u0[i], g.u1[i]);
-  EXPECT_EQ(g.v0[i], g.v1[i]);
+  EXPECT_TRUE(g.u1.empty() && g.v1.empty());  // SPEC s.4: uv1 = uv0
   return {{g.px[i], g.py[i], g.pz[i]}, {g.nx[i], g.ny[i], g.nz[i]}, g.u0[i], g.v0[i], g.material[i]};
 }
 

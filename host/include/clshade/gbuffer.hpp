@@ -5,6 +5,9 @@
 // Position or depth (SPEC s.5): a G-buffer read from a file with a depth channel and no P has the
 // `depth` plane and empty px, py, pz; positions_from_depth() fills them from the scene's camera.
 // Every other G-buffer has positions, and `depth` empty unless positions_from_depth() made them.
+//
+// uv1 (SPEC s.5: absent, the same as uv0): empty u1 and v1 planes mean uv1 = uv0 wherever a
+// G-buffer is read (renderer, reference, writer); add_uv1() gives them planes of their own.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -21,15 +24,20 @@ struct GBuffer {
   std::vector<float> px, py, pz;  // world-space position; empty while only depth is known
   std::vector<float> nx, ny, nz;  // world-space normal; zero: no surface here
   std::vector<float> u0, v0;      // uv0
-  std::vector<float> u1, v1;      // uv1
+  std::vector<float> u1, v1;      // uv1; both empty: uv1 = uv0
   std::vector<int32_t> material;  // material index
   // Distance from the eye along the camera's forward axis (SPEC s.5); empty: absent.
   std::vector<float> depth;
 
   GBuffer() = default;
   GBuffer(int w, int h) { resize(w, h); }
-  // Zero-filled position, normal, uv and material planes; `depth` emptied (absent).
+  // Zero-filled position, normal, uv0 and material planes; u1, v1 and `depth` emptied (absent:
+  // uv1 is uv0).
   void resize(int w, int h);
+  // Zero-filled u1 and v1 planes of width * height values, for a caller that writes its own uv1.
+  void add_uv1();
+  // True when u1 and v1 hold planes of their own; false when they are empty (uv1 = uv0).
+  bool has_uv1() const { return !u1.empty() || !v1.empty(); }
   std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
 };
 
@@ -44,8 +52,8 @@ bool is_background(const GBuffer& g, std::size_t i);
 std::uint16_t float_to_half(float f);
 float half_to_float(std::uint16_t h);
 // The G-buffer with its position, normal and uv planes rounded to half precision (material and
-// depth unchanged): the inputs the half-gbuffer mode's kernel sees, for comparing it with the
-// reference on the same inputs.
+// depth unchanged, empty planes kept empty): the inputs the half-gbuffer mode's kernel sees, for
+// comparing it with the reference on the same inputs.
 GBuffer rounded_to_half(const GBuffer& g);
 
 // The octahedral encoding of a normal in two channels (GBufferLayout::octahedral_normals;
@@ -74,17 +82,20 @@ void positions_from_depth(const Scene& scene, GBuffer& g);
 // Reads a G-buffer EXR (SPEC s.5), Blender's pass names included. `layer` chooses a view layer
 // when the file has several; channels without a layer prefix belong to every layer, the layer's
 // own channel of the same meaning winning. A file with a depth channel (`Z`, `<layer>.Depth.Z`)
-// and no P gives `depth` and empty px, py, pz; with both, P is read and depth is not. Throws
-// InputError naming the file and the channel.
+// and no P gives `depth` and empty px, py, pz; with both, P is read and depth is not. A file
+// without uv1 (no uv1.U) gives empty u1 and v1. Throws InputError naming the file and the
+// channel.
 GBuffer read_gbuffer(const std::string& path, const std::string& layer = "");
 
 // Writes the G-buffer as a float EXR with the channel names of SPEC s.5 (whole or not at all):
-// P.X P.Y P.Z when there are positions, Z when there is depth (at least one of them).
+// P.X P.Y P.Z when there are positions, Z when there is depth (at least one of them), uv1.U
+// uv1.V when u1 and v1 are not empty (without them a reader takes uv1 = uv0 again).
 void write_gbuffer(const GBuffer& gbuffer, const std::string& path);
 
 // Checks that the planes have width * height values (px, py, pz may be empty when `depth` is
-// there, if the scene has a camera to rebuild them) and that every surface pixel's material
-// index names a material of the scene; `name` is used in messages. Throws InputError.
+// there, if the scene has a camera to rebuild them; u1 and v1 may both be empty) and that every
+// surface pixel's material index names a material of the scene; `name` is used in messages.
+// Throws InputError.
 void validate_gbuffer(const GBuffer& gbuffer, const Scene& scene, const std::string& name);
 
 // True when the G-buffer gives depth and no positions yet: positions_from_depth() is due.
