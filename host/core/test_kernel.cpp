@@ -445,6 +445,74 @@ TEST(KernelErrors, WrongPlaneSizeNamesThePlane) {
   }
 }
 
+// A G-buffer built in code whose uv1 is never written (u1, v1 empty) means uv1 = uv0 (SPEC s.5),
+// as a file without uv1 channels does: texture1 is sampled at uv0, and the image is bit for bit
+// the one of the same G-buffer with u1 = u0, v1 = v0 written out, in both variants and with the
+// half-gbuffer planes; the reference gives the same doubles for both and bounds the image.
+TEST(KernelUv1, EmptyPlanesMeanUv0) {
+  Random r("KernelUv1.EmptyPlanesMeanUv0");
+  Scene s = random_scene(r, 5, 3, 3);
+  s.materials[0].texture0 = -1, s.materials[0].texture1 = 0;  // texture1 alone
+  s.materials[1].texture0 = 1, s.materials[1].texture1 = 2;   // both, mixed
+  s.materials[2].texture0 = -1, s.materials[2].texture1 = 1, s.materials[2].lit = false;  // T alone
+  const GBuffer filled = random_gbuffer(r, 37, 19, 3);
+  GBuffer g(filled.width, filled.height);
+  g.px = filled.px, g.py = filled.py, g.pz = filled.pz;
+  g.nx = filled.nx, g.ny = filled.ny, g.nz = filled.nz;
+  g.u0 = filled.u0, g.v0 = filled.v0, g.material = filled.material;
+  ASSERT_FALSE(g.has_uv1());
+  GBuffer same = g;
+  same.u1 = g.u0;
+  same.v1 = g.v0;
+  ASSERT_TRUE(same.has_uv1());
+
+  for (const Variant v : {Variant::Specialised, Variant::General})
+    for (const Precision p : {Precision::Precise, Precision::HalfGBuffer}) {
+      SCOPED_TRACE(std::string(v == Variant::Specialised ? "specialised" : "general") +
+                   (p == Precision::HalfGBuffer ? ", half planes" : ""));
+      Renderer renderer(context(), s, kernel_config(s, context(), v, p));
+      const Image a = renderer.shade(g), b = renderer.shade(same);
+      ASSERT_EQ(a.rgba.size(), b.rgba.size());
+      EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0);
+      if (v == Variant::Specialised && p == Precision::Precise) expect_within_bound(s, same, a, "uv1 empty");
+    }
+  const ImageD ra = reference_shade(s, g), rb = reference_shade(s, same);
+  EXPECT_TRUE(ra.rgba == rb.rgba) << "the reference reads empty u1, v1 as uv0";
+  // The planes are not empty either: uv1 of its own changes the textured pixels.
+  GBuffer other = same;
+  for (float& u : other.u1) u += 0.37f;
+  EXPECT_FALSE(reference_shade(s, other).rgba == ra.rgba);
+}
+
+// u1 without v1 (or the reverse) is neither uv1 of its own nor uv1 = uv0: refused, naming the
+// plane that does not fit, by the renderer and by the reference.
+TEST(KernelErrors, Uv1PlaneAloneNamesTheOther) {
+  Scene s = one_material_scene(shiny(SpecularModel::Phong));
+  GBuffer g(5, 4);
+  for (size_t i = 0; i < g.pixels(); ++i) g.nz[i] = 1;
+  g.u1.assign(g.pixels(), 0.5f);
+  Renderer renderer(context(), s);
+  for (const bool reference : {false, true}) {
+    try {
+      if (reference) reference_shade(s, g);
+      else renderer.shade(g);
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.key(), "gbuffer.v1");
+      EXPECT_NE(std::string(e.what()).find("holds 0 values"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("u1 and v1 both empty"), std::string::npos) << e.what();
+    }
+  }
+  g.u1.clear();
+  g.v1.assign(g.pixels(), 0.5f);
+  try {
+    renderer.shade(g);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "gbuffer.u1");
+  }
+}
+
 TEST(KernelErrors, BuildFailureCarriesLog) {
   try {
     context().program("-DLANES=5");  // there is no float5: the build must fail
