@@ -3,8 +3,10 @@
 // budget of --light-cutoff (renderer.cpp): beyond it, it adds less than the budget. Per screen
 // tile of CULL_TILE x CULL_TILE pixels, tile_bounds takes the box of the tile's surface
 // positions, and tile_lights lists, in light order, the point lights whose sphere of radius
-// reach meets that box and the spots whose sphere and cone both do (lights without a reach are
-// always listed). shade() then takes each packet's tile lists instead of every light.
+// reach meets that box and the spots whose sphere and cone both do (lights without a reach are always listed). The lists have no cap:
+// tile_lights counts (fill 0), tile_offsets turns the counts into offsets in one buffer, and
+// tile_lights fills it (fill 1). shade() then takes each packet's tile lists instead of every
+// light.
 //
 // Exactness: a light left out of a tile for its range is farther than r (1 + 1e-5) from every
 // position of it, with a slack for the rounding of the light's and the box's coordinates, so
@@ -21,8 +23,9 @@
 #include "gbuffer.cl"  // the input layouts
 #include "entry.cl"  // ARG_PARAM, ARG_COMMA: the parameter lists of layout.h
 
-// Both kernels run one work-item per tile: a few thousand per frame; on a CPU their loops are
-// scalar, and they cost a fraction of one light's pass over the frame.
+// tile_bounds and tile_lights run one work-item per tile: a few thousand per frame; on a CPU
+// their loops are scalar or 16 lights wide, and they cost a fraction of one light's pass over
+// the frame.
 
 __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
@@ -35,6 +38,7 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   CHANNELS_OF(ny, nz);
   // FLT_MAX rather than infinities: the fast mode's finite-math-only may assume no infinity.
   float3 lo = (float3)(FLT_MAX), hi = (float3)(-FLT_MAX);
+  int pixels = 0;
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
       const size_t i = (size_t)y * (size_t)width + (size_t)x;
@@ -66,18 +70,19 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
       if (background) continue;
       lo = fmin(lo, p);
       hi = fmax(hi, p);
+      ++pixels;
     }
   }
   __global float* b = bounds + CULL_BOX_FLOATS * tile;
   b[0] = lo.x, b[1] = lo.y, b[2] = lo.z, b[3] = hi.x, b[4] = hi.y, b[5] = hi.z;
+  heads[CULL_HEAD_INTS * tile + H_PIXELS] = pixels;
 }
 
-// Per tile, two counts and two lists (renderer.cpp sizes them):
-//   counts[2 tile]     the point lights listed, or -1 where more than cap_point reach the tile
-//   counts[2 tile + 1] the spot lights listed, or -1 where more than cap_spot do
-//   lists + tile * (cap_point + cap_spot): the point lights' indices, then from cap_point on
-//   the spots' indices, each in light order.
-// A tile marked -1 takes every light of that type, which is exact too.
+// Per tile, a header of CULL_HEAD_INTS ints (layout.h's H_ slots) and its lists in one buffer:
+//   fill 0: heads[H_POINTS], heads[H_SPOTS] = the point lights and spots that reach the tile
+//   tile_offsets: heads[H_OFFSET] = the sum of the counts of the tiles before it
+//   fill 1: lists + heads[H_OFFSET]: the point lights' indices, then the spots', each in light
+//           order; the counts written again as filled (never past the room counted).
 //
 // `planes` holds, each padded to a multiple of 16 (renderer.cpp pads with lights that reach
 // nothing): the point lights' x, y, z and 1/reach (0: no reach) as four planes of n_point
@@ -86,8 +91,8 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
 // gives (renderer.cpp); w is the spot's cutoff widened by the kernel's rounding of its cone
 // test (renderer.cpp), so that a spot the cone test leaves out adds exactly +0.
 //
-// The frame's statistics go to the shading kernel's counter lines (layout.h's C_ slots) of
-// line tile & (COUNTER_LINES - 1).
+// The frame's statistics (the fill pass's) go to the shading kernel's counter lines (layout.h's
+// C_ slots) of line tile & (COUNTER_LINES - 1).
 
 // Keeps lights whose sphere of radius `reach` reaches the box [lo, hi]: the distance from the
 // light to the box, less a slack for the rounding of the light's and the box's coordinates
@@ -104,14 +109,17 @@ inline int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, fl
   return (inv_r == 0.0f) | ((dist - slack) * inv_r <= 1.0f + 1e-5f);
 }
 
-// Appends the lanes of `keep` (lights first + k, those below n) to a list of at most `capacity`;
-// returns the new count, which may pass capacity (then the list is not used).
-inline int append(int16 keep, int first, int n, int count, int capacity, __global int* list) {
+// Counts the lanes of `keep` (lights first + k, those below n), appending them to `list` where
+// `fill`, up to `room` entries; returns the new count, which the fill pass never lets pass room.
+inline int append(int16 keep, int first, int n, int count, int fill, int room, __global int* list) {
   int r[16];
   vstore16(keep, 0, r);
   for (int k = 0; k < 16; ++k) {
     if (r[k] && first + k < n) {
-      if (count < capacity) list[count] = first + k;
+      if (fill) {
+        if (count >= room) break;
+        list[count] = first + k;
+      }
       ++count;
     }
   }
@@ -123,13 +131,16 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   if (item >= (size_t)n_tiles) return;
   const int tile = (int)item;
   __global const float* b = bounds + CULL_BOX_FLOATS * tile;
+  __global int* head = heads + CULL_HEAD_INTS * tile;
   const float3 lo = (float3)(b[0], b[1], b[2]), hi = (float3)(b[3], b[4], b[5]);
   if (!(lo.x <= hi.x)) {  // no surface pixel: nothing is shaded here
-    counts[2 * tile] = counts[2 * tile + 1] = 0;
+    head[H_POINTS] = head[H_SPOTS] = 0;
     return;
   }
   const float box_size = fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
-  __global int* list = lists + (size_t)tile * (size_t)(cap_point + cap_spot);
+  // The fill pass writes from the tile's offset, within the room its count pass found.
+  const int room = fill ? head[H_POINTS] + head[H_SPOTS] : 0;
+  __global int* list = lists + (fill ? head[H_OFFSET] : 0);
 
   const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   int n = 0;
@@ -138,7 +149,7 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     const float16 qz = vload16(0, planes + 2 * padded_point + i), inv_r = vload16(0, planes + 3 * padded_point + i);
     const int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r);
     if (!any(keep)) continue;  // int16 whatever LANES is
-    n = append(keep, i, n_point, n, cap_point, list);
+    n = append(keep, i, n_point, n, fill, room, list);
   }
 
   // Spots: the sphere as for point lights, and the cone. The box's bounding sphere (centre c,
@@ -166,18 +177,52 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     const int16 in_cone = fma(y, cos_w, -x * sin_w) - slack <= R;
     const int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r) & in_cone;
     if (!any(keep)) continue;
-    m = append(keep, i, n_spot, m, cap_spot, list + cap_point);
+    m = append(keep, i, n_spot, m, fill, room - n, list + n);
   }
 
-  const int np = n <= cap_point ? n : -1, ns = m <= cap_spot ? m : -1;
-  counts[2 * tile] = np;
-  counts[2 * tile + 1] = ns;
-  const int shaded = (np < 0 ? n_point : np) + (ns < 0 ? n_spot : ns);
+  head[H_POINTS] = n;
+  head[H_SPOTS] = m;
+  if (!fill) return;
   __global int* line = counters + COUNTER_STRIDE * (tile & (COUNTER_LINES - 1));
-  atomic_add(&line[C_LISTED], max(np, 0) + max(ns, 0));
+  atomic_add(&line[C_LISTED], n + m);
   atomic_add(&line[C_SURFACE_TILES], 1);
-  if (np < 0) atomic_add(&line[C_POINT_FULL], 1);
-  if (ns < 0) atomic_add(&line[C_SPOT_FULL], 1);
-  atomic_max(&line[C_FEWEST], C_FEWEST_BIAS - shaded);
-  atomic_max(&line[C_MOST], shaded);
+  atomic_max(&line[C_FEWEST], C_FEWEST_BIAS - (n + m));
+  atomic_max(&line[C_MOST], n + m);
+  const int pixels = head[H_PIXELS];
+  // Fewer than 2^24 lights (layout.h) times at most 256 pixels: within 32 bits unsigned.
+  const uint shaded = (uint)(n + m) * (uint)pixels;
+  atomic_add(&line[C_SURFACE_PIXELS], pixels);
+  const uint before = atomic_add((volatile __global uint*)&line[C_SHADED_LO], shaded);
+  if (before + shaded < before) atomic_inc(&line[C_SHADED_HI]);
+}
+
+// The tiles' offsets: an exclusive prefix sum of their counts, in one work-group of up to
+// CULL_SCAN_GROUP work-items, each summing a run of consecutive tiles; the total goes to
+// heads[CULL_HEAD_INTS n_tiles] for the host, which sizes the list buffer by it before the fill.
+// The list buffer stays below 2^31 entries (the host's slices keep a slice's worst case there).
+__kernel void tile_offsets(SCAN_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
+  __local int part[CULL_SCAN_GROUP];
+  const int g = (int)get_local_size(0), k = (int)get_local_id(0);
+  const int run = (n_tiles + g - 1) / g;
+  const int t0 = min(k * run, n_tiles), t1 = min(t0 + run, n_tiles);
+  int sum = 0;
+  for (int t = t0; t < t1; ++t) sum += heads[CULL_HEAD_INTS * t + H_POINTS] + heads[CULL_HEAD_INTS * t + H_SPOTS];
+  part[k] = sum;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (k == 0) {
+    int total = 0;
+    for (int j = 0; j < g; ++j) {
+      const int c = part[j];
+      part[j] = total;
+      total += c;
+    }
+    heads[CULL_HEAD_INTS * n_tiles] = total;
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  int offset = part[k];
+  for (int t = t0; t < t1; ++t) {
+    __global int* h = heads + CULL_HEAD_INTS * t;
+    h[H_OFFSET] = offset;
+    offset += h[H_POINTS] + h[H_SPOTS];
+  }
 }

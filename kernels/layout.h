@@ -68,6 +68,14 @@ enum {
   CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
   CULL_BOX_FLOATS = 6,// a tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
   CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
+  // A tile's header: CULL_HEAD_INTS ints. Its lists are its point lights' indices from
+  // H_OFFSET on, then its spots', each in ascending light order.
+  CULL_HEAD_INTS = 4,
+  H_OFFSET = 0,       // the tile's first entry in the list buffer
+  H_POINTS = 1,       // point lights listed
+  H_SPOTS = 2,        // spots listed
+  H_PIXELS = 3,       // the tile's surface pixels
+  CULL_SCAN_GROUP = 64, // work-items of the list offsets' scan (one work-group)
 
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
   // Work-item (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
@@ -76,12 +84,13 @@ enum {
   COUNTER_STRIDE = 16,
   C_BACKGROUND = 0,   // background pixels
   C_BAD_MATERIAL = 1, // surface pixels whose material index is out of range
-  C_LISTED = 2,       // culling: lights listed, over the tiles whose lists were used
+  C_LISTED = 2,       // culling: list entries, over the surface tiles
   C_SURFACE_TILES = 3,// culling: tiles with a surface pixel
-  C_POINT_FULL = 4,   // culling: tiles whose point lights overflowed their list (all taken)
-  C_FEWEST = 5,       // culling: C_FEWEST_BIAS minus the fewest lights a surface tile's pixels take (max)
-  C_MOST = 6,         // culling: the most lights a surface tile's pixels take (max)
-  C_SPOT_FULL = 7,    // culling: tiles whose spots overflowed their list
+  C_FEWEST = 4,       // culling: C_FEWEST_BIAS minus the fewest lights a surface tile's pixels take (max)
+  C_MOST = 5,         // culling: the most lights a surface tile's pixels take (max)
+  C_SHADED_LO = 6,    // culling: pixel-lights the lists give (a tile's lights times its surface
+  C_SHADED_HI = 7,    //   pixels), the low 32 bits as unsigned and their carries
+  C_SURFACE_PIXELS = 8,// culling: surface pixels of the listed tiles
   // The fewest lights are kept as a maximum (one atomic kind for both extremes) of this bias
   // minus the count; the bias passes any light count a buffer can hold.
   C_FEWEST_BIAS = 1 << 30,
@@ -122,8 +131,8 @@ enum {
   P(__global const int4* restrict, tex_info) S() P(__global const float4* restrict, texels) S()                     \
   P(const float4, eye_hi) S() P(const float4, eye_lo) S() P(const float4, ambient) S()                              \
   P(const float4, background) S() P(__global int* restrict, counters) S() P(const int, width) S()                   \
-  P(const int, culled) S() P(__global const int* restrict, tile_counts) S()                                         \
-  P(__global const int* restrict, tile_lists) S() P(const int, tile_stride) S() P(const int, spot_offset) S()       \
+  P(const int, culled) S() P(__global const int* restrict, tile_heads) S()                                          \
+  P(__global const int* restrict, tile_lists) S()                                                                   \
   P(const int, out_format) S() P(__global const float* restrict, srgb_table) S() P(const float16, recon_hi) S()     \
   P(const float16, recon_lo) S() P(const int, row0) S() P(const int, frame_height)
 // tile_bounds: each tile's box of surface positions.
@@ -131,15 +140,19 @@ enum {
   P(const int, width) S() P(const int, height) S() P(__global const gplane* restrict, px) S()                       \
   P(__global const gplane* restrict, py) S() P(__global const gplane* restrict, pz) S()                             \
   P(__global const gplane* restrict, nx) S() P(__global const gplane* restrict, ny) S()                             \
-  P(__global const gplane* restrict, nz) S() P(__global float* restrict, bounds) S() P(const float4, eye_hi) S()    \
+  P(__global const gplane* restrict, nz) S() P(__global float* restrict, bounds) S()                                \
+  P(__global int* restrict, heads) S() P(const float4, eye_hi) S()                                                  \
   P(const float4, eye_lo) S() P(const float16, recon_hi) S() P(const float16, recon_lo) S() P(const int, row0) S()  \
   P(const int, frame_height)
-// tile_lights: each tile's lists of the lights that reach its box.
+// tile_lights: each tile's count (fill 0) or lists (fill 1) of the lights that reach its box.
 #define LISTS_ARG_LIST(P, S)                                                                                          \
   P(const int, n_tiles) S() P(__global const float* restrict, bounds) S()                                           \
   P(__global const float* restrict, planes) S() P(const int, n_point) S() P(const int, n_spot) S()                  \
-  P(const int, cap_point) S() P(const int, cap_spot) S() P(__global int* restrict, counts) S()                      \
+  P(const float4, eye_hi) S() P(const float4, eye_lo) S() P(const int, fill) S()                                    \
+  P(__global int* restrict, heads) S()                                                                              \
   P(__global int* restrict, lists) S() P(__global int* restrict, counters)
+// tile_offsets: the tiles' list offsets, the prefix sum of their counts, and the total.
+#define SCAN_ARG_LIST(P, S) P(const int, n_tiles) S() P(__global int* restrict, heads)
 
 #ifdef __cplusplus
 static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == LP_IP + 3 &&
@@ -148,7 +161,7 @@ static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == 
 static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < SPOT_STRIDE, "a spot's record is a point's, then its cone");
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
 static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
-static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SPOT_FULL < COUNTER_STRIDE, "counter lines");
+static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SURFACE_PIXELS < COUNTER_STRIDE, "counter lines");
 #endif
 
 #endif  // CLSHADE_LAYOUT_H

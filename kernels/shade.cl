@@ -371,7 +371,7 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 
   // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
   // and the packet lies in one tile (always, where the width is a multiple of LANES), else all
-  // of them; a list marked -1 (too long) also takes them all.
+  // of them.
   int n_point = n_point_all, n_spot = n_spot_all;
   __global const int* point_index = tile_lists;
   __global const int* spot_index = tile_lists;
@@ -382,18 +382,12 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
     const int tx0 = (base - y0 * width) / CULL_TILE, tx1 = (last - y1 * width) / CULL_TILE;
     if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1) {
       const int tile = (y0 / CULL_TILE) * ((width - 1) / CULL_TILE + 1) + tx0;
-      const int listed = tile_counts[2 * tile], listed_spots = tile_counts[2 * tile + 1];
-      __global const int* lists = tile_lists + (size_t)tile * (size_t)tile_stride;
-      if (listed >= 0) {
-        n_point = listed;
-        point_index = lists;
-        indexed = true;
-      }
-      if (listed_spots >= 0) {
-        n_spot = listed_spots;
-        spot_index = lists + spot_offset;
-        spot_indexed = true;
-      }
+      __global const int* head = tile_heads + CULL_HEAD_INTS * tile;
+      n_point = head[H_POINTS];
+      n_spot = head[H_SPOTS];
+      point_index = tile_lists + head[H_OFFSET];
+      spot_index = point_index + n_point;
+      indexed = spot_indexed = true;
     }
   }
 

@@ -310,7 +310,7 @@ inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PA
   const int base = (int)index * LANES;
   const int count = min(LANES, n_pixels - base);
   // Culling is off in this mode (Renderer::will_cull): every light is taken.
-  (void)width, (void)culled, (void)tile_counts, (void)tile_lists, (void)tile_stride, (void)spot_offset;
+  (void)width, (void)culled, (void)tile_heads, (void)tile_lists;
   // Position planes only (Renderer::check_layout refuses the other layouts in this mode).
   (void)recon_hi, (void)recon_lo, (void)row0, (void)frame_height;
   // One pixel in the frame's output format (output.cl), from the double result rounded to float.

@@ -59,5 +59,6 @@ void ArgBinder<Index, Count>::check_all() const {
 template class ArgBinder<ShadeArg, SA_COUNT>;
 template class ArgBinder<BoundsArg, BA_COUNT>;
 template class ArgBinder<ListsArg, LA_COUNT>;
+template class ArgBinder<ScanArg, CA_COUNT>;
 
 }  // namespace clshade::layout

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <climits>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -15,10 +16,6 @@ using namespace layout;
 
 namespace {
 
-// The longest tile list. The lists' buffer holds kMaxTileLights per tile for each of point
-// lights and spots whatever the light count, so that a frame with more lights allocates nothing;
-// a tile reached by more takes every light of that type.
-constexpr std::size_t kMaxTileLights = 512;
 // The planes' first capacity, in lights of each type.
 constexpr std::size_t kMinLights = 16;
 
@@ -33,13 +30,19 @@ LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& p
   check(err, "clCreateKernel(tile_bounds)");
   k.lists = cl::Kernel(program, "tile_lights", &err);
   check(err, "clCreateKernel(tile_lights)");
+  k.offsets = cl::Kernel(program, "tile_offsets", &err);
+  check(err, "clCreateKernel(tile_offsets)");
   const DeviceLimits& lim = context.limits();
-  size_t group = 64;
-  for (const auto& [kernel, name] : {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}}) {
+  size_t group = 64, scan_group = CULL_SCAN_GROUP;
+  for (const auto& [kernel, name] :
+       {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}, {&k.offsets, "tile_offsets"}}) {
     size_t m = 0;
     check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &m),
           "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
-    group = std::max<size_t>(1, std::min(group, m));
+    if (kernel == &k.offsets)
+      scan_group = std::max<size_t>(1, std::min(scan_group, m));
+    else
+      group = std::max<size_t>(1, std::min(group, m));
     cl_ulong local = 0;
     check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_LOCAL_MEM_SIZE, &local),
           "clGetKernelWorkGroupInfo(CL_KERNEL_LOCAL_MEM_SIZE)");
@@ -49,6 +52,7 @@ LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& p
                   std::to_string(lim.local_mem_bytes));
   }
   k.group = std::max<size_t>(1, std::min(group, lim.max_work_group_size));
+  k.scan_group = std::max<size_t>(1, std::min(scan_group, lim.max_work_group_size));
   return k;
 }
 
@@ -145,42 +149,34 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
                                   "clCreateBuffer(culling planes)");
 }
 
-LightCuller::Capacity LightCuller::capacity(int n_point, int n_spot) {
-  return {std::min<size_t>(size_t(n_point), kMaxTileLights), std::min<size_t>(size_t(n_spot), kMaxTileLights)};
-}
-
 std::size_t LightCuller::band_bytes(std::size_t width, int n_point, int n_spot) {
   const size_t band_tiles = (width - 1) / CULL_TILE + 1;
-  const size_t per_tile = std::max(size_t((n_point > 0) + (n_spot > 0)) * kMaxTileLights * sizeof(cl_int),
-                                   CULL_BOX_FLOATS * sizeof(cl_float));
+  const size_t per_tile = std::max({(size_t(n_point) + size_t(n_spot)) * sizeof(cl_int), CULL_BOX_FLOATS * sizeof(cl_float),
+                                    CULL_HEAD_INTS * sizeof(cl_int)});
   return band_tiles * per_tile;
+}
+
+std::size_t LightCuller::list_limit_bytes(const DeviceLimits& limits) {
+  return std::min(limits.max_alloc_bytes, size_t(INT_MAX) * sizeof(cl_int));
 }
 
 LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
                                          const std::vector<cl::Event>* wait) {
   const cl::CommandQueue& q = context_.queue();
   const size_t tiles = size_t((s.width - 1) / CULL_TILE + 1) * size_t((s.rows - 1) / CULL_TILE + 1);
-  const Capacity cap = capacity(n_point, n_spot);
-  const size_t list_ints = tiles * ((n_point > 0 ? kMaxTileLights : 0) + (n_spot > 0 ? kMaxTileLights : 0));
   cl_int err = CL_SUCCESS;
   // Grown geometrically, but never past the device's largest allocation (the renderer's
-  // slices keep a slice's lists within it).
+  // slices keep a slice's buffers within it).
   const size_t max_alloc = context_.limits().max_alloc_bytes;
   if (tile_box_tiles_ < tiles) {
-    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, max_alloc / (CULL_BOX_FLOATS * sizeof(cl_float))));
+    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, max_alloc / (CULL_BOX_FLOATS * sizeof(cl_float)) - 1));
     tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * CULL_BOX_FLOATS * sizeof(cl_float), nullptr, &err);
     check(err, "clCreateBuffer(tile boxes)");
-    tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 2 * sizeof(cl_int), nullptr, &err);
-    check(err, "clCreateBuffer(tile counts)");
+    // One header more: its first int is the scan's total.
+    tile_heads_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, (grown + 1) * CULL_HEAD_INTS * sizeof(cl_int), nullptr, &err);
+    check(err, "clCreateBuffer(tile headers)");
     tile_box_tiles_ = grown;
     buffers_created_ += 2;
-  }
-  if (tile_list_ints_ < list_ints) {
-    const size_t grown = std::max(list_ints, std::min(2 * tile_list_ints_, max_alloc / sizeof(cl_int)));
-    tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
-    check(err, "clCreateBuffer(tile lists)");
-    tile_list_ints_ = grown;
-    ++buffers_created_;
   }
   const FramePlacement& f = *s.placement;
   ArgBinder<BoundsArg, BA_COUNT> b(kernels_.bounds, "clSetKernelArg(tile_bounds)");
@@ -189,6 +185,7 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   const BoundsArg plane_args[6] = {BA_px, BA_py, BA_pz, BA_nx, BA_ny, BA_nz};
   for (int k = 0; k < 6; ++k) b(plane_args[k], s.planes[k]);
   b(BA_bounds, tile_box_);
+  b(BA_heads, tile_heads_);
   b(BA_eye_hi, f.eye_hi);
   b(BA_eye_lo, f.eye_lo);
   b(BA_recon_hi, f.recon_hi);
@@ -212,37 +209,66 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   l(LA_planes, planes_.buffer);
   l(LA_n_point, cl_int(n_point));
   l(LA_n_spot, cl_int(n_spot));
-  l(LA_cap_point, cl_int(cap.point));
-  l(LA_cap_spot, cl_int(cap.spot));
-  l(LA_counts, tile_counts_);
-  l(LA_lists, tile_lists_);
+  l(LA_eye_hi, f.eye_hi);
+  l(LA_eye_lo, f.eye_lo);
+  l(LA_fill, cl_int(0));
+  l(LA_heads, tile_heads_);
+  // The count pass writes no entry: any valid buffer until the list buffer exists.
+  l(LA_lists, tile_lists_() != nullptr ? tile_lists_ : counters);
   l(LA_counters, counters);
   l.check_all();
+  check(q.enqueueNDRangeKernel(kernels_.lists, cl::NullRange, cl::NDRange(global), cl::NDRange(group)),
+        "clEnqueueNDRangeKernel(tile_lights, count)");
+  ArgBinder<ScanArg, CA_COUNT> c(kernels_.offsets, "clSetKernelArg(tile_offsets)");
+  c(CA_n_tiles, cl_int(tiles));
+  c(CA_heads, tile_heads_);
+  c.check_all();
+  const size_t scan = kernels_.scan_group;
+  check(q.enqueueNDRangeKernel(kernels_.offsets, cl::NullRange, cl::NDRange(scan), cl::NDRange(scan)),
+        "clEnqueueNDRangeKernel(tile_offsets)");
+  // The fill needs a buffer of the total's size before it runs: the total is read back here,
+  // blocking, so that the lists are complete when the shading kernel after them in the queue
+  // runs and no frame is shaded twice.
+  check(q.enqueueReadBuffer(tile_heads_, CL_TRUE, tiles * CULL_HEAD_INTS * sizeof(cl_int), sizeof(cl_int), &total_),
+        "clEnqueueReadBuffer(tile list total)");
+  const size_t needed = std::max<size_t>(size_t(std::max<cl_int>(total_, 0)), 1);
+  if (tile_list_ints_ < needed) {
+    const size_t grown = std::max(needed, std::min(2 * tile_list_ints_, list_limit_bytes(context_.limits()) / sizeof(cl_int)));
+    tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
+    check(err, "clCreateBuffer(tile lists)");
+    tile_list_ints_ = grown;
+    ++buffers_created_;
+  }
+  l(LA_fill, cl_int(1));
+  l(LA_lists, tile_lists_);
   check(q.enqueueNDRangeKernel(kernels_.lists, cl::NullRange, cl::NDRange(global), cl::NDRange(group), nullptr,
                                &launch.lists),
-        "clEnqueueNDRangeKernel(tile_lights)");
+        "clEnqueueNDRangeKernel(tile_lights, fill)");
   return launch;
 }
 
 void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot, const cl::Event& first,
                        const cl::Event& last, CullStats& out) {
-  size_t listed = 0, overflow_point = 0, overflow_spot = 0, fewest = 0, most = 0;
+  size_t listed = 0, fewest = 0, most = 0, pixels = 0;
+  unsigned long long shaded = 0;
   out.surface_tiles = 0;
   for (int k = 0; k < COUNTER_LINES; ++k) {
     const cl_int* line = lines.data() + std::ptrdiff_t(k) * COUNTER_STRIDE;
     listed += size_t(line[C_LISTED]);
     out.surface_tiles += size_t(line[C_SURFACE_TILES]);
-    overflow_point += size_t(line[C_POINT_FULL]);
-    overflow_spot += size_t(line[C_SPOT_FULL]);
     fewest = std::max(fewest, size_t(line[C_FEWEST]));
     most = std::max(most, size_t(line[C_MOST]));
+    pixels += size_t(line[C_SURFACE_PIXELS]);
+    shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 32) + std::uint32_t(line[C_SHADED_LO]);
   }
+  out.list_entries = listed;
+  out.pixel_lights = shaded;
+  out.pixel_lights_mean = pixels > 0 ? double(shaded) / double(pixels) : 0;
   if (out.surface_tiles > 0) {
     const size_t all = size_t(n_point) + size_t(n_spot);
     out.tile_lights_min = size_t(C_FEWEST_BIAS) - fewest;
     out.tile_lights_max = most;
-    out.tile_lights_mean = double(listed + overflow_point * size_t(n_point) + overflow_spot * size_t(n_spot)) /
-                           double(out.surface_tiles);
+    out.tile_lights_mean = double(listed) / double(out.surface_tiles);
     out.culled_share = all > 0 ? 1 - out.tile_lights_mean / double(all) : 0;
   }
   cl_ulong b0 = 0, b1 = 0;

@@ -1,8 +1,8 @@
 #pragma once
 // Light culling by reach (kernels/cull.cl): the lights' culling planes, the reach that the
-// --light-cutoff budget gives lights without a range, the tiles' boxes and lists on the device,
-// the two list launches and the statistics they count. The shading kernel reads the lists
-// through counts() and lists(); everything else about culling lives here, so that another
+// --light-cutoff budget gives lights without a range, the tiles' boxes, headers and lists on
+// the device, the list launches and the statistics they count. The shading kernel reads the
+// lists through heads() and lists(); everything else about culling lives here, so that another
 // culling scheme replaces this class alone.
 #include <cstddef>
 #include <vector>
@@ -21,8 +21,8 @@ class LightCuller {
   // The culling kernels of a program, checked against the device's limits; made before
   // anything changes (Renderer's use_config) and taken by adopt().
   struct Kernels {
-    cl::Kernel bounds, lists;
-    std::size_t group = 64;
+    cl::Kernel bounds, lists, offsets;
+    std::size_t group = 64, scan_group = 1;
   };
   static Kernels kernels(Context& context, const cl::Program& program);
 
@@ -41,25 +41,27 @@ class LightCuller {
   bool any_reach() const { return reach_.lights_with_reach > 0; }
   void reach_stats(SceneStats& s) const;
 
-  // The list capacities of a frame with these light counts (0 for a type the frame lacks).
-  struct Capacity {
-    std::size_t point = 0, spot = 0;
-  };
-  static Capacity capacity(int n_point, int n_spot);
-  // The culling buffers of one band of CULL_TILE rows of a `width`-pixel frame: slices keep
-  // theirs within the device's largest allocation.
+  // The culling buffers of one band of CULL_TILE rows of a `width`-pixel frame at most (every
+  // light in every tile's list): slices keep theirs within list_limit_bytes().
   static std::size_t band_bytes(std::size_t width, int n_point, int n_spot);
+  // The most bytes a slice's culling buffer may take: the device's largest allocation, and
+  // list offsets within an int.
+  static std::size_t list_limit_bytes(const DeviceLimits& limits);
 
-  // Enqueues the boxes and lists of one slice after `wait` (may be null); the frame's
-  // statistics go to `counters` (layout.h's C_ slots). Returns the two kernels' events.
+  // Enqueues the boxes and lists of one slice after `wait` (may be null): the count pass, the
+  // offsets, a blocking read of the list total (the list buffer grows to it before the fill
+  // pass), the fill pass. The frame's statistics go to `counters` (layout.h's C_ slots).
+  // Returns the first and last kernels' events.
   struct Launch {
     cl::Event bounds, lists;
     std::size_t tiles = 0;
   };
   Launch enqueue(const Slice& slice, int n_point, int n_spot, const cl::Buffer& counters,
                  const std::vector<cl::Event>* wait);
-  const cl::Buffer& counts() const { return tile_counts_; }
+  const cl::Buffer& heads() const { return tile_heads_; }
   const cl::Buffer& lists() const { return tile_lists_; }
+  // The bytes the list buffer holds (its capacity, kept between frames).
+  std::size_t list_bytes() const { return tile_list_ints_ * sizeof(cl_int); }
 
   // A collected frame's culling statistics from its counter lines and the events of its first
   // and last culling kernels.
@@ -78,7 +80,8 @@ class LightCuller {
   SceneStats reach_;  // its reach fields
   DeviceArray planes_;
   std::vector<float> staging_;
-  cl::Buffer tile_box_, tile_counts_, tile_lists_;
+  cl_int total_ = 0;  // the read-back list total of the last slice
+  cl::Buffer tile_box_, tile_heads_, tile_lists_;
   std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
   std::size_t buffers_created_ = 0;
 };

@@ -225,7 +225,7 @@ int Renderer::Parts::slice_rows(int width, int height, std::size_t quantum, std:
   size_t band_bytes = 0;  // the culling buffers of one band of tiles
   if (will_cull()) {
     band_bytes = LightCuller::band_bytes(w, scene.n_point(), scene.n_spot());
-    rows = std::min(rows, lim.max_alloc_bytes / band_bytes * size_t(layout::CULL_TILE));
+    rows = std::min(rows, LightCuller::list_limit_bytes(lim) / band_bytes * size_t(layout::CULL_TILE));
   }
   if (rows >= size_t(height)) return height;
   rows = rows / quantum * quantum;
@@ -249,11 +249,6 @@ Renderer::Parts::Launch Renderer::Parts::begin_frame(int rows, std::size_t slice
   r.slices = slices;
   r.slice_rows = rows;
   r.cull.culled = f.cull;
-  if (f.cull) {
-    const LightCuller::Capacity cap = LightCuller::capacity(scene.n_point(), scene.n_spot());
-    r.cull.tile_capacity = cap.point;
-    r.cull.spot_tile_capacity = cap.spot;
-  }
   return f;
 }
 
@@ -270,8 +265,9 @@ void Renderer::Parts::launch_slice(const Launch& f, const Slice& slice, PixelFor
     slot.result.cull.tiles += l.tiles;
     if (slot.cull() == nullptr) slot.cull = l.bounds;
     slot.cull_end = l.lists;
-    shade_wait = nullptr;  // the in-order queue runs the shading after both
-    lists = {&culler.counts(), &culler.lists(), LightCuller::capacity(scene.n_point(), scene.n_spot())};
+    slot.result.cull.list_bytes = culler.list_bytes();
+    shade_wait = nullptr;  // the in-order queue runs the shading after the culling kernels
+    lists = {&culler.heads(), &culler.lists()};
   }
   slot.kernels.push_back(kernel.enqueue(slice, scene, f.cull ? &lists : nullptr, slot.counters, format, shade_wait));
 }

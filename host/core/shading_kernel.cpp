@@ -135,10 +135,8 @@ cl::Event ShadingKernel::enqueue(const Slice& s, const DeviceScene& scene, const
   arg(SA_width, cl_int(s.width));
   arg(SA_culled, cl_int(lists != nullptr));
   // Unread where the frame is not culled: any valid buffer.
-  arg(SA_tile_counts, lists ? *lists->counts : counters);
+  arg(SA_tile_heads, lists ? *lists->heads : counters);
   arg(SA_tile_lists, lists ? *lists->lists : counters);
-  arg(SA_tile_stride, cl_int(lists ? lists->capacity.point + lists->capacity.spot : 0));
-  arg(SA_spot_offset, cl_int(lists ? lists->capacity.point : 0));
   arg(SA_out_format,
       cl_int(format == PixelFormat::SRGBA8 ? OUT_SRGB8 : format == PixelFormat::RGBA16F ? OUT_HALF4 : OUT_FLOAT4));
   arg(SA_srgb_table, srgb_table_);

@@ -41,11 +41,10 @@ class ShadingKernel {
   bool first_launch() const { return !launched_; }
   std::size_t buffers_created() const { return buffers_created_; }
 
-  // The tile lists a culled slice reads (LightCuller's buffers and capacities).
+  // The tile lists a culled slice reads (LightCuller's headers and lists).
   struct Lists {
-    const cl::Buffer* counts = nullptr;
+    const cl::Buffer* heads = nullptr;
     const cl::Buffer* lists = nullptr;
-    LightCuller::Capacity capacity;
   };
   // Binds one slice's arguments and enqueues it after `wait` (may be null); `lists` null where
   // the frame is not culled. Returns the kernel's event.

@@ -15,13 +15,15 @@ using json = nlohmann::json;
 json cull_json(const CullStats& c) {
   return {{"culled", c.culled},
           {"tiles", c.tiles},
-          {"tile_capacity", c.tile_capacity},
-          {"spot_tile_capacity", c.spot_tile_capacity},
+          {"list_entries", c.list_entries},
+          {"list_bytes", c.list_bytes},
           {"surface_tiles", c.surface_tiles},
           {"tile_lights_min", c.tile_lights_min},
           {"tile_lights_mean", c.tile_lights_mean},
           {"tile_lights_max", c.tile_lights_max},
           {"culled_share", c.culled_share},
+          {"pixel_lights", c.pixel_lights},
+          {"pixel_lights_mean", c.pixel_lights_mean},
           {"ms", c.ms}};
 }
 
@@ -92,12 +94,13 @@ std::string stats_text(const FrameStats& s) {
     t += format("light reaches      %zu lights, %.4g to %.4g%s\n", s.scene.lights_with_reach, s.scene.reach_min,
                 s.scene.reach_max, s.scene.light_cutoff > 0 ? " (ranges, and the --light-cutoff budget's)" : " (ranges)");
   if (c.culled) {
-    t += format("light culling      %zu tiles of 16 x 16 pixels (%zu with surface), lists of up to %zu point "
-                "lights and %zu spots\n",
-                c.tiles, c.surface_tiles, c.tile_capacity, c.spot_tile_capacity);
+    t += format("light culling      %zu tiles of 16 x 16 pixels (%zu with surface), %zu list entries in a "
+                "buffer of %zu bytes\n",
+                c.tiles, c.surface_tiles, c.list_entries, c.list_bytes);
     t += format("lights per tile    min %zu, mean %.1f, max %zu point and spot lights (%.1f%% of them culled); "
                 "lists built in %.3f ms\n",
                 c.tile_lights_min, c.tile_lights_mean, c.tile_lights_max, 100 * c.culled_share, c.ms);
+    t += format("lights per pixel   mean %.1f (a surface pixel's tile list)\n", c.pixel_lights_mean);
   }
   t += format("device time        %.3f ms (the last frame): shading %.3f ms, culling %.3f ms\n", f.device_ms,
               f.shade_ms, c.ms);

@@ -1,0 +1,141 @@
+// Light culling's lists (kernels/cull.cl, host/core/light_culler.cpp): variable-length lists
+// with no cap (a tile reached by every light, one reached by none), the list buffer growing
+// between frames and staying once it fits. Every culled image is compared byte for byte with
+// the same frame shaded with culling off.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "common.hpp"
+
+namespace clshade::test {
+namespace {
+
+Scene floor_scene(Vec3 eye) {
+  Scene s;
+  s.eye = eye;
+  s.ambient = {0.1, 0.12, 0.08};
+  s.background = {0.2, 0.3, 0.4};
+  Material m;
+  m.kd = {0.6, 0.5, 0.4};
+  m.ks = {0.5, 0.6, 0.7};
+  m.ka = {0.3, 0.3, 0.3};
+  m.shininess = 32;
+  m.specular = SpecularModel::Phong;
+  s.materials.push_back(m);
+  return s;
+}
+
+Light ranged(Vec3 p, double range, double intensity = 1) {
+  Light l;
+  l.position = p;
+  l.attenuation = {1, 0.1, 0.02};
+  l.intensity = {intensity, 0.8 * intensity, 0.6 * intensity};
+  l.range = range;
+  return l;
+}
+
+// Pixel (x, y) at position(x, y), normal +z, material 0.
+template <class F>
+GBuffer gbuffer(int w, int h, F position) {
+  GBuffer g(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const size_t i = size_t(y) * size_t(w) + size_t(x);
+      const Vec3 p = position(x, y);
+      g.px[i] = float(p[0]);
+      g.py[i] = float(p[1]);
+      g.pz[i] = float(p[2]);
+      g.nx[i] = g.ny[i] = 0;
+      g.nz[i] = 1;
+      g.u0[i] = g.u1[i] = float((x + 0.5) / w);
+      g.v0[i] = g.v1[i] = float((y + 0.5) / h);
+      g.material[i] = 0;
+    }
+  return g;
+}
+
+GBuffer floor_gbuffer(int w, int h, double step) {
+  return gbuffer(w, h, [&](int x, int y) { return Vec3{step * x, step * y, 0}; });
+}
+
+Image shade_poisoned(Renderer& renderer, const GBuffer& g) {
+  Image image(g.width, g.height);
+  std::fill(image.rgba.begin(), image.rgba.end(), std::nanf(""));
+  renderer.shade(g, image);
+  return image;
+}
+
+// The frame culled by `culled` equals it shaded with culling off, byte for byte; `a` (if
+// given) the culled image, kept by the caller so that its buffer stays the same.
+void expect_same_as_unculled(Renderer& culled, const Scene& s, const GBuffer& g, const std::string& what,
+                             Image* kept = nullptr) {
+  Renderer plain(context(), s, kernel_config(s, context()));
+  plain.set_culling(false);
+  Image own(g.width, g.height);
+  Image& a = kept ? *kept : own;
+  std::fill(a.rgba.begin(), a.rgba.end(), std::nanf(""));
+  culled.shade(g, a);
+  const Image b = shade_poisoned(plain, g);
+  ASSERT_TRUE(culled.stats().frame.cull.culled) << what;
+  EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
+}
+
+// Two tiles of a floor: 700 lights just above the first (more than any fixed list length short
+// of the light count) all reach it, none reaches the second. The first tile's list holds every
+// light, the second's none.
+TEST(CullLists, EveryLightInOneTileNoneInTheOther) {
+  Random r("CullListsAll");
+  Scene s = floor_scene({1.6, 0.8, 6});
+  for (int i = 0; i < 700; ++i)
+    s.lights.push_back(ranged({r.uniform(0.2, 0.6), r.uniform(0.2, 1.4), r.uniform(0.05, 0.3)}, 0.8));
+  const GBuffer g = floor_gbuffer(32, 16, 0.1);
+  Renderer culled(context(), s, kernel_config(s, context()));
+  expect_same_as_unculled(culled, s, g, "700 lights");
+  const CullStats& c = culled.stats().frame.cull;
+  EXPECT_EQ(c.surface_tiles, 2u);
+  EXPECT_EQ(c.tile_lights_max, 700u);
+  EXPECT_EQ(c.tile_lights_min, 0u);
+  EXPECT_EQ(c.list_entries, 700u);
+  EXPECT_DOUBLE_EQ(c.pixel_lights_mean, 350.0);
+  EXPECT_EQ(c.pixel_lights, 700u * 256u);
+  EXPECT_GE(c.list_bytes, 700 * sizeof(cl_int));
+  EXPECT_LE(c.list_bytes, 2 * 700 * sizeof(cl_int));
+}
+
+// The list buffer is sized by the first frame's lists, grows (once, within twice the entries)
+// for a frame that needs more, and stays: frames whose lists fit allocate nothing, whether they
+// need fewer entries or as many again.
+TEST(CullLists, GrowBetweenFramesAndStay) {
+  Random r("CullListsGrow");
+  Scene s = floor_scene({3.2, 1.6, 8});
+  for (int i = 0; i < 300; ++i)
+    s.lights.push_back(ranged({r.uniform(0, 6.4), r.uniform(0, 3.2), r.uniform(0.05, 0.4)}, 0.5));
+  // One G-buffer whose contents change and one image: the renderer keeps its host frame's
+  // buffers by address.
+  const GBuffer small = floor_gbuffer(64, 32, 0.01), large = floor_gbuffer(64, 32, 0.1);
+  GBuffer g = small;
+  Image image(g.width, g.height);
+  Renderer culled(context(), s, kernel_config(s, context()));
+  // Frames enough for the frame ring's slots to be made (their counters are buffers too).
+  for (int k = 0; k < 4; ++k) expect_same_as_unculled(culled, s, g, "small", &image);
+  const CullStats first = culled.stats().frame.cull;
+  const size_t made = culled.stats().lifetime.buffers_created;
+  g = large;
+  expect_same_as_unculled(culled, s, g, "large", &image);
+  const CullStats grown = culled.stats().frame.cull;
+  ASSERT_GT(grown.list_entries * sizeof(cl_int), first.list_bytes) << "the large frame must need more than the first";
+  EXPECT_EQ(culled.stats().lifetime.buffers_created, made + 1);  // the list buffer alone
+  EXPECT_GE(grown.list_bytes, grown.list_entries * sizeof(cl_int));
+  EXPECT_LE(grown.list_bytes, 2 * grown.list_entries * sizeof(cl_int));
+  for (const GBuffer* next : {&small, &large, &small}) {
+    g = *next;
+    expect_same_as_unculled(culled, s, g, next == &small ? "small again" : "large again", &image);
+    EXPECT_EQ(culled.stats().lifetime.buffers_created, made + 1);
+    EXPECT_EQ(culled.stats().frame.cull.list_bytes, grown.list_bytes);
+  }
+  EXPECT_EQ(culled.stats().frame.cull.list_entries, first.list_entries);
+}
+
+}  // namespace
+}  // namespace clshade::test
