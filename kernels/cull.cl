@@ -2,21 +2,30 @@
 // r: its window is exactly 0 there. A light without a range may be given a reach by the error
 // budget of --light-cutoff (renderer.cpp): beyond it, it adds less than the budget. Per screen
 // tile of CULL_TILE x CULL_TILE pixels, tile_bounds takes the box of the tile's surface
-// positions, and tile_lights lists, in light order, the point lights whose sphere of radius
-// reach meets that box and the spots whose sphere and cone both do (lights without a reach are always listed). The lists have no cap:
+// positions and the depth cells they occupy, and tile_lights lists, in light order, the point
+// lights whose sphere of radius reach meets that box and those cells, and the spots whose sphere
+// and cone both do (lights without a reach are always listed). The lists have no cap:
 // tile_lights counts (fill 0), tile_offsets turns the counts into offsets in one buffer, and
 // tile_lights fills it (fill 1). shade() then takes each packet's tile lists instead of every
 // light.
 //
+// Depth cells (2.5D culling): a tile's surface pixels' distances from the eye span [zmin, zmax],
+// cut into CULL_CELLS equal cells; the tile keeps a mask of the cells that hold a surface pixel.
+// A light whose sphere reaches a pixel has that pixel's distance from the eye within its reach
+// of its own distance from the eye (the triangle inequality), so its depth interval's cells meet
+// the pixel's. A tile whose pixels lie on a near object and a far one thereby drops the lights
+// between and beyond them that its box alone would keep.
+//
 // Exactness: a light left out of a tile for its range is farther than r (1 + 1e-5) from every
-// position of it, with a slack for the rounding of the light's and the box's coordinates, so
-// the kernel's own q = d^2 / r^2 is at least 1 at every pixel there and its window exactly 0;
-// a spot left out by its cone has the kernel's cone test fail at every pixel (its cutoff is
-// widened for the test by the kernel's rounding). Either way the light would have added +0. The
-// culled image therefore equals the unculled one bit for bit, except where a left-out light
-// 1e15 or more away would have sent the packet down the exact path. A light left out for a
-// budget's reach adds less than the budget at each pixel: the image moves by at most the
-// number of such lights left out times the budget.
+// position of it, with a slack for the rounding of the light's and the box's coordinates (by the
+// box; by the depth cells, its distance from the eye differs from each surface pixel's by more
+// than r (1 + 1e-5) and a slack for the distances' rounding), so the kernel's own q = d^2 / r^2
+// is at least 1 at every pixel there and its window exactly 0; a spot left out by its cone has
+// the kernel's cone test fail at every pixel (its cutoff is widened for the test by the kernel's
+// rounding). Either way the light would have added +0. The culled image therefore equals the
+// unculled one bit for bit, except where a left-out light 1e15 or more away would have sent the
+// packet down the exact path. A light left out for a budget's reach adds less than the budget at
+// each pixel: the image moves by at most the number of such lights left out times the budget.
 //
 #include "layout.h"  // CULL_TILE, the culling planes, the counter lines
 #include "packet.cl"  // gplane, GLOAD1, GAT, FINITE1
@@ -27,6 +36,11 @@
 // their loops are scalar or 16 lights wide, and they cost a fraction of one light's pass over
 // the frame.
 
+// The depth cell of a distance d in [zmin, zmax]: the same operations in tile_bounds (a
+// pixel's) and tile_lights (a light interval's ends, widened there by a fraction of a cell for
+// any rounding the two kernels' code may not share).
+#define DEPTH_CELL_F(d, zmin, scale) (((d) - (zmin)) * (scale))
+
 __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
   const size_t item = get_global_id(0);
@@ -36,9 +50,13 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int x1 = min(x0 + CULL_TILE, width), y1 = min(y0 + CULL_TILE, height);
   CHANNELS_OF(py, pz);
   CHANNELS_OF(ny, nz);
+  const float3 e_hi = eye_hi.xyz, e_lo = eye_lo.xyz;
+  // Each pixel's distance from the eye (-1: background), for the cells' pass after the range.
+  float dist[CULL_TILE * CULL_TILE];
   // FLT_MAX rather than infinities: the fast mode's finite-math-only may assume no infinity.
   float3 lo = (float3)(FLT_MAX), hi = (float3)(-FLT_MAX);
   int pixels = 0;
+  float zmin = FLT_MAX, zmax = -FLT_MAX;
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
       const size_t i = (size_t)y * (size_t)width + (size_t)x;
@@ -67,15 +85,35 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
       const bool background = !(FINITE1(p.x) && FINITE1(p.y) && FINITE1(p.z) && FINITE1(n.x) &&
                                 FINITE1(n.y) && FINITE1(n.z)) ||
                               (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f) || depth_bg;
+      const int k = (y - y0) * CULL_TILE + (x - x0);
+      dist[k] = -1.0f;
       if (background) continue;
       lo = fmin(lo, p);
       hi = fmax(hi, p);
       ++pixels;
+      const float3 v = (p - e_hi) - e_lo;
+      const float d = sqrt(fma(v.x, v.x, fma(v.y, v.y, v.z * v.z)));
+      dist[k] = d;
+      zmin = fmin(zmin, d);
+      zmax = fmax(zmax, d);
+    }
+  }
+  // One cell where the range is within rounding of its distance: the cells would not separate
+  // anything there, and the scale stays far from float's limits.
+  const float scale = zmax - zmin > 1e-6f * zmax ? (float)CULL_CELLS / (zmax - zmin) : 0.0f;
+  uint cells = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      const float d = dist[(y - y0) * CULL_TILE + (x - x0)];
+      if (d < 0.0f) continue;
+      cells |= 1u << min((int)DEPTH_CELL_F(d, zmin, scale), CULL_CELLS - 1);
     }
   }
   __global float* b = bounds + CULL_BOX_FLOATS * tile;
   b[0] = lo.x, b[1] = lo.y, b[2] = lo.z, b[3] = hi.x, b[4] = hi.y, b[5] = hi.z;
   heads[CULL_HEAD_INTS * tile + H_PIXELS] = pixels;
+  b[6] = zmin, b[7] = zmax, b[8] = scale;
+  heads[CULL_HEAD_INTS * tile + H_CELLS] = (int)cells;
 }
 
 // Per tile, a header of CULL_HEAD_INTS ints (layout.h's H_ slots) and its lists in one buffer:
@@ -109,6 +147,35 @@ inline int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, fl
   return (inv_r == 0.0f) | ((dist - slack) * inv_r <= 1.0f + 1e-5f);
 }
 
+// A tile's depth cells (tile_bounds).
+typedef struct {
+  float zmin, zmax, scale;
+  uint cells;
+  float3 e_hi, e_lo;
+  float slack;  // the rounding of the pixels' distances and the eye's, 2e-6 (box size + eye size)
+} TileDepth;
+
+// Keeps lights whose depth interval, their distance from the eye plus or minus the reach (with
+// the sphere test's 1e-5 and a slack for the rounding of both distances, several ulp of the
+// coordinates' sizes), meets a cell of the tile's that holds a surface pixel. The interval's
+// ends go to cells a ten-thousandth of a cell wider, so that a pixel's distance inside the
+// interval is in its cells whatever rounding the two kernels' cell arithmetic differs by.
+inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz, float16 inv_r) {
+  const float16 vx = (qx - t->e_hi.x) - t->e_lo.x, vy = (qy - t->e_hi.y) - t->e_lo.y;
+  const float16 vz = (qz - t->e_hi.z) - t->e_lo.z;
+  const float16 dq = sqrt(fma(vx, vx, fma(vy, vy, vz * vz)));
+  const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
+  const float16 r = (1.0f + 1e-5f) / fmax(inv_r, 1e-30f) + t->slack + 2e-6f * q_size;
+  const float16 z0 = dq - r, z1 = dq + r;
+  const int16 overlaps = (z1 >= t->zmin) & (z0 <= t->zmax);
+  const float16 f0 = DEPTH_CELL_F(fmax(z0, t->zmin), t->zmin, t->scale) - 1e-4f;
+  const float16 f1 = DEPTH_CELL_F(fmin(z1, t->zmax), t->zmin, t->scale) + 1e-4f;
+  const int16 c0 = convert_int16(fmax(f0, 0.0f)), c1 = convert_int16(fmin(f1, (float)(CULL_CELLS - 1)));
+  const uint16 span =
+      ((uint16)(0xFFFFFFFFu) >> as_uint16((CULL_CELLS - 1) - c1)) & ((uint16)(0xFFFFFFFFu) << as_uint16(c0));
+  return (inv_r == 0.0f) | (overlaps & ((span & (uint16)(t->cells)) != (uint16)(0u)));
+}
+
 // Counts the lanes of `keep` (lights first + k, those below n), appending them to `list` where
 // `fill`, up to `room` entries; returns the new count, which the fill pass never lets pass room.
 inline int append(int16 keep, int first, int n, int count, int fill, int room, __global int* list) {
@@ -138,6 +205,11 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     return;
   }
   const float box_size = fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
+  TileDepth depth;
+  depth.zmin = b[6], depth.zmax = b[7], depth.scale = b[8];
+  depth.cells = (uint)head[H_CELLS];
+  depth.e_hi = eye_hi.xyz, depth.e_lo = eye_lo.xyz;
+  depth.slack = 2e-6f * (box_size + fmax(fmax(fabs(eye_hi.x), fabs(eye_hi.y)), fabs(eye_hi.z)));
   // The fill pass writes from the tile's offset, within the room its count pass found.
   const int room = fill ? head[H_POINTS] + head[H_SPOTS] : 0;
   __global int* list = lists + (fill ? head[H_OFFSET] : 0);
@@ -147,8 +219,10 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   for (int i = 0; i < padded_point; i += 16) {
     const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded_point + i);
     const float16 qz = vload16(0, planes + 2 * padded_point + i), inv_r = vload16(0, planes + 3 * padded_point + i);
-    const int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r);
+    int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r);
     if (!any(keep)) continue;  // int16 whatever LANES is
+    keep &= depth_meets(&depth, qx, qy, qz, inv_r);
+    if (!any(keep)) continue;
     n = append(keep, i, n_point, n, fill, room, list);
   }
 
@@ -175,7 +249,9 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
     const float16 slack = 2e-6f * (q_size + box_size);
     const int16 in_cone = fma(y, cos_w, -x * sin_w) - slack <= R;
-    const int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r) & in_cone;
+    int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r) & in_cone;
+    if (!any(keep)) continue;
+    keep &= depth_meets(&depth, qx, qy, qz, inv_r);
     if (!any(keep)) continue;
     m = append(keep, i, n_spot, m, fill, room - n, list + n);
   }

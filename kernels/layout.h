@@ -66,15 +66,19 @@ enum {
 
   // --- Light culling (cull.cl) -----------------------------------------------------------------
   CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
-  CULL_BOX_FLOATS = 6,// a tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+  // A tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z; then its surface pixels' distances from the
+  // eye, zmin and zmax, and the depth cells' scale CULL_CELLS / (zmax - zmin) (0: one cell).
+  CULL_BOX_FLOATS = 9,
   CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
   // A tile's header: CULL_HEAD_INTS ints. Its lists are its point lights' indices from
   // H_OFFSET on, then its spots', each in ascending light order.
-  CULL_HEAD_INTS = 4,
+  CULL_HEAD_INTS = 5,
   H_OFFSET = 0,       // the tile's first entry in the list buffer
   H_POINTS = 1,       // point lights listed
   H_SPOTS = 2,        // spots listed
   H_PIXELS = 3,       // the tile's surface pixels
+  H_CELLS = 4,        // bit k: a surface pixel lies in depth cell k of [zmin, zmax] (CULL_CELLS cells)
+  CULL_CELLS = 32,
   CULL_SCAN_GROUP = 64, // work-items of the list offsets' scan (one work-group)
 
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------

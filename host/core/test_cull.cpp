@@ -1,7 +1,8 @@
 // Light culling's lists (kernels/cull.cl, host/core/light_culler.cpp): variable-length lists
 // with no cap (a tile reached by every light, one reached by none), the list buffer growing
-// between frames and staying once it fits. Every culled image is compared byte for byte with
-// the same frame shaded with culling off.
+// between frames and staying once it fits, and the depth cells (a near surface before a far one
+// inside a tile, lights whose depth interval ends at a cell's boundary). Every culled image is
+// compared byte for byte with the same frame shaded with culling off.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -135,6 +136,68 @@ TEST(CullLists, GrowBetweenFramesAndStay) {
     EXPECT_EQ(culled.stats().frame.cull.list_bytes, grown.list_bytes);
   }
   EXPECT_EQ(culled.stats().frame.cull.list_entries, first.list_entries);
+}
+
+// Depth edges inside a tile: a checkerboard of near pixels (z = 2) and far ones (z = -8) seen
+// from z = 10, so that every tile's box spans both. Lights near either surface reach it; lights
+// between them (z in [-4.5, -1.5], range 1) reach neither, and the depth cells leave them out
+// although the box holds them.
+TEST(CullLists, DepthEdgeInsideATile) {
+  Random r("CullListsEdge");
+  Scene s = floor_scene({0, 0, 10});
+  const int near_far = 40, between = 120;
+  for (int i = 0; i < near_far; ++i) s.lights.push_back(ranged({r.uniform(-1.6, 1.6), r.uniform(-1.6, 1.6), 2.3}, 1));
+  for (int i = 0; i < near_far; ++i) s.lights.push_back(ranged({r.uniform(-1.6, 1.6), r.uniform(-1.6, 1.6), -7.7}, 1));
+  for (int i = 0; i < between; ++i)
+    s.lights.push_back(ranged({r.uniform(-1.6, 1.6), r.uniform(-1.6, 1.6), r.uniform(-4.5, -1.5)}, 1));
+  const GBuffer g = gbuffer(32, 32, [](int x, int y) {
+    return Vec3{-1.6 + 0.1 * x, -1.6 + 0.1 * y, (x + y) % 2 ? -8.0 : 2.0};
+  });
+  Renderer culled(context(), s, kernel_config(s, context()));
+  expect_same_as_unculled(culled, s, g, "depth edge");
+  const CullStats& c = culled.stats().frame.cull;
+  EXPECT_EQ(c.surface_tiles, 4u);
+  EXPECT_GT(c.tile_lights_min, 0u);
+  EXPECT_LE(c.tile_lights_max, size_t(2 * near_far)) << "lights between the surfaces were listed";
+}
+
+// Lights whose depth interval ends at a cell's boundary: a tile whose rows lie at distances
+// 10 + 0.4 j from the eye (two rows each, j = 0 .. 6, the last two at 13.2: cells of 0.1, each
+// row on a boundary, three cells of four empty); lights on the ray from the eye through a pixel, just in
+// front of it or behind it at their reach times 1 + f, f from -1e-6 to 1e-6, bright enough that
+// a light just inside its reach moves the pixel. Every light whose window is not exactly 0 at
+// some pixel is kept: the image is the same bit for bit; lights in the empty cells are not.
+TEST(CullLists, LightsAtADepthCellBoundary) {
+  Random r("CullListsCells");
+  Scene s = floor_scene({0, 0, 0});
+  auto distance = [](int y) { return y >= 14 ? 13.2 : 10 + 0.4 * (y / 2); };
+  auto position = [&](int x, int y) {
+    const Vec3 dir{0.002 * (x - 7.5), 0.002 * (y - 7.5), -1};
+    const double n = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + 1), d = distance(y);
+    return Vec3{dir[0] * d / n, dir[1] * d / n, -d / n};
+  };
+  const GBuffer g = gbuffer(16, 16, position);
+  const double fractions[] = {-1e-6, -1e-7, 0, 1e-7, 1e-6};
+  for (int i = 0; i < 60; ++i) {
+    const int x = r.integer(0, 15), y = r.integer(0, 15);
+    const size_t k = size_t(y) * 16 + size_t(x);
+    const Vec3 p{double(g.px[k]), double(g.py[k]), double(g.pz[k])};
+    const double d = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    const double range = r.uniform(0.05, 0.25), t = range * (1 + fractions[r.integer(0, 4)]);
+    const double scale = (d + (r.chance(0.5) ? t : -t)) / d;
+    s.lights.push_back(ranged({p[0] * scale, p[1] * scale, p[2] * scale}, range, 1e9));
+  }
+  // And lights inside the empty cells (two cells from any row, whichever side of its boundary
+  // a row's rounding puts it), within the box but reaching no pixel: left out.
+  const size_t at_boundaries = s.lights.size();
+  for (int k = 0; k < 14; k += 2) {
+    const Vec3 p = position(7, k);
+    const double d = distance(k), scale = (d + 0.2) / d;
+    s.lights.push_back(ranged({p[0] * scale, p[1] * scale, p[2] * scale}, 0.02, 1e9));
+  }
+  Renderer culled(context(), s, kernel_config(s, context()));
+  expect_same_as_unculled(culled, s, g, "cell boundaries");
+  EXPECT_EQ(culled.stats().frame.cull.tile_lights_max, at_boundaries);
 }
 
 }  // namespace
