@@ -193,67 +193,104 @@ inline int append(int16 keep, int first, int n, int count, int fill, int room, _
   return count;
 }
 
+// A tile's tests of 16 lights (point lights first + 0 .. 15, or spots).
+typedef struct {
+  float3 lo, hi, c;  // the box, its centre
+  float box_size, R;  // its largest coordinate, its bounding sphere's radius
+  TileDepth depth;
+} TileTest;
+
+inline int16 point_group(const TileTest* t, __global const float* planes, int padded, int i) {
+  const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded + i);
+  const float16 qz = vload16(0, planes + 2 * padded + i), inv_r = vload16(0, planes + 3 * padded + i);
+  const int16 keep = sphere_reaches(t->lo, t->hi, t->box_size, qx, qy, qz, inv_r);
+  if (!any(keep)) return keep;  // int16 whatever LANES is
+  return keep & depth_meets(&t->depth, qx, qy, qz, inv_r);
+}
+
+// Spots: the sphere as for point lights, and the cone. The box's bounding sphere (centre c,
+// radius R) is outside the cone of half-angle w when the distance from c to the cone's
+// surface, |V| sin(theta - w) = y cos w - x sin w with V = c - Q, x = V.D, y = |V x D|,
+// passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
+// which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
+inline int16 spot_group(const TileTest* t, __global const float* sp, int padded, int i) {
+  const float16 qx = vload16(0, sp + i), qy = vload16(0, sp + padded + i);
+  const float16 qz = vload16(0, sp + 2 * padded + i), inv_r = vload16(0, sp + 3 * padded + i);
+  const float16 dx = vload16(0, sp + 4 * padded + i), dy = vload16(0, sp + 5 * padded + i);
+  const float16 dz = vload16(0, sp + 6 * padded + i), cos_w = vload16(0, sp + 7 * padded + i);
+  const float16 sin_w = vload16(0, sp + 8 * padded + i);
+  const float16 vx = t->c.x - qx, vy = t->c.y - qy, vz = t->c.z - qz;
+  const float16 x = fma(vx, dx, fma(vy, dy, vz * dz));
+  const float16 cx = fma(vy, dz, -vz * dy), cy = fma(vz, dx, -vx * dz), cz = fma(vx, dy, -vy * dx);
+  const float16 y = sqrt(fma(cx, cx, fma(cy, cy, cz * cz)));
+  const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
+  const float16 slack = 2e-6f * (q_size + t->box_size);
+  const int16 in_cone = fma(y, cos_w, -x * sin_w) - slack <= t->R;
+  const int16 keep = sphere_reaches(t->lo, t->hi, t->box_size, qx, qy, qz, inv_r) & in_cone;
+  if (!any(keep)) return keep;
+  return keep & depth_meets(&t->depth, qx, qy, qz, inv_r);
+}
+
+// The count pass tests every group of 16 lights and marks those it keeps any of in the tile's
+// bits of `groups` (the point lights' groups, then the spots'); the fill pass tests the marked
+// groups alone, in ascending order, with the same code and so the same outcome.
 __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const size_t item = get_global_id(0);
   if (item >= (size_t)n_tiles) return;
   const int tile = (int)item;
   __global const float* b = bounds + CULL_BOX_FLOATS * tile;
   __global int* head = heads + CULL_HEAD_INTS * tile;
-  const float3 lo = (float3)(b[0], b[1], b[2]), hi = (float3)(b[3], b[4], b[5]);
-  if (!(lo.x <= hi.x)) {  // no surface pixel: nothing is shaded here
+  TileTest t;
+  t.lo = (float3)(b[0], b[1], b[2]), t.hi = (float3)(b[3], b[4], b[5]);
+  if (!(t.lo.x <= t.hi.x)) {  // no surface pixel: nothing is shaded here
     head[H_POINTS] = head[H_SPOTS] = 0;
     return;
   }
-  const float box_size = fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
-  TileDepth depth;
-  depth.zmin = b[6], depth.zmax = b[7], depth.scale = b[8];
-  depth.cells = (uint)head[H_CELLS];
-  depth.e_hi = eye_hi.xyz, depth.e_lo = eye_lo.xyz;
-  depth.slack = 2e-6f * (box_size + fmax(fmax(fabs(eye_hi.x), fabs(eye_hi.y)), fabs(eye_hi.z)));
-  // The fill pass writes from the tile's offset, within the room its count pass found.
-  const int room = fill ? head[H_POINTS] + head[H_SPOTS] : 0;
-  __global int* list = lists + (fill ? head[H_OFFSET] : 0);
-
+  t.box_size = fmax(fmax(fmax(fabs(t.lo.x), fabs(t.lo.y)), fabs(t.lo.z)), fmax(fmax(fabs(t.hi.x), fabs(t.hi.y)), fabs(t.hi.z)));
+  t.c = 0.5f * (t.lo + t.hi);
+  t.R = 0.5f * length(t.hi - t.lo) * (1.0f + 1e-6f);
+  t.depth.zmin = b[6], t.depth.zmax = b[7], t.depth.scale = b[8];
+  t.depth.cells = (uint)head[H_CELLS];
+  t.depth.e_hi = eye_hi.xyz, t.depth.e_lo = eye_lo.xyz;
+  t.depth.slack = 2e-6f * (t.box_size + fmax(fmax(fabs(eye_hi.x), fabs(eye_hi.y)), fabs(eye_hi.z)));
   const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
-  int n = 0;
-  for (int i = 0; i < padded_point; i += 16) {
-    const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded_point + i);
-    const float16 qz = vload16(0, planes + 2 * padded_point + i), inv_r = vload16(0, planes + 3 * padded_point + i);
-    int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r);
-    if (!any(keep)) continue;  // int16 whatever LANES is
-    keep &= depth_meets(&depth, qx, qy, qz, inv_r);
-    if (!any(keep)) continue;
-    n = append(keep, i, n_point, n, fill, room, list);
-  }
-
-  // Spots: the sphere as for point lights, and the cone. The box's bounding sphere (centre c,
-  // radius R) is outside the cone of half-angle w when the distance from c to the cone's
-  // surface, |V| sin(theta - w) = y cos w - x sin w with V = c - Q, x = V.D, y = |V x D|,
-  // passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
-  // which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
   const int padded_spot = (n_spot + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
-  const float3 c = 0.5f * (lo + hi);
-  const float R = 0.5f * length(hi - lo) * (1.0f + 1e-6f);
-  int m = 0;
-  for (int i = 0; i < padded_spot; i += 16) {
-    const float16 qx = vload16(0, sp + i), qy = vload16(0, sp + padded_spot + i);
-    const float16 qz = vload16(0, sp + 2 * padded_spot + i), inv_r = vload16(0, sp + 3 * padded_spot + i);
-    const float16 dx = vload16(0, sp + 4 * padded_spot + i), dy = vload16(0, sp + 5 * padded_spot + i);
-    const float16 dz = vload16(0, sp + 6 * padded_spot + i), cos_w = vload16(0, sp + 7 * padded_spot + i);
-    const float16 sin_w = vload16(0, sp + 8 * padded_spot + i);
-    const float16 vx = c.x - qx, vy = c.y - qy, vz = c.z - qz;
-    const float16 x = fma(vx, dx, fma(vy, dy, vz * dz));
-    const float16 cx = fma(vy, dz, -vz * dy), cy = fma(vz, dx, -vx * dz), cz = fma(vx, dy, -vy * dx);
-    const float16 y = sqrt(fma(cx, cx, fma(cy, cy, cz * cz)));
-    const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
-    const float16 slack = 2e-6f * (q_size + box_size);
-    const int16 in_cone = fma(y, cos_w, -x * sin_w) - slack <= R;
-    int16 keep = sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r) & in_cone;
-    if (!any(keep)) continue;
-    keep &= depth_meets(&depth, qx, qy, qz, inv_r);
-    if (!any(keep)) continue;
-    m = append(keep, i, n_spot, m, fill, room - n, list + n);
+  const int point_groups = padded_point / 16, all_groups = point_groups + padded_spot / 16;
+  __global uint* marks = groups + (size_t)tile * (size_t)((all_groups + 31) / 32);
+  int n = 0, m = 0;
+  if (!fill) {
+    uint word = 0;
+    for (int g = 0; g < all_groups; ++g) {
+      const int16 keep = g < point_groups ? point_group(&t, planes, padded_point, 16 * g)
+                                          : spot_group(&t, sp, padded_spot, 16 * (g - point_groups));
+      if (any(keep)) {
+        word |= 1u << (g & 31);
+        if (g < point_groups)
+          n = append(keep, 16 * g, n_point, n, 0, 0, lists);
+        else
+          m = append(keep, 16 * (g - point_groups), n_spot, m, 0, 0, lists);
+      }
+      if ((g & 31) == 31 || g == all_groups - 1) {
+        marks[g / 32] = word;
+        word = 0;
+      }
+    }
+  } else {
+    // Within the room its count pass found, from the tile's offset.
+    const int room = head[H_POINTS] + head[H_SPOTS];
+    __global int* list = lists + head[H_OFFSET];
+    for (int w = 0; w < (all_groups + 31) / 32; ++w) {
+      for (uint bits = marks[w]; bits != 0; bits &= bits - 1) {
+        const int g = 32 * w + (31 - (int)clz(bits & (0u - bits)));
+        if (g < point_groups) {
+          n = append(point_group(&t, planes, padded_point, 16 * g), 16 * g, n_point, n, 1, room, list);
+        } else {
+          const int i = 16 * (g - point_groups);
+          m = append(spot_group(&t, sp, padded_spot, i), i, n_spot, m, 1, room - n, list + n);
+        }
+      }
+    }
   }
 
   head[H_POINTS] = n;

@@ -148,12 +148,13 @@ enum {
   P(__global int* restrict, heads) S() P(const float4, eye_hi) S()                                                  \
   P(const float4, eye_lo) S() P(const float16, recon_hi) S() P(const float16, recon_lo) S() P(const int, row0) S()  \
   P(const int, frame_height)
-// tile_lights: each tile's count (fill 0) or lists (fill 1) of the lights that reach its box.
+// tile_lights: each tile's count (fill 0) or lists (fill 1) of the lights that reach its box;
+// `groups` a bit per group of 16 lights and tile, the groups the count pass kept any of.
 #define LISTS_ARG_LIST(P, S)                                                                                          \
   P(const int, n_tiles) S() P(__global const float* restrict, bounds) S()                                           \
   P(__global const float* restrict, planes) S() P(const int, n_point) S() P(const int, n_spot) S()                  \
   P(const float4, eye_hi) S() P(const float4, eye_lo) S() P(const int, fill) S()                                    \
-  P(__global int* restrict, heads) S()                                                                              \
+  P(__global int* restrict, heads) S() P(__global uint* restrict, groups) S()                                        \
   P(__global int* restrict, lists) S() P(__global int* restrict, counters)
 // tile_offsets: the tiles' list offsets, the prefix sum of their counts, and the total.
 #define SCAN_ARG_LIST(P, S) P(const int, n_tiles) S() P(__global int* restrict, heads)

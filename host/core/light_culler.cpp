@@ -178,6 +178,15 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
     tile_box_tiles_ = grown;
     buffers_created_ += 2;
   }
+  // The count pass's marks: a bit per group of 16 lights and tile.
+  const size_t group_words = tiles * std::max<size_t>(1, (padded(size_t(n_point)) / 16 + padded(size_t(n_spot)) / 16 + 31) / 32);
+  if (tile_group_words_ < group_words) {
+    const size_t grown = std::max(group_words, std::min(2 * tile_group_words_, max_alloc / sizeof(cl_uint)));
+    tile_groups_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_uint), nullptr, &err);
+    check(err, "clCreateBuffer(tile light groups)");
+    tile_group_words_ = grown;
+    ++buffers_created_;
+  }
   const FramePlacement& f = *s.placement;
   ArgBinder<BoundsArg, BA_COUNT> b(kernels_.bounds, "clSetKernelArg(tile_bounds)");
   b(BA_width, cl_int(s.width));
@@ -213,6 +222,7 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   l(LA_eye_lo, f.eye_lo);
   l(LA_fill, cl_int(0));
   l(LA_heads, tile_heads_);
+  l(LA_groups, tile_groups_);
   // The count pass writes no entry: any valid buffer until the list buffer exists.
   l(LA_lists, tile_lists_() != nullptr ? tile_lists_ : counters);
   l(LA_counters, counters);

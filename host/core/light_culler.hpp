@@ -81,8 +81,8 @@ class LightCuller {
   DeviceArray planes_;
   std::vector<float> staging_;
   cl_int total_ = 0;  // the read-back list total of the last slice
-  cl::Buffer tile_box_, tile_heads_, tile_lists_;
-  std::size_t tile_box_tiles_ = 0, tile_list_ints_ = 0;  // their capacities
+  cl::Buffer tile_box_, tile_heads_, tile_groups_, tile_lists_;
+  std::size_t tile_box_tiles_ = 0, tile_group_words_ = 0, tile_list_ints_ = 0;  // their capacities
   std::size_t buffers_created_ = 0;
 };
 
