@@ -23,3 +23,7 @@ set_source_files_properties(omp_shade.cpp PROPERTIES COMPILE_OPTIONS "${CLSHADE_
 add_executable(hash_images hash_images.cpp)
 target_link_libraries(hash_images PRIVATE clshade::tools)
 target_compile_definitions(hash_images PRIVATE PROJECT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Light culling's frames (camera height and depth range), culled against culling off.
+add_executable(bench_cull bench_cull.cpp)
+target_link_libraries(bench_cull PRIVATE clshade::tools)
