@@ -115,8 +115,9 @@ std::vector<Frame> frames() {
   }
   {
     Scene s = base_scene({0, 2, 9.5}, {0, 1.6, 0});
-    s.geometry->objects = {sphere(-2.2, 1.0, 4.5, 1.0, 0), sphere(0.3, 0.8, 5.5, 0.8, 1), sphere(2.4, 1.1, 4.0, 1.1, 2),
-                           sphere(-0.9, 2.6, 3.5, 0.6, 1), sphere(1.3, 2.9, 3.0, 0.5, 0), sphere(-3.6, 2.8, 5.0, 0.6, 2)};
+    s.geometry->objects = {sphere(-2.2, 1.0, 4.5, 1.0, 0), sphere(0.3, 0.8, 5.5, 0.8, 1),
+                           sphere(2.4, 1.1, 4.0, 1.1, 2),  sphere(-0.9, 2.6, 3.5, 0.6, 1),
+                           sphere(1.3, 2.9, 3.0, 0.5, 0),  sphere(-3.6, 2.8, 5.0, 0.6, 2)};
     s.geometry->objects.push_back(plane({0, 0, -10}, {0, 0, 1}, {1, 0, 0}, 3));  // the far wall
     s.geometry->objects.push_back(plane({0, 0, 0}, {0, 1, 0}, {1, 0, 0}, 3));    // the ground
     f.push_back({"edge", s, {-7, 0.05, -10}, {7, 4, 6}});
@@ -253,11 +254,14 @@ int main(int argc, char** argv) {
     for (const auto& [n, range] : {std::pair{4096, 1.5}, {16384, 0.75}}) {
       const Row r = run(context, f, n, range, quick);
       const double share = r.cull_ms / (r.cull_ms + r.shade_ms);
+      char off[32] = "-", speedup[32] = "-";
+      if (!quick) {
+        std::snprintf(off, sizeof off, "%.0f", r.off_ms);
+        std::snprintf(speedup, sizeof speedup, "%.1fx", r.off_ms / r.culled_ms);
+      }
       std::printf("| %s | %d, %.2f | %.1f | %.1f | %.2f | %.1f, %zu | %zu, %zu | %.1f | %.2f | %.3f | %s | %s | %s |\n",
                   r.frame.c_str(), r.lights, r.range, r.reach, r.shaded, r.shaded / r.reach, r.tile_mean, r.tile_max,
-                  r.entries, r.list_bytes, r.culled_ms, r.cull_ms, share,
-                  quick ? "-" : std::to_string(int(std::lround(r.off_ms))).c_str(),
-                  quick ? "-" : (std::to_string(std::lround(10 * r.off_ms / r.culled_ms) / 10.0).substr(0, 5) + "x").c_str(),
+                  r.entries, r.list_bytes, r.culled_ms, r.cull_ms, share, off, speedup,
                   quick ? "-" : r.same ? "yes" : "NO");
       std::fflush(stdout);
     }

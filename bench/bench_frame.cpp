@@ -250,6 +250,9 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
     state.counters["tile_lights_mean"] = st.frame.cull.tile_lights_mean;
     state.counters["tile_lights_max"] = double(st.frame.cull.tile_lights_max);
     state.counters["culled_pct"] = 100 * st.frame.cull.culled_share;
+    state.counters["pixel_lights_mean"] = st.frame.cull.pixel_lights_mean;
+    state.counters["list_entries"] = double(st.frame.cull.list_entries);
+    state.counters["list_bytes"] = double(st.frame.cull.list_bytes);
     state.counters["lists_ms"] = st.frame.cull.ms;
     g_tile_lights[n_lights] = st.frame.cull.tile_lights_mean;
   }
@@ -749,7 +752,7 @@ void print_summary(double bg_share, const std::string& load_before) {
   if (!g_cull_ms[0].empty() || !g_cull_ms[1].empty()) {
     std::printf(
         "Light culling by range (16 x 16 tiles; lights with range 1.5 just above the surfaces, the "
-        "specialised kernel; culled time includes the two culling kernels):\n\n"
+        "specialised kernel; culled time includes the culling kernels):\n\n"
         "| lights | lights per tile (mean) | culled ms | culling off ms | speed-up |\n|---:|---:|---:|---:|---:|\n");
     for (int n : kCullingCounts) {
       const bool a = g_cull_ms[1].count(n), b = g_cull_ms[0].count(n);

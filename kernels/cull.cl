@@ -231,9 +231,53 @@ inline int16 spot_group(const TileTest* t, __global const float* sp, int padded,
   return keep & depth_meets(&t->depth, qx, qy, qz, inv_r);
 }
 
-// The count pass tests every group of 16 lights and marks those it keeps any of in the tile's
-// bits of `groups` (the point lights' groups, then the spots'); the fill pass tests the marked
-// groups alone, in ascending order, with the same code and so the same outcome.
+// Blocks of CULL_BLOCK x CULL_BLOCK tiles: the box around their tiles' boxes, and a bit per
+// group of 16 lights (point lights' groups, then the spots') where the sphere test keeps any of
+// them for that box. A light the test keeps for a tile it keeps for the tile's block (the
+// block's box holds the tile's, so its distance is no longer and its slack no smaller), so the
+// count pass tests only the marked groups and lists the same lights.
+__kernel void block_marks(BLOCK_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
+  const int blocks_x = (tiles_x - 1) / CULL_BLOCK + 1, blocks_y = (tiles_y - 1) / CULL_BLOCK + 1;
+  const size_t item = get_global_id(0);
+  if (item >= (size_t)blocks_x * (size_t)blocks_y) return;
+  const int block = (int)item;
+  const int tx0 = (block % blocks_x) * CULL_BLOCK, ty0 = (block / blocks_x) * CULL_BLOCK;
+  float3 lo = (float3)(FLT_MAX), hi = (float3)(-FLT_MAX);
+  for (int ty = ty0; ty < min(ty0 + CULL_BLOCK, tiles_y); ++ty) {
+    for (int tx = tx0; tx < min(tx0 + CULL_BLOCK, tiles_x); ++tx) {
+      __global const float* b = bounds + CULL_BOX_FLOATS * (ty * tiles_x + tx);
+      lo = fmin(lo, (float3)(b[0], b[1], b[2]));
+      hi = fmax(hi, (float3)(b[3], b[4], b[5]));
+    }
+  }
+  const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
+  const int padded_spot = (n_spot + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
+  __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
+  const int point_groups = padded_point / 16, all_groups = point_groups + padded_spot / 16;
+  __global uint* marks = groups + (size_t)block * (size_t)((all_groups + 31) / 32);
+  const bool empty = !(lo.x <= hi.x);  // no surface pixel in the block: nothing to mark
+  const float box_size =
+      fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
+  uint word = 0;
+  for (int g = 0; g < all_groups; ++g) {
+    if (!empty) {
+      __global const float* q = g < point_groups ? planes + 16 * g : sp + 16 * (g - point_groups);
+      const int padded = g < point_groups ? padded_point : padded_spot;
+      const float16 qx = vload16(0, q), qy = vload16(0, q + padded), qz = vload16(0, q + 2 * padded);
+      const float16 inv_r = vload16(0, q + 3 * padded);
+      if (any(sphere_reaches(lo, hi, box_size, qx, qy, qz, inv_r))) word |= 1u << (g & 31);
+    }
+    if ((g & 31) == 31 || g == all_groups - 1) {
+      marks[g / 32] = word;
+      word = 0;
+    }
+  }
+}
+
+// The count pass tests the groups of 16 lights its block marked (block_marks) and marks those
+// it keeps any of in the tile's bits of `groups` (the point lights' groups, then the spots');
+// the fill pass tests the tile's marked groups alone, in ascending order, with the same code and
+// so the same outcome.
 __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const size_t item = get_global_id(0);
   if (item >= (size_t)n_tiles) return;
@@ -246,7 +290,8 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     head[H_POINTS] = head[H_SPOTS] = 0;
     return;
   }
-  t.box_size = fmax(fmax(fmax(fabs(t.lo.x), fabs(t.lo.y)), fabs(t.lo.z)), fmax(fmax(fabs(t.hi.x), fabs(t.hi.y)), fabs(t.hi.z)));
+  t.box_size = fmax(fmax(fmax(fabs(t.lo.x), fabs(t.lo.y)), fabs(t.lo.z)),
+                    fmax(fmax(fabs(t.hi.x), fabs(t.hi.y)), fabs(t.hi.z)));
   t.c = 0.5f * (t.lo + t.hi);
   t.R = 0.5f * length(t.hi - t.lo) * (1.0f + 1e-6f);
   t.depth.zmin = b[6], t.depth.zmax = b[7], t.depth.scale = b[8];
@@ -259,28 +304,31 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int point_groups = padded_point / 16, all_groups = point_groups + padded_spot / 16;
   __global uint* marks = groups + (size_t)tile * (size_t)((all_groups + 31) / 32);
   int n = 0, m = 0;
+  const int words = (all_groups + 31) / 32;
   if (!fill) {
-    uint word = 0;
-    for (int g = 0; g < all_groups; ++g) {
-      const int16 keep = g < point_groups ? point_group(&t, planes, padded_point, 16 * g)
-                                          : spot_group(&t, sp, padded_spot, 16 * (g - point_groups));
-      if (any(keep)) {
-        word |= 1u << (g & 31);
+    const int blocks_x = (tiles_x - 1) / CULL_BLOCK + 1;
+    const int block = (tile / tiles_x) / CULL_BLOCK * blocks_x + (tile % tiles_x) / CULL_BLOCK;
+    __global const uint* coarse = block_groups + (size_t)block * (size_t)words;
+    for (int w = 0; w < words; ++w) {
+      uint word = 0;
+      for (uint bits = coarse[w]; bits != 0; bits &= bits - 1) {
+        const int j = 31 - (int)clz(bits & (0u - bits)), g = 32 * w + j;
+        const int16 keep = g < point_groups ? point_group(&t, planes, padded_point, 16 * g)
+                                            : spot_group(&t, sp, padded_spot, 16 * (g - point_groups));
+        if (!any(keep)) continue;
+        word |= 1u << j;
         if (g < point_groups)
           n = append(keep, 16 * g, n_point, n, 0, 0, lists);
         else
           m = append(keep, 16 * (g - point_groups), n_spot, m, 0, 0, lists);
       }
-      if ((g & 31) == 31 || g == all_groups - 1) {
-        marks[g / 32] = word;
-        word = 0;
-      }
+      marks[w] = word;
     }
   } else {
     // Within the room its count pass found, from the tile's offset.
     const int room = head[H_POINTS] + head[H_SPOTS];
     __global int* list = lists + head[H_OFFSET];
-    for (int w = 0; w < (all_groups + 31) / 32; ++w) {
+    for (int w = 0; w < words; ++w) {
       for (uint bits = marks[w]; bits != 0; bits &= bits - 1) {
         const int g = 32 * w + (31 - (int)clz(bits & (0u - bits)));
         if (g < point_groups) {

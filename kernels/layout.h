@@ -80,6 +80,7 @@ enum {
   H_CELLS = 4,        // bit k: a surface pixel lies in depth cell k of [zmin, zmax] (CULL_CELLS cells)
   CULL_CELLS = 32,
   CULL_SCAN_GROUP = 64, // work-items of the list offsets' scan (one work-group)
+  CULL_BLOCK = 4,     // blocks of CULL_BLOCK x CULL_BLOCK tiles mark the light groups their tiles test
 
   // --- A frame's counters: COUNTER_LINES lines of COUNTER_STRIDE ints -----------------------------
   // Work-item (shading) or tile (culling) k adds to line k & (COUNTER_LINES - 1), so that the
@@ -149,13 +150,21 @@ enum {
   P(const float4, eye_lo) S() P(const float16, recon_hi) S() P(const float16, recon_lo) S() P(const int, row0) S()  \
   P(const int, frame_height)
 // tile_lights: each tile's count (fill 0) or lists (fill 1) of the lights that reach its box;
-// `groups` a bit per group of 16 lights and tile, the groups the count pass kept any of.
+// `groups` a bit per group of 16 lights and tile, the groups the count pass kept any of;
+// `block_groups` the tile's block's (block_marks), the only groups the count pass tests.
 #define LISTS_ARG_LIST(P, S)                                                                                          \
   P(const int, n_tiles) S() P(__global const float* restrict, bounds) S()                                           \
   P(__global const float* restrict, planes) S() P(const int, n_point) S() P(const int, n_spot) S()                  \
   P(const float4, eye_hi) S() P(const float4, eye_lo) S() P(const int, fill) S()                                    \
   P(__global int* restrict, heads) S() P(__global uint* restrict, groups) S()                                        \
+  P(__global const uint* restrict, block_groups) S() P(const int, tiles_x) S()                                      \
   P(__global int* restrict, lists) S() P(__global int* restrict, counters)
+// block_marks: per block of CULL_BLOCK x CULL_BLOCK tiles, a bit per group of 16 lights that
+// reaches the block's box.
+#define BLOCK_ARG_LIST(P, S)                                                                                          \
+  P(const int, tiles_x) S() P(const int, tiles_y) S() P(__global const float* restrict, bounds) S()                \
+  P(__global const float* restrict, planes) S() P(const int, n_point) S() P(const int, n_spot) S()                  \
+  P(__global uint* restrict, groups)
 // tile_offsets: the tiles' list offsets, the prefix sum of their counts, and the total.
 #define SCAN_ARG_LIST(P, S) P(const int, n_tiles) S() P(__global int* restrict, heads)
 

@@ -60,5 +60,6 @@ template class ArgBinder<ShadeArg, SA_COUNT>;
 template class ArgBinder<BoundsArg, BA_COUNT>;
 template class ArgBinder<ListsArg, LA_COUNT>;
 template class ArgBinder<ScanArg, CA_COUNT>;
+template class ArgBinder<BlockArg, KA_COUNT>;
 
 }  // namespace clshade::layout

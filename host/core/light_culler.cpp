@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <tuple>
 
 #include "device_scene.hpp"
 #include "layout.hpp"
@@ -32,10 +33,13 @@ LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& p
   check(err, "clCreateKernel(tile_lights)");
   k.offsets = cl::Kernel(program, "tile_offsets", &err);
   check(err, "clCreateKernel(tile_offsets)");
+  k.blocks = cl::Kernel(program, "block_marks", &err);
+  check(err, "clCreateKernel(block_marks)");
   const DeviceLimits& lim = context.limits();
   size_t group = 64, scan_group = CULL_SCAN_GROUP;
   for (const auto& [kernel, name] :
-       {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}, {&k.offsets, "tile_offsets"}}) {
+       {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}, {&k.offsets, "tile_offsets"},
+        {&k.blocks, "block_marks"}}) {
     size_t m = 0;
     check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &m),
           "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
@@ -151,8 +155,8 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
 
 std::size_t LightCuller::band_bytes(std::size_t width, int n_point, int n_spot) {
   const size_t band_tiles = (width - 1) / CULL_TILE + 1;
-  const size_t per_tile = std::max({(size_t(n_point) + size_t(n_spot)) * sizeof(cl_int), CULL_BOX_FLOATS * sizeof(cl_float),
-                                    CULL_HEAD_INTS * sizeof(cl_int)});
+  const size_t per_tile = std::max({(size_t(n_point) + size_t(n_spot)) * sizeof(cl_int),
+                                    CULL_BOX_FLOATS * sizeof(cl_float), CULL_HEAD_INTS * sizeof(cl_int)});
   return band_tiles * per_tile;
 }
 
@@ -163,28 +167,35 @@ std::size_t LightCuller::list_limit_bytes(const DeviceLimits& limits) {
 LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
                                          const std::vector<cl::Event>* wait) {
   const cl::CommandQueue& q = context_.queue();
-  const size_t tiles = size_t((s.width - 1) / CULL_TILE + 1) * size_t((s.rows - 1) / CULL_TILE + 1);
+  const size_t tiles_x = size_t((s.width - 1) / CULL_TILE + 1), tiles_y = size_t((s.rows - 1) / CULL_TILE + 1);
+  const size_t tiles = tiles_x * tiles_y;
+  const size_t blocks = ((tiles_x - 1) / CULL_BLOCK + 1) * ((tiles_y - 1) / CULL_BLOCK + 1);
   cl_int err = CL_SUCCESS;
   // Grown geometrically, but never past the device's largest allocation (the renderer's
   // slices keep a slice's buffers within it).
   const size_t max_alloc = context_.limits().max_alloc_bytes;
   if (tile_box_tiles_ < tiles) {
-    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, max_alloc / (CULL_BOX_FLOATS * sizeof(cl_float)) - 1));
-    tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * CULL_BOX_FLOATS * sizeof(cl_float), nullptr, &err);
+    const size_t box_bytes = CULL_BOX_FLOATS * sizeof(cl_float), head_bytes = CULL_HEAD_INTS * sizeof(cl_int);
+    const size_t most = max_alloc / std::max(box_bytes, head_bytes) - 1;
+    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, most));
+    tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * box_bytes, nullptr, &err);
     check(err, "clCreateBuffer(tile boxes)");
     // One header more: its first int is the scan's total.
-    tile_heads_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, (grown + 1) * CULL_HEAD_INTS * sizeof(cl_int), nullptr, &err);
+    tile_heads_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, (grown + 1) * head_bytes, nullptr, &err);
     check(err, "clCreateBuffer(tile headers)");
     tile_box_tiles_ = grown;
     buffers_created_ += 2;
   }
-  // The count pass's marks: a bit per group of 16 lights and tile.
-  const size_t group_words = tiles * std::max<size_t>(1, (padded(size_t(n_point)) / 16 + padded(size_t(n_spot)) / 16 + 31) / 32);
-  if (tile_group_words_ < group_words) {
-    const size_t grown = std::max(group_words, std::min(2 * tile_group_words_, max_alloc / sizeof(cl_uint)));
-    tile_groups_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_uint), nullptr, &err);
-    check(err, "clCreateBuffer(tile light groups)");
-    tile_group_words_ = grown;
+  // The marks of the count pass and of the blocks: a bit per group of 16 lights and tile or block.
+  const size_t words = std::max<size_t>(1, (padded(size_t(n_point)) / 16 + padded(size_t(n_spot)) / 16 + 31) / 32);
+  for (auto [buffer, capacity, need, what] :
+       {std::tuple{&tile_groups_, &tile_group_words_, tiles * words, "clCreateBuffer(tile light groups)"},
+        {&block_groups_, &block_group_words_, blocks * words, "clCreateBuffer(block light groups)"}}) {
+    if (*capacity >= need) continue;
+    const size_t grown = std::max(need, std::min(2 * *capacity, max_alloc / sizeof(cl_uint)));
+    *buffer = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_uint), nullptr, &err);
+    check(err, what);
+    *capacity = grown;
     ++buffers_created_;
   }
   const FramePlacement& f = *s.placement;
@@ -212,6 +223,18 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   check(q.enqueueNDRangeKernel(kernels_.bounds, cl::NullRange, cl::NDRange(global), cl::NDRange(group), wait,
                                &launch.bounds),
         "clEnqueueNDRangeKernel(tile_bounds)");
+  ArgBinder<BlockArg, KA_COUNT> k(kernels_.blocks, "clSetKernelArg(block_marks)");
+  k(KA_tiles_x, cl_int(tiles_x));
+  k(KA_tiles_y, cl_int(tiles_y));
+  k(KA_bounds, tile_box_);
+  k(KA_planes, planes_.buffer);
+  k(KA_n_point, cl_int(n_point));
+  k(KA_n_spot, cl_int(n_spot));
+  k(KA_groups, block_groups_);
+  k.check_all();
+  const size_t block_global = (blocks + group - 1) / group * group;
+  check(q.enqueueNDRangeKernel(kernels_.blocks, cl::NullRange, cl::NDRange(block_global), cl::NDRange(group)),
+        "clEnqueueNDRangeKernel(block_marks)");
   ArgBinder<ListsArg, LA_COUNT> l(kernels_.lists, "clSetKernelArg(tile_lights)");
   l(LA_n_tiles, cl_int(tiles));
   l(LA_bounds, tile_box_);
@@ -223,6 +246,8 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   l(LA_fill, cl_int(0));
   l(LA_heads, tile_heads_);
   l(LA_groups, tile_groups_);
+  l(LA_block_groups, block_groups_);
+  l(LA_tiles_x, cl_int(tiles_x));
   // The count pass writes no entry: any valid buffer until the list buffer exists.
   l(LA_lists, tile_lists_() != nullptr ? tile_lists_ : counters);
   l(LA_counters, counters);
@@ -241,9 +266,13 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   // runs and no frame is shaded twice.
   check(q.enqueueReadBuffer(tile_heads_, CL_TRUE, tiles * CULL_HEAD_INTS * sizeof(cl_int), sizeof(cl_int), &total_),
         "clEnqueueReadBuffer(tile list total)");
-  const size_t needed = std::max<size_t>(size_t(std::max<cl_int>(total_, 0)), 1);
-  if (tile_list_ints_ < needed) {
-    const size_t grown = std::max(needed, std::min(2 * tile_list_ints_, list_limit_bytes(context_.limits()) / sizeof(cl_int)));
+  const size_t needed = size_t(std::max<cl_int>(total_, 0));
+  if (tile_list_ints_ < needed || tile_lists_() == nullptr) {
+    // At least kMinLights entries a tile, as the planes hold kMinLights lights at first: a
+    // scene of a few lights lists them all in every tile without growing the buffer.
+    const size_t limit = list_limit_bytes(context_.limits()) / sizeof(cl_int);
+    const size_t grown =
+        std::max({needed, std::min(2 * tile_list_ints_, limit), std::min(tiles * kMinLights, limit)});
     tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
     check(err, "clCreateBuffer(tile lists)");
     tile_list_ints_ = grown;
@@ -269,7 +298,8 @@ void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot
     fewest = std::max(fewest, size_t(line[C_FEWEST]));
     most = std::max(most, size_t(line[C_MOST]));
     pixels += size_t(line[C_SURFACE_PIXELS]);
-    shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 32) + std::uint32_t(line[C_SHADED_LO]);
+    shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 32) +
+              std::uint32_t(line[C_SHADED_LO]);
   }
   out.list_entries = listed;
   out.pixel_lights = shaded;

@@ -21,7 +21,7 @@ class LightCuller {
   // The culling kernels of a program, checked against the device's limits; made before
   // anything changes (Renderer's use_config) and taken by adopt().
   struct Kernels {
-    cl::Kernel bounds, lists, offsets;
+    cl::Kernel bounds, lists, offsets, blocks;
     std::size_t group = 64, scan_group = 1;
   };
   static Kernels kernels(Context& context, const cl::Program& program);
@@ -81,8 +81,8 @@ class LightCuller {
   DeviceArray planes_;
   std::vector<float> staging_;
   cl_int total_ = 0;  // the read-back list total of the last slice
-  cl::Buffer tile_box_, tile_heads_, tile_groups_, tile_lists_;
-  std::size_t tile_box_tiles_ = 0, tile_group_words_ = 0, tile_list_ints_ = 0;  // their capacities
+  cl::Buffer tile_box_, tile_heads_, tile_groups_, block_groups_, tile_lists_;
+  std::size_t tile_box_tiles_ = 0, tile_group_words_ = 0, block_group_words_ = 0, tile_list_ints_ = 0;  // capacities
   std::size_t buffers_created_ = 0;
 };
 
