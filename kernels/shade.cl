@@ -367,28 +367,21 @@ inline ALWAYS_INLINE void shade_lights_checked(const Surface* sf, vec3N P, const
 #if !FP64
 // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
 // and the packet lies in one tile (always, where the width is a multiple of LANES), else all
-// of them; a list marked -1 (too long) also takes them all. Pixels [base, last] are the packet's.
+// of them. Pixels [base, last] are the packet's.
 inline ALWAYS_INLINE void choose_lights(int base, int last, int width, int culled,
-                                        __global const int* restrict tile_counts,
-                                        __global const int* restrict tile_lists, int tile_stride, int spot_offset,
-                                        Lights* lights) {
+                                        __global const int* restrict tile_heads,
+                                        __global const int* restrict tile_lists, Lights* lights) {
   if (culled) {
     const int y0 = base / width, y1 = last / width;
     const int tx0 = (base - y0 * width) / CULL_TILE, tx1 = (last - y1 * width) / CULL_TILE;
     if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1) {
       const int tile = (y0 / CULL_TILE) * ((width - 1) / CULL_TILE + 1) + tx0;
-      const int listed = tile_counts[2 * tile], listed_spots = tile_counts[2 * tile + 1];
-      __global const int* lists = tile_lists + (size_t)tile * (size_t)tile_stride;
-      if (listed >= 0) {
-        lights->n_point = listed;
-        lights->point_index = lists;
-        lights->indexed = true;
-      }
-      if (listed_spots >= 0) {
-        lights->n_spot = listed_spots;
-        lights->spot_index = lists + spot_offset;
-        lights->spot_indexed = true;
-      }
+      __global const int* head = tile_heads + CULL_HEAD_INTS * tile;
+      lights->n_point = head[H_POINTS];
+      lights->n_spot = head[H_SPOTS];
+      lights->point_index = tile_lists + head[H_OFFSET];
+      lights->spot_index = lights->point_index + lights->n_point;
+      lights->indexed = lights->spot_indexed = true;
     }
   }
 }
@@ -700,7 +693,7 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
 
   Lights lights = {point_lights, directional_lights, spot_lights, tile_lists, tile_lists,
                    n_point_all,  n_directional,      n_spot_all,  false,      false};
-  choose_lights(base, base + count - 1, width, culled, tile_counts, tile_lists, tile_stride, spot_offset, &lights);
+  choose_lights(base, base + count - 1, width, culled, tile_heads, tile_lists, &lights);
   prefetch_packet(packet, px, py, pz, nx, ny, nz, mat, u0, v0, out, out_format);
   GBufferLanes g;
   load_surface(packet, base, n_pixels, px, py, pz, nx, ny, nz, mat, n_materials, width, row0, frame_height, recon_hi,

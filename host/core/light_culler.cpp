@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <climits>
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <tuple>
 
 #include "device_scene.hpp"
 #include "layout.hpp"
@@ -15,10 +17,6 @@ using namespace layout;
 
 namespace {
 
-// The longest tile list. The lists' buffer holds kMaxTileLights per tile for each of point
-// lights and spots whatever the light count, so that a frame with more lights allocates nothing;
-// a tile reached by more takes every light of that type.
-constexpr std::size_t kMaxTileLights = 512;
 // The planes' first capacity, in lights of each type.
 constexpr std::size_t kMinLights = 16;
 
@@ -33,13 +31,22 @@ LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& p
   check(err, "clCreateKernel(tile_bounds)");
   k.lists = cl::Kernel(program, "tile_lights", &err);
   check(err, "clCreateKernel(tile_lights)");
+  k.offsets = cl::Kernel(program, "tile_offsets", &err);
+  check(err, "clCreateKernel(tile_offsets)");
+  k.blocks = cl::Kernel(program, "block_marks", &err);
+  check(err, "clCreateKernel(block_marks)");
   const DeviceLimits& lim = context.limits();
-  size_t group = 64;
-  for (const auto& [kernel, name] : {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}}) {
+  size_t group = 64, scan_group = CULL_SCAN_GROUP;
+  for (const auto& [kernel, name] :
+       {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}, {&k.offsets, "tile_offsets"},
+        {&k.blocks, "block_marks"}}) {
     size_t m = 0;
     check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &m),
           "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
-    group = std::max<size_t>(1, std::min(group, m));
+    if (kernel == &k.offsets)
+      scan_group = std::max<size_t>(1, std::min(scan_group, m));
+    else
+      group = std::max<size_t>(1, std::min(group, m));
     cl_ulong local = 0;
     check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_LOCAL_MEM_SIZE, &local),
           "clGetKernelWorkGroupInfo(CL_KERNEL_LOCAL_MEM_SIZE)");
@@ -49,6 +56,7 @@ LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& p
                   std::to_string(lim.local_mem_bytes));
   }
   k.group = std::max<size_t>(1, std::min(group, lim.max_work_group_size));
+  k.scan_group = std::max<size_t>(1, std::min(scan_group, lim.max_work_group_size));
   return k;
 }
 
@@ -145,41 +153,49 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
                                   "clCreateBuffer(culling planes)");
 }
 
-LightCuller::Capacity LightCuller::capacity(int n_point, int n_spot) {
-  return {std::min<size_t>(size_t(n_point), kMaxTileLights), std::min<size_t>(size_t(n_spot), kMaxTileLights)};
-}
-
 std::size_t LightCuller::band_bytes(std::size_t width, int n_point, int n_spot) {
   const size_t band_tiles = (width - 1) / CULL_TILE + 1;
-  const size_t per_tile = std::max(size_t((n_point > 0) + (n_spot > 0)) * kMaxTileLights * sizeof(cl_int),
-                                   CULL_BOX_FLOATS * sizeof(cl_float));
+  const size_t per_tile = std::max({(size_t(n_point) + size_t(n_spot)) * sizeof(cl_int),
+                                    CULL_BOX_FLOATS * sizeof(cl_float), CULL_HEAD_INTS * sizeof(cl_int)});
   return band_tiles * per_tile;
+}
+
+std::size_t LightCuller::list_limit_bytes(const DeviceLimits& limits) {
+  return std::min(limits.max_alloc_bytes, size_t(INT_MAX) * sizeof(cl_int));
 }
 
 LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
                                          const std::vector<cl::Event>* wait) {
   const cl::CommandQueue& q = context_.queue();
-  const size_t tiles = size_t((s.width - 1) / CULL_TILE + 1) * size_t((s.rows - 1) / CULL_TILE + 1);
-  const Capacity cap = capacity(n_point, n_spot);
-  const size_t list_ints = tiles * ((n_point > 0 ? kMaxTileLights : 0) + (n_spot > 0 ? kMaxTileLights : 0));
+  const size_t tiles_x = size_t((s.width - 1) / CULL_TILE + 1), tiles_y = size_t((s.rows - 1) / CULL_TILE + 1);
+  const size_t tiles = tiles_x * tiles_y;
+  const size_t blocks = ((tiles_x - 1) / CULL_BLOCK + 1) * ((tiles_y - 1) / CULL_BLOCK + 1);
   cl_int err = CL_SUCCESS;
   // Grown geometrically, but never past the device's largest allocation (the renderer's
-  // slices keep a slice's lists within it).
+  // slices keep a slice's buffers within it).
   const size_t max_alloc = context_.limits().max_alloc_bytes;
   if (tile_box_tiles_ < tiles) {
-    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, max_alloc / (CULL_BOX_FLOATS * sizeof(cl_float))));
-    tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * CULL_BOX_FLOATS * sizeof(cl_float), nullptr, &err);
+    const size_t box_bytes = CULL_BOX_FLOATS * sizeof(cl_float), head_bytes = CULL_HEAD_INTS * sizeof(cl_int);
+    const size_t most = max_alloc / std::max(box_bytes, head_bytes) - 1;
+    const size_t grown = std::max(tiles, std::min(2 * tile_box_tiles_, most));
+    tile_box_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * box_bytes, nullptr, &err);
     check(err, "clCreateBuffer(tile boxes)");
-    tile_counts_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * 2 * sizeof(cl_int), nullptr, &err);
-    check(err, "clCreateBuffer(tile counts)");
+    // One header more: its first int is the scan's total.
+    tile_heads_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, (grown + 1) * head_bytes, nullptr, &err);
+    check(err, "clCreateBuffer(tile headers)");
     tile_box_tiles_ = grown;
     buffers_created_ += 2;
   }
-  if (tile_list_ints_ < list_ints) {
-    const size_t grown = std::max(list_ints, std::min(2 * tile_list_ints_, max_alloc / sizeof(cl_int)));
-    tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
-    check(err, "clCreateBuffer(tile lists)");
-    tile_list_ints_ = grown;
+  // The marks of the count pass and of the blocks: a bit per group of 16 lights and tile or block.
+  const size_t words = std::max<size_t>(1, (padded(size_t(n_point)) / 16 + padded(size_t(n_spot)) / 16 + 31) / 32);
+  for (auto [buffer, capacity, need, what] :
+       {std::tuple{&tile_groups_, &tile_group_words_, tiles * words, "clCreateBuffer(tile light groups)"},
+        {&block_groups_, &block_group_words_, blocks * words, "clCreateBuffer(block light groups)"}}) {
+    if (*capacity >= need) continue;
+    const size_t grown = std::max(need, std::min(2 * *capacity, max_alloc / sizeof(cl_uint)));
+    *buffer = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_uint), nullptr, &err);
+    check(err, what);
+    *capacity = grown;
     ++buffers_created_;
   }
   const FramePlacement& f = *s.placement;
@@ -189,6 +205,7 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   const BoundsArg plane_args[6] = {BA_px, BA_py, BA_pz, BA_nx, BA_ny, BA_nz};
   for (int k = 0; k < 6; ++k) b(plane_args[k], s.planes[k]);
   b(BA_bounds, tile_box_);
+  b(BA_heads, tile_heads_);
   b(BA_eye_hi, f.eye_hi);
   b(BA_eye_lo, f.eye_lo);
   b(BA_recon_hi, f.recon_hi);
@@ -206,43 +223,92 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   check(q.enqueueNDRangeKernel(kernels_.bounds, cl::NullRange, cl::NDRange(global), cl::NDRange(group), wait,
                                &launch.bounds),
         "clEnqueueNDRangeKernel(tile_bounds)");
+  ArgBinder<BlockArg, KA_COUNT> k(kernels_.blocks, "clSetKernelArg(block_marks)");
+  k(KA_tiles_x, cl_int(tiles_x));
+  k(KA_tiles_y, cl_int(tiles_y));
+  k(KA_bounds, tile_box_);
+  k(KA_planes, planes_.buffer);
+  k(KA_n_point, cl_int(n_point));
+  k(KA_n_spot, cl_int(n_spot));
+  k(KA_groups, block_groups_);
+  k.check_all();
+  const size_t block_global = (blocks + group - 1) / group * group;
+  check(q.enqueueNDRangeKernel(kernels_.blocks, cl::NullRange, cl::NDRange(block_global), cl::NDRange(group)),
+        "clEnqueueNDRangeKernel(block_marks)");
   ArgBinder<ListsArg, LA_COUNT> l(kernels_.lists, "clSetKernelArg(tile_lights)");
   l(LA_n_tiles, cl_int(tiles));
   l(LA_bounds, tile_box_);
   l(LA_planes, planes_.buffer);
   l(LA_n_point, cl_int(n_point));
   l(LA_n_spot, cl_int(n_spot));
-  l(LA_cap_point, cl_int(cap.point));
-  l(LA_cap_spot, cl_int(cap.spot));
-  l(LA_counts, tile_counts_);
-  l(LA_lists, tile_lists_);
+  l(LA_eye_hi, f.eye_hi);
+  l(LA_eye_lo, f.eye_lo);
+  l(LA_fill, cl_int(0));
+  l(LA_heads, tile_heads_);
+  l(LA_groups, tile_groups_);
+  l(LA_block_groups, block_groups_);
+  l(LA_tiles_x, cl_int(tiles_x));
+  // The count pass writes no entry: any valid buffer until the list buffer exists.
+  l(LA_lists, tile_lists_() != nullptr ? tile_lists_ : counters);
   l(LA_counters, counters);
   l.check_all();
+  check(q.enqueueNDRangeKernel(kernels_.lists, cl::NullRange, cl::NDRange(global), cl::NDRange(group)),
+        "clEnqueueNDRangeKernel(tile_lights, count)");
+  ArgBinder<ScanArg, CA_COUNT> c(kernels_.offsets, "clSetKernelArg(tile_offsets)");
+  c(CA_n_tiles, cl_int(tiles));
+  c(CA_heads, tile_heads_);
+  c.check_all();
+  const size_t scan = kernels_.scan_group;
+  check(q.enqueueNDRangeKernel(kernels_.offsets, cl::NullRange, cl::NDRange(scan), cl::NDRange(scan)),
+        "clEnqueueNDRangeKernel(tile_offsets)");
+  // The fill needs a buffer of the total's size before it runs: the total is read back here,
+  // blocking, so that the lists are complete when the shading kernel after them in the queue
+  // runs and no frame is shaded twice.
+  check(q.enqueueReadBuffer(tile_heads_, CL_TRUE, tiles * CULL_HEAD_INTS * sizeof(cl_int), sizeof(cl_int), &total_),
+        "clEnqueueReadBuffer(tile list total)");
+  const size_t needed = size_t(std::max<cl_int>(total_, 0));
+  if (tile_list_ints_ < needed || tile_lists_() == nullptr) {
+    // At least kMinLights entries a tile, as the planes hold kMinLights lights at first: a
+    // scene of a few lights lists them all in every tile without growing the buffer.
+    const size_t limit = list_limit_bytes(context_.limits()) / sizeof(cl_int);
+    const size_t grown =
+        std::max({needed, std::min(2 * tile_list_ints_, limit), std::min(tiles * kMinLights, limit)});
+    tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
+    check(err, "clCreateBuffer(tile lists)");
+    tile_list_ints_ = grown;
+    ++buffers_created_;
+  }
+  l(LA_fill, cl_int(1));
+  l(LA_lists, tile_lists_);
   check(q.enqueueNDRangeKernel(kernels_.lists, cl::NullRange, cl::NDRange(global), cl::NDRange(group), nullptr,
                                &launch.lists),
-        "clEnqueueNDRangeKernel(tile_lights)");
+        "clEnqueueNDRangeKernel(tile_lights, fill)");
   return launch;
 }
 
 void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot, const cl::Event& first,
                        const cl::Event& last, CullStats& out) {
-  size_t listed = 0, overflow_point = 0, overflow_spot = 0, fewest = 0, most = 0;
+  size_t listed = 0, fewest = 0, most = 0, pixels = 0;
+  unsigned long long shaded = 0;
   out.surface_tiles = 0;
   for (int k = 0; k < COUNTER_LINES; ++k) {
     const cl_int* line = lines.data() + std::ptrdiff_t(k) * COUNTER_STRIDE;
     listed += size_t(line[C_LISTED]);
     out.surface_tiles += size_t(line[C_SURFACE_TILES]);
-    overflow_point += size_t(line[C_POINT_FULL]);
-    overflow_spot += size_t(line[C_SPOT_FULL]);
     fewest = std::max(fewest, size_t(line[C_FEWEST]));
     most = std::max(most, size_t(line[C_MOST]));
+    pixels += size_t(line[C_SURFACE_PIXELS]);
+    shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 32) +
+              std::uint32_t(line[C_SHADED_LO]);
   }
+  out.list_entries = listed;
+  out.pixel_lights = shaded;
+  out.pixel_lights_mean = pixels > 0 ? double(shaded) / double(pixels) : 0;
   if (out.surface_tiles > 0) {
     const size_t all = size_t(n_point) + size_t(n_spot);
     out.tile_lights_min = size_t(C_FEWEST_BIAS) - fewest;
     out.tile_lights_max = most;
-    out.tile_lights_mean = double(listed + overflow_point * size_t(n_point) + overflow_spot * size_t(n_spot)) /
-                           double(out.surface_tiles);
+    out.tile_lights_mean = double(listed) / double(out.surface_tiles);
     out.culled_share = all > 0 ? 1 - out.tile_lights_mean / double(all) : 0;
   }
   cl_ulong b0 = 0, b1 = 0;
