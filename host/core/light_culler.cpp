@@ -164,12 +164,9 @@ std::size_t LightCuller::list_limit_bytes(const DeviceLimits& limits) {
   return std::min(limits.max_alloc_bytes, size_t(INT_MAX) * sizeof(cl_int));
 }
 
-LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
-                                         const std::vector<cl::Event>* wait) {
-  const cl::CommandQueue& q = context_.queue();
-  const size_t tiles_x = size_t((s.width - 1) / CULL_TILE + 1), tiles_y = size_t((s.rows - 1) / CULL_TILE + 1);
-  const size_t tiles = tiles_x * tiles_y;
-  const size_t blocks = ((tiles_x - 1) / CULL_BLOCK + 1) * ((tiles_y - 1) / CULL_BLOCK + 1);
+// The tiles' boxes and headers, and the marks of the count pass and of the blocks, for a slice
+// of `tiles` tiles and `blocks` blocks.
+void LightCuller::grow_tile_buffers(std::size_t tiles, std::size_t blocks, int n_point, int n_spot) {
   cl_int err = CL_SUCCESS;
   // Grown geometrically, but never past the device's largest allocation (the renderer's
   // slices keep a slice's buffers within it).
@@ -198,6 +195,16 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
     *capacity = grown;
     ++buffers_created_;
   }
+}
+
+LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
+                                         const std::vector<cl::Event>* wait) {
+  const cl::CommandQueue& q = context_.queue();
+  const size_t tiles_x = (size_t(s.width) - 1) / CULL_TILE + 1, tiles_y = (size_t(s.rows) - 1) / CULL_TILE + 1;
+  const size_t tiles = tiles_x * tiles_y;
+  const size_t blocks = ((tiles_x - 1) / CULL_BLOCK + 1) * ((tiles_y - 1) / CULL_BLOCK + 1);
+  grow_tile_buffers(tiles, blocks, n_point, n_spot);
+  cl_int err = CL_SUCCESS;
   const FramePlacement& f = *s.placement;
   ArgBinder<BoundsArg, BA_COUNT> b(kernels_.bounds, "clSetKernelArg(tile_bounds)");
   b(BA_width, cl_int(s.width));

@@ -74,6 +74,8 @@ class LightCuller {
   }
 
  private:
+  void grow_tile_buffers(std::size_t tiles, std::size_t blocks, int n_point, int n_spot);
+
   Context& context_;
   Kernels kernels_;
   double cutoff_ = 0;
