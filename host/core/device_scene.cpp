@@ -41,13 +41,18 @@ float* new_record(std::vector<float>& out, int stride) {
 // whose intensity lies outside [2^-64, 2^64] (an HDR intensity of 1e30, say) has e near the
 // exponent of its largest channel, so that Ip f_att forms from factors of ordinary size: with
 // Ip = 1e30 and c3 = 1e32, f_att at d = 1e5 is 1e-42, below float's normal range, while
-// Ip f_att = 1e-12 is well within it. e is kept where the scaled coefficients stay below 2^100.
+// Ip f_att = 1e-12 is well within it. e is kept where the scaled coefficients stay below 2^100
+// and every non-zero channel above 2^-100.
 int record_scale(const Light& l) {
   const double ip = std::max({l.intensity[0], l.intensity[1], l.intensity[2]});
   const double c = std::max({l.attenuation[0], l.attenuation[1], l.attenuation[2]});
   if (!(ip > 0) || !std::isfinite(ip) || (ip >= 0x1p-64 && ip <= 0x1p64)) return 0;
   int e = std::ilogb(ip);
   if (c > 0 && std::isfinite(c)) e = std::max(e, std::ilogb(c) - 100);
+  // Nor may a small channel of the same light fall out of the normal range: a light of
+  // (1e30, 1e-30, 0) keeps e = 0, as its channels could not share another scale.
+  for (const double v : l.intensity)
+    if (v > 0) e = std::min(e, std::ilogb(v) + 100);
   return std::clamp(e, -120, 120);
 }
 
