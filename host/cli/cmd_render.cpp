@@ -75,11 +75,6 @@ int cmd_render(int argc, char** argv) {
   if (!g.depth.empty() && scene.camera && precision != Precision::HalfGBuffer && precision != Precision::Fp64)
     config.layout.position = GBufferLayout::Position::Depth;
   Renderer renderer(context, scene, config);
-  // A new variant costs seconds once (the build, then PoCL's first launch); say so, since a run
-  // that takes the program from the disk cache takes well under one.
-  if (renderer.stats().kernel.program_source == "built")
-    std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the disk cache\n",
-                 renderer.stats().kernel.build_ms * 1e-3);
   renderer.set_culling(culling_arg == "on");
   renderer.set_light_cutoff(cutoff);
   renderer.set_opaque_background(a.flag("opaque-background"));
@@ -145,6 +140,12 @@ int cmd_render(int argc, char** argv) {
   } else if (repeat > 1) {
     std::printf("device time        %.3f ms (median of %d)\n", median, repeat);
   }
+  // A new variant costs seconds once (the build, then PoCL's first launch); say so, since a run
+  // that takes the program from the disk cache takes well under one. Said at the end, so that
+  // a run that fails prints its one error line alone.
+  if (s.kernel.program_source == "built")
+    std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the disk cache\n",
+                 s.kernel.build_ms * 1e-3);
   return 0;
 }
 

@@ -47,6 +47,12 @@ std::string slurp(const fs::path& p) {
 
 size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
 
+// Nothing on stderr but, where the kernel variant was not in the disk cache, the one line that
+// says it was built.
+bool quiet_but_for_a_build(const std::string& err) {
+  return err.empty() || (err.rfind("clshade: built a new kernel variant in ", 0) == 0 && lines(err) == 1);
+}
+
 // Every test gets a fresh folder under one per-run temp folder, removed at the end.
 class Cli : public ::testing::Test {
  protected:
@@ -189,7 +195,7 @@ TEST_F(Cli, RenderPngWithStats) {
   const std::string out = path("lecture.png");
   const Result r = run({"render", kLecture, "-o", out, "--stats"});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_TRUE(quiet_but_for_a_build(r.err)) << r.err;
   ASSERT_TRUE(fs::exists(out));
   const clshade::ImageD img = clshade::read_image(out);
   EXPECT_EQ(img.width, 640);
@@ -249,8 +255,7 @@ TEST_F(Cli, RenderWithoutStatsPrintsNothing) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   // Nothing but, where the variant was not cached, the one line that says it was built.
-  EXPECT_TRUE(r.err.empty() || (r.err.rfind("clshade: built a new kernel variant in ", 0) == 0 && lines(r.err) == 1))
-      << r.err;
+  EXPECT_TRUE(quiet_but_for_a_build(r.err)) << r.err;
   EXPECT_EQ(clshade::read_image(path("quiet.jpg")).width, 640);
   // A second process takes the variant from the disk cache: no line.
   const Result again = run({"render", kLecture, "--output=" + path("quiet2.jpg")});
