@@ -353,8 +353,10 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   // Fewer than 2^24 lights (layout.h) times at most 256 pixels: within 32 bits unsigned.
   const uint shaded = (uint)(n + m) * (uint)pixels;
   atomic_add(&line[C_SURFACE_PIXELS], pixels);
-  const uint before = atomic_add((volatile __global uint*)&line[C_SHADED_LO], shaded);
-  if (before + shaded < before) atomic_inc(&line[C_SHADED_HI]);
+  // In two parts, the low 16 bits and the rest, each a sum that stays within 31 bits over a
+  // line's tiles, with no branch on an atomic's result.
+  atomic_add(&line[C_SHADED_LO], (int)(shaded & 0xffffu));
+  atomic_add(&line[C_SHADED_HI], (int)(shaded >> 16));
 }
 
 // The tiles' offsets: an exclusive prefix sum of their counts, in one work-group of up to

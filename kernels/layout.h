@@ -103,7 +103,7 @@ enum {
   C_FEWEST = 4,       // culling: C_FEWEST_BIAS minus the fewest lights a surface tile's pixels take (max)
   C_MOST = 5,         // culling: the most lights a surface tile's pixels take (max)
   C_SHADED_LO = 6,    // culling: pixel-lights the lists give (a tile's lights times its surface
-  C_SHADED_HI = 7,    //   pixels), the low 32 bits as unsigned and their carries
+  C_SHADED_HI = 7,    //   pixels), summed as its low 16 bits and the rest (>> 16) apart
   C_SURFACE_PIXELS = 8,// culling: surface pixels of the listed tiles
   // The fewest lights are kept as a maximum (one atomic kind for both extremes) of this bias
   // minus the count; the bias passes any light count a buffer can hold.

@@ -90,10 +90,12 @@ for run in "${runs[@]}"; do
                        /@_Z10atomic_(add|max)PU3AS1Vii/ { n++ } END { print n + 0 }' "$log")
   awk -v RS= -v ORS='\n\n' '!(/^Uninitialized value written to global memory/ && /Kernel: (shade|tile_lights)\n/ &&
                              /@_Z10atomic_(add|max)PU3AS1Vii/)' "$log" >"$log.rest"
-  # Any other report, in the log or on stderr (clshade itself prints nothing there on success).
-  if [ -s "$log.rest" ] || [ -s "$work/$name.err" ]; then
+  # Any other report, in the log or on stderr (clshade itself prints nothing there on success
+  # but the line that says a kernel variant was built).
+  grep -v '^clshade: built a new kernel variant in ' "$work/$name.err" >"$work/$name.err.rest" || true
+  if [ -s "$log.rest" ] || [ -s "$work/$name.err.rest" ]; then
     echo "check_oclgrind: $name: oclgrind reported errors"
-    cat "$log.rest" "$work/$name.err" | head -60
+    cat "$log.rest" "$work/$name.err.rest" | head -60
     failed=1
     continue
   fi

@@ -305,7 +305,7 @@ void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot
     fewest = std::max(fewest, size_t(line[C_FEWEST]));
     most = std::max(most, size_t(line[C_MOST]));
     pixels += size_t(line[C_SURFACE_PIXELS]);
-    shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 32) +
+    shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 16) +
               std::uint32_t(line[C_SHADED_LO]);
   }
   out.list_entries = listed;
