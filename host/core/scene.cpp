@@ -111,14 +111,11 @@ bool parallel(const Vec3& a, const Vec3& b) {
   return x[1] * y[2] - x[2] * y[1] == 0 && x[2] * y[0] - x[0] * y[2] == 0 && x[0] * y[1] - x[1] * y[0] == 0;
 }
 
-// A texture filled in code (texels given) needs no path: its texels are used as they are.
+// A texture filled in code (texels given) needs no path: its texels are used as they are
+// (check_texels checks their count).
 void check_texture(const FieldCheck& c, const Texture& t, const std::string& key) {
   if (t.path.empty() && t.texels.empty())
     c.fail(child_key(key, "path"), "expected a non-empty path (or texels filled in code)");
-  if (!t.texels.empty() && (t.width < 1 || t.height < 1 || t.texels.size() != size_t(t.width) * size_t(t.height) * 4))
-    c.fail(child_key(key, "texels"), "expected width * height * 4 values, width and height at least 1 (got " +
-                                         std::to_string(t.texels.size()) + " for " + std::to_string(t.width) + " x " +
-                                         std::to_string(t.height) + ")");
 }
 
 void check_material(const FieldCheck& c, const Material& m, const std::string& key, std::size_t textures) {

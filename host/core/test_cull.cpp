@@ -49,8 +49,8 @@ GBuffer gbuffer(int w, int h, F position) {
       g.pz[i] = float(p[2]);
       g.nx[i] = g.ny[i] = 0;
       g.nz[i] = 1;
-      g.u0[i] = g.u1[i] = float((x + 0.5) / w);
-      g.v0[i] = g.v1[i] = float((y + 0.5) / h);
+      g.u0[i] = float((x + 0.5) / w);
+      g.v0[i] = float((y + 0.5) / h);
       g.material[i] = 0;
     }
   return g;

@@ -119,7 +119,7 @@ TEST(Texture, FilledInCodeNeedsNoPathAndIsLinear) {
   EXPECT_EQ(refused_key(bad), "textures[0].path");
   bad = sampling_scene(t);
   bad.textures[0].texels.pop_back();
-  EXPECT_EQ(refused_key(bad), "textures[0].texels");
+  EXPECT_EQ(refused_key(bad), "textures[0]");
 }
 
 // Bilinear weights on a wide texture: in float32, u - floor(u) for negative u (and mirror's
