@@ -25,6 +25,9 @@ struct Light {
   // point, spot: the reach r > 0 of SPEC s.1's window max(0, 1 - (d/r)^4)^2, exactly 0 from
   // d = r on; infinite: no range (the file has no "range"), the window is 1.
   double range = INFINITY;
+  // Field by field (== on the doubles): what a frame of a sequence compares to send only what
+  // changed.
+  bool operator==(const Light&) const = default;
 };
 
 enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance };
@@ -41,6 +44,7 @@ struct Material {
   bool lit = true;    // false: the output is T alone
   double roughness = 0.5;  // Cook-Torrance Beckmann m > 0
   Vec3 f0{0.04, 0.04, 0.04};  // Cook-Torrance Schlick reflectance at normal incidence
+  bool operator==(const Material&) const = default;
 };
 
 enum class Filter { Nearest, Linear };
@@ -62,6 +66,7 @@ struct Texture {
   // are taken as linear values as they stand. `color_space` says how a file's values are
   // decoded when it is read; nothing applies it to texels already here.
   std::vector<double> texels;
+  bool operator==(const Texture&) const = default;
 };
 
 enum class ObjectType { Sphere, Plane, Box };
@@ -82,6 +87,7 @@ struct Camera {
   double fov_deg = 60;  // vertical field of view
   Vec3 target{0, 0, 0};
   Vec3 up{0, 1, 0};
+  bool operator==(const Camera&) const = default;
 };
 
 struct Geometry {
