@@ -117,7 +117,8 @@ clshade_library(clshade_io io
   host/io/image_io.cpp
   host/io/input_file.cpp
   host/io/write_whole.cpp
-  host/io/stats_io.cpp)
+  host/io/stats_io.cpp
+  host/io/manifest.cpp)
 target_link_libraries(clshade_io PUBLIC clshade PRIVATE nlohmann_json::nlohmann_json PkgConfig::OIIO)
 # The scene checks shared with the core (host/core/scene_check.hpp); not installed.
 target_include_directories(clshade_io PRIVATE ${PROJECT_SOURCE_DIR}/host/core)

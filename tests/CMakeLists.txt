@@ -16,6 +16,7 @@ endfunction()
 
 clshade_test(test_scene_io ${PROJECT_SOURCE_DIR}/host/io/test_scene_io.cpp)
 clshade_test(test_files ${PROJECT_SOURCE_DIR}/host/io/test_files.cpp)
+clshade_test(test_manifest ${PROJECT_SOURCE_DIR}/host/io/test_manifest.cpp)
 clshade_test(test_reference ${PROJECT_SOURCE_DIR}/host/tools/test_reference.cpp)
 clshade_test(test_texture ${PROJECT_SOURCE_DIR}/host/core/test_texture.cpp)
 clshade_test(test_kernel ${PROJECT_SOURCE_DIR}/host/core/test_kernel.cpp)

@@ -12,4 +12,5 @@
 #include "clshade/reference.hpp"
 #include "clshade/renderer.hpp"
 #include "clshade/scene.hpp"
+#include "clshade/sequence.hpp"
 #include "clshade/stability.hpp"
