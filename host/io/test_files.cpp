@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "clshade/camera.hpp"
@@ -1027,6 +1029,28 @@ TEST_F(FilesTest, FailedWritesLeaveNothing) {
   for (const char* name : {"missing/o.exr", "missing/o.png", "missing/o.jpg"})
     EXPECT_THROW(write_image(img, path(name)), Error) << name;
   EXPECT_TRUE(listing().empty());
+}
+
+// The same image gives the same bytes at any time: no time of writing in the files (OIIO's
+// EXR and TIFF writers stamp one, at a second's resolution, unless told otherwise).
+TEST_F(FilesTest, SameImageSameBytesAnotherSecond) {
+  const Image img = test_image(4, 4);
+  GBuffer g(3, 2);
+  auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  write_image(img, path("1.exr"));
+  write_image(img, path("1.tif"));
+  write_gbuffer(g, path("g1.exr"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  write_image(img, path("2.exr"));
+  write_image(img, path("2.tif"));
+  write_gbuffer(g, path("g2.exr"));
+  EXPECT_EQ(bytes(path("1.exr")), bytes(path("2.exr")));
+  EXPECT_EQ(bytes(path("1.tif")), bytes(path("2.tif")));
+  EXPECT_EQ(bytes(path("g1.exr")), bytes(path("g2.exr")));
+  EXPECT_FALSE(bytes(path("1.exr")).empty());
 }
 
 TEST(ImageConversion, DoubleAndFloat) {

@@ -42,10 +42,15 @@ void write_whole(const std::string& path, const std::function<std::string(const 
 }
 
 void write_image_whole(const std::string& path, const char* format, const OIIO::ImageSpec& spec, const void* data) {
+  // OIIO's EXR and TIFF writers stamp the time of writing (capDate, DateTime) where the spec
+  // gives none: an empty one keeps the file a function of its pixels, so that the same image
+  // gives the same bytes whenever and wherever it is written (a sequence split over machines).
+  OIIO::ImageSpec stamped = spec;
+  if (!stamped.find_attribute("DateTime")) stamped.attribute("DateTime", "");
   write_whole(path, [&](const std::string& tmp) -> std::string {
     auto out = OIIO::ImageOutput::create(format);
     if (!out) return std::string("no ") + format + " writer: " + OIIO::geterror();
-    if (!out->open(tmp, spec) || !out->write_image(spec.format, data) || !out->close()) return out->geterror();
+    if (!out->open(tmp, stamped) || !out->write_image(stamped.format, data) || !out->close()) return out->geterror();
     return "";
   });
 }
