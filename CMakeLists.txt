@@ -141,6 +141,7 @@ target_include_directories(clshade_tools PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 add_executable(clshade-cli
   host/cli/main.cpp
   host/cli/cmd_render.cpp
+  host/cli/cmd_render_seq.cpp
   host/cli/cmd_images.cpp
   host/cli/cmd_devices.cpp
   host/cli/cmd_selftest.cpp)

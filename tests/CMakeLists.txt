@@ -67,7 +67,7 @@ set(CLSHADE_QUICK_test_precision
 set(CLSHADE_QUICK_test_cache
   "ProgramCache.OffMeansNoFiles")
 set(CLSHADE_QUICK_test_cli
-  "Cli.*:-Cli.RenderEachPrecision:Cli.KernelMatchesReferenceOnGolden:Cli.RenderCullingStats:Cli.DepthGBufferRendersWithinTheKernelBound:Cli.RenderPngWithStats")
+  "Cli.*:-Cli.RenderEachPrecision:Cli.KernelMatchesReferenceOnGolden:Cli.RenderCullingStats:Cli.DepthGBufferRendersWithinTheKernelBound:Cli.RenderPngWithStats:Cli.RenderSeqShardsAndRenderAloneGiveTheSameBytes")
 # test_stability builds a kernel per case in the specialised variant and one per mode: the
 # quick subset keeps the host paths (the catalogue's construction, the runner on one case, the
 # denormal probe, the formulations) without the kernel builds.

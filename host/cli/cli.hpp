@@ -12,7 +12,12 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "clshade/context.hpp"
+#include "clshade/frame_stats.hpp"
 #include "clshade/gbuffer.hpp"
+#include "clshade/image.hpp"
+#include "clshade/kernel_config.hpp"
+#include "clshade/renderer.hpp"
 #include "clshade/scene.hpp"
 
 namespace clshade::cli {
@@ -83,7 +88,42 @@ GBuffer gbuffer_for(const Scene& scene, const Args& a);
 // What render and reference write.
 inline const std::vector<std::string> kImageTypes = {"png", "exr", "jpg", "jpeg", "tif", "tiff"};
 
+// The shading options render and render-seq share (cmd_render.cpp), checked against the output
+// path's type before any work: --variant, --precision, --pixel-format, --encode, --culling,
+// --light-cutoff, --opaque-background.
+struct ShadeOptions {
+  std::string variant_name = "specialised";
+  Variant variant = Variant::Specialised;
+  Precision precision = Precision::Precise;
+  PixelFormat format = PixelFormat::RGBA32F;
+  Encoding encoding = Encoding::SRGB;
+  bool culling = true;
+  double cutoff = 0;
+  bool opaque_background = false;
+};
+ShadeOptions shade_options(const Args& a, const std::string& command, const std::string& out);
+// The kernel configuration for the scene and its G-buffer: position from depth in the kernel
+// where the G-buffer gives depth and the mode reads float planes.
+KernelConfig shade_config(const Scene& scene, const GBuffer& g, Context& context, const ShadeOptions& o);
+// The renderer's frame settings from the options (culling, cutoff, opaque background).
+void configure(Renderer& renderer, const ShadeOptions& o);
+
+// One frame's image in the options' pixel format, shaded and written (whole, quietly).
+struct FrameImages {
+  Image rgba;
+  ImageHalf half;
+  Image8 srgb8;
+  void shade(Renderer& renderer, const GBuffer& g, PixelFormat format);
+  void write(const std::string& out, const ShadeOptions& o) const;
+};
+
+// "light culling      none (why)\n" for --stats where nothing was culled, else "".
+std::string culling_note(const FrameStats& s, const ShadeOptions& o);
+// The one stderr line for a kernel variant built (not taken from the disk cache).
+void say_if_built(const FrameStats& s);
+
 int cmd_render(int argc, char** argv);
+int cmd_render_seq(int argc, char** argv);
 int cmd_gbuffer(int argc, char** argv);
 int cmd_reference(int argc, char** argv);
 int cmd_compare(int argc, char** argv);

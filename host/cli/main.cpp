@@ -132,6 +132,7 @@ const char* kTopHelp =
     "\n"
     "commands:\n"
     "  render SCENE.json -o OUT.{png,exr,jpg,tif}   shade the scene's G-buffer on an OpenCL device\n"
+    "  render-seq MANIFEST.json -o DIR/f_%04d.exr    shade a sequence of frames (one renderer; --shard, --resume)\n"
     "  gbuffer SCENE.json -o G.exr                   write the ray-cast G-buffer of the scene's geometry\n"
     "  reference SCENE.json -o OUT.exr               shade with the double-precision scalar reference\n"
     "  compare A.exr B.exr                           error of B against the reference A (SPEC s.2)\n"
@@ -174,6 +175,31 @@ const std::map<std::string, std::string> kHelp = {
      "                      and uvs rounded to half) or fp64 (double, as the reference computes:\n"
      "                      slow, needs cl_khr_fp64; no culling, no --light-cutoff, no --variant);\n"
      "                      bounds in docs/MODEL.md\n"},
+    {"render-seq",
+     "usage: clshade render-seq MANIFEST.json -o DIR/frame_%04d.exr [options]\n"
+     "\n"
+     "Shades the frames of a sequence manifest with one renderer and writes frame k to the output\n"
+     "pattern with k in place of its one integer conversion (%d, %04d; %% is a literal %), in the\n"
+     "format of its extension (as render -o). The manifest (paths relative to it):\n"
+     "  {\"scene\": \"scene.json\",\n"
+     "   \"frames\": [{\"gbuffer\": \"g0.exr\", \"eye\": [0, 1, 5]}, {\"eye\": [0, 1, 4.5]}, ...]}\n"
+     "A frame may set `gbuffer` (else the scene's own: ray-cast with the frame's eye and camera, or\n"
+     "its file), `eye`, `camera` (the G-buffer's: a depth file's, or the ray-caster's), `ambient`,\n"
+     "`background`, and `lights` and `materials`, which replace the scene's lists. Only what\n"
+     "changes from frame to frame is sent to the device. Each output is written whole (a\n"
+     "temporary name, then renamed). An error at frame k exits 1 naming frames[k]; the frames\n"
+     "before it are written, it is not. A progress line is shown on a terminal.\n"
+     "\n"
+     "options:\n"
+     "  -o, --output PATTERN the images to write (required)\n"
+     "  --shard I/N         shade only the frames whose index is I modulo N (0 <= I < N): a Slurm\n"
+     "                      job array --array=0-$((N-1)) runs --shard $SLURM_ARRAY_TASK_ID/N\n"
+     "  --resume            skip the frames whose output exists (outputs exist only whole)\n"
+     "  --stats             one line per frame (its output, size, device time), then the frames\n"
+     "                      shaded and skipped, the wall time and frames per second\n"
+     "  --json              one JSON object per frame on stdout (render --json's, with \"frame\")\n"
+     "  --device, --layer, --encode, --pixel-format, --variant, --culling, --light-cutoff,\n"
+     "  --precision, --opaque-background: as render has them, for every frame\n"},
     {"gbuffer",
      "usage: clshade gbuffer SCENE.json -o G.exr\n"
      "\n"
@@ -254,6 +280,7 @@ int main(int argc, char** argv) {
     }
   try {
     if (command == "render") return cmd_render(argc - 2, argv + 2);
+    if (command == "render-seq") return cmd_render_seq(argc - 2, argv + 2);
     if (command == "gbuffer") return cmd_gbuffer(argc - 2, argv + 2);
     if (command == "reference") return cmd_reference(argc - 2, argv + 2);
     if (command == "compare") return cmd_compare(argc - 2, argv + 2);

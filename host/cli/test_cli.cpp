@@ -1,15 +1,19 @@
 // The clshade command line, run as a separate process: exit statuses, what it prints on stdout
 // and stderr, the files it writes (and, on bad input, does not write).
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -118,6 +122,50 @@ class Cli : public ::testing::Test {
     return p;
   }
 
+  // A sequence of `frames` frames over the lecture example ray-cast at 64 x 48 (its kernel
+  // variant is the lecture's): the eye moves every frame, the lights change every fourth frame
+  // (set_lights) and the background every seventh (update), every kind kept. Returns the
+  // manifest's path; the scene is NAME-scene.json beside it.
+  std::string lecture_sequence(const std::string& name, int frames) {
+    lecture_variant(name + "-scene.json", [](json& j) {
+      j["geometry"]["width"] = 64;
+      j["geometry"]["height"] = 48;
+    });
+    json m = {{"scene", name + "-scene.json"}, {"frames", json::array()}};
+    for (int k = 0; k < frames; ++k) {
+      const double t = 0.25 * k;
+      json f = {{"eye", {3.2 * std::cos(t) + 4.5 * std::sin(t), 2.4 + 0.05 * k, 4.5 * std::cos(t) - 3.2 * std::sin(t)}}};
+      if (k % 4 == 3)
+        f["lights"] = {{{"type", "point"}, {"position", {2.0 - 0.2 * k, 2, 2}}, {"intensity", {1, 0.9, 0.8}},
+                        {"attenuation", {1, 0.1, 0.01}}},
+                       {{"type", "point"}, {"position", {-3, 3, 1}}, {"intensity", {0.6, 0.6, 0.7}},
+                        {"attenuation", {1, 0.1, 0.01}}}};
+      if (k % 7 == 6) f["background"] = {0.1, 0.2, 0.3};
+      m["frames"].push_back(f);
+    }
+    const std::string p = path(name + ".json");
+    std::ofstream(p) << m.dump(1);
+    return p;
+  }
+
+  // The images of a folder by name, decoded (EXR files carry their time of writing, so their
+  // bytes differ from run to run; their float pixels, here as doubles, compare exactly). A file
+  // cut short does not decode: the test fails there. Temporaries (NAME.tmp-...) are counted
+  // apart, not read.
+  static std::map<std::string, std::vector<double>> images_of(const fs::path& folder, size_t* temporaries = nullptr) {
+    std::map<std::string, std::vector<double>> out;
+    if (temporaries) *temporaries = 0;
+    for (const auto& e : fs::directory_iterator(folder)) {
+      const std::string name = e.path().filename().string();
+      if (name.find(".tmp-") != std::string::npos) {
+        if (temporaries) ++*temporaries;
+        continue;
+      }
+      out[name] = clshade::read_image(e.path().string()).rgba;
+    }
+    return out;
+  }
+
   fs::path dir_;
 };
 
@@ -138,14 +186,14 @@ TEST_F(Cli, TopLevelHelp) {
     const Result r = run({h});
     EXPECT_EQ(r.code, 0) << h;
     EXPECT_NE(r.out.find("usage:"), std::string::npos) << h << ": " << r.out;
-    for (const char* cmd : {"render", "gbuffer", "reference", "compare", "devices"})
+    for (const char* cmd : {"render", "render-seq", "gbuffer", "reference", "compare", "devices"})
       EXPECT_NE(r.out.find(cmd), std::string::npos) << h << " does not mention " << cmd;
     EXPECT_TRUE(r.err.empty()) << r.err;
   }
 }
 
 TEST_F(Cli, CommandHelp) {
-  for (const std::string cmd : {"render", "gbuffer", "reference", "compare", "devices", "selftest"}) {
+  for (const std::string cmd : {"render", "render-seq", "gbuffer", "reference", "compare", "devices", "selftest"}) {
     for (const std::string h : {"--help", "-h"}) {
       const Result r = run({cmd, h});
       EXPECT_EQ(r.code, 0) << cmd << " " << h << ": " << r.err;
@@ -651,6 +699,45 @@ TEST_F(Cli, BadInputWritesNothing) {
   add("missing-gbuffer-file", {"render", kLecture, "--gbuffer", path("no-such-g.exr"), "-o", "OUTa.exr"},
       {"no-such-g.exr"}, 1);
   add("missing-output-folder", {"render", kGolden, "-o", path("no-such-folder/a.exr")}, {"no-such-folder"}, 1);
+  // render-seq: the output pattern, the shard, and a manifest's errors, all before any frame.
+  const std::string seq = lecture_sequence("seq", 3);
+  auto seq_variant = [&](const std::string& name, const std::function<void(json&)>& edit) {
+    json j = json::parse(slurp(seq));
+    edit(j);
+    std::ofstream(path(name)) << j.dump(1);
+    return path(name);
+  };
+  add("seq-no-conversion", {"render-seq", seq, "-o", "OUTf.png"}, {"f.png", "one integer conversion"}, 2);
+  add("seq-two-conversions", {"render-seq", seq, "-o", "OUTf_%d_%04d.png"}, {"one integer conversion"}, 2);
+  add("seq-string-conversion", {"render-seq", seq, "-o", "OUTf_%s.png"}, {"one integer conversion"}, 2);
+  add("seq-bare-percent", {"render-seq", seq, "-o", "OUTf_%d_%.png"}, {"one integer conversion"}, 2);
+  add("seq-bmp", {"render-seq", seq, "-o", "OUTf_%04d.bmp"}, {"unsupported output type"}, 2);
+  add("seq-shard-past-count", {"render-seq", seq, "-o", "OUTf_%04d.png", "--shard", "3/3"}, {"--shard 3/3"}, 2);
+  add("seq-shard-junk", {"render-seq", seq, "-o", "OUTf_%04d.png", "--shard", "1"}, {"--shard 1", "I/N"}, 2);
+  add("seq-resume-with-value", {"render-seq", seq, "-o", "OUTf_%04d.png", "--resume=yes"}, {"--resume"}, 2);
+  add("seq-unknown-frame-key",
+      {"render-seq", seq_variant("seq-key.json", [](json& j) { j["frames"][2]["textures"] = json::array(); }), "-o",
+       "OUTf_%04d.png"},
+      {"seq-key.json: frames[2].textures: not a key of a frame"}, 1);
+  add("seq-eye-type",
+      {"render-seq", seq_variant("seq-eye.json", [](json& j) { j["frames"][1]["eye"] = {0, 1}; }), "-o", "OUTf_%04d.png"},
+      {"seq-eye.json: frames[1].eye: expected an array of 3 numbers"}, 1);
+  add("seq-missing-gbuffer",
+      {"render-seq", seq_variant("seq-g.json", [](json& j) { j["frames"][2]["gbuffer"] = "no-such-g.exr"; }), "-o",
+       "OUTf_%04d.png"},
+      {"seq-g.json: frames[2].gbuffer", "no-such-g.exr"}, 1);
+  add("seq-negative-intensity",
+      {"render-seq", seq_variant("seq-i.json",
+                                 [](json& j) {
+                                   j["frames"][1]["lights"] = json::parse(
+                                       R"([{"type": "point", "position": [0, 1, 0], "intensity": [1, -1, 1]}])");
+                                 }),
+       "-o", "OUTf_%04d.png"},
+      {"seq-i.json: frames[1].lights[0].intensity"}, 1);
+  add("seq-missing-scene",
+      {"render-seq", seq_variant("seq-s.json", [](json& j) { j["scene"] = "no-such-scene.json"; }), "-o", "OUTf_%04d.png"},
+      {"no-such-scene.json"}, 1);
+  add("seq-missing-output-folder", {"render-seq", seq, "-o", path("no-such-folder/f_%04d.png")}, {"no-such-folder"}, 1);
 
   for (const BadCase& c : cases) {
     const Result r = run(c.args);
@@ -667,6 +754,143 @@ TEST_F(Cli, BadInputWritesNothing) {
     }
   }
   EXPECT_FALSE(fs::exists(path("no-such-folder")));
+}
+
+// --------------------------------------------------------------------------------- render-seq
+
+// 24 frames shaded in one run, in 3 shards, and each alone by `render` from its own scene
+// file: the same bytes in every frame.
+TEST_F(Cli, RenderSeqShardsAndRenderAloneGiveTheSameBytes) {
+  const int n = 24;
+  const std::string seq = lecture_sequence("seq", n);
+  for (const char* d : {"all", "shards", "alone", "scenes"}) fs::create_directories(dir_ / d);
+  Result r = run({"render-seq", seq, "-o", path("all/f_%04d.exr")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(quiet_but_for_a_build(r.err)) << r.err;  // no progress line off a terminal
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<std::string> args = {"render-seq", seq, "-o", path("shards/f_%04d.exr"), "--shard", std::to_string(i) + "/3"};
+    if (i == 0) args.push_back("--json");
+    if (i == 1) args.push_back("--stats");
+    r = run(args);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(quiet_but_for_a_build(r.err)) << r.err;
+    EXPECT_EQ(images_of(dir_ / "shards").size(), size_t(n / 3 * (i + 1)));
+    if (i == 0) {  // one JSON object per frame, in order: frames 0, 3, 6, ...
+      std::istringstream lines_in(r.out);
+      std::string line;
+      int count = 0;
+      for (; std::getline(lines_in, line); ++count) {
+        const json j = json::parse(line);
+        EXPECT_EQ(j["frame"], 3 * count);
+        EXPECT_EQ(j["width"], 64);
+        EXPECT_EQ(j["stats"]["frame"]["pixels"], 64 * 48);
+      }
+      EXPECT_EQ(count, n / 3);
+    }
+    if (i == 1) {
+      EXPECT_NE(r.out.find("frames[22]  " + path("shards/f_0022.exr")), std::string::npos) << r.out;
+      EXPECT_NE(r.out.find("8 shaded, 0 skipped"), std::string::npos) << r.out;
+    }
+  }
+  const auto all = images_of(dir_ / "all"), shards = images_of(dir_ / "shards");
+  ASSERT_EQ(all.size(), size_t(n));
+  const clshade::Manifest m = clshade::read_manifest(seq);
+  const clshade::Scene scene = clshade::load_scene(m.scene);
+  std::string previous;
+  for (int k = 0; k < n; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "f_%04d.exr", k);
+    ASSERT_TRUE(all.count(name)) << name;
+    EXPECT_TRUE(shards.count(name) && shards.at(name) == all.at(name)) << name << ": the shards' differs";
+    // Each frame alone: its scene as a scene file, shaded by a fresh process.
+    const std::string alone = path("scenes/" + std::string(name) + ".json");
+    clshade::save_scene(clshade::frame_scene(m, scene, size_t(k)), alone);
+    r = run({"render", alone, "-o", path("alone/" + std::string(name))});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(clshade::read_image(path("alone/" + std::string(name))).rgba == all.at(name))
+        << name << ": render alone differs";
+    // The frames differ (the eye moves), so equal bytes are not equal by accident.
+    if (!previous.empty()) {
+      EXPECT_FALSE(all.at(name) == all.at(previous)) << name;
+    }
+    previous = name;
+  }
+}
+
+// A run killed while frames are in flight leaves only whole frames (the same bytes as a full
+// run's); --resume shades the rest, skips those, and leaves no temporary behind.
+TEST_F(Cli, RenderSeqResumeAfterAKillLeavesEveryFrameWhole) {
+  const int n = 24;
+  const std::string seq = lecture_sequence("seq", n);
+  fs::create_directories(dir_ / "ref");
+  fs::create_directories(dir_ / "killed");
+  Result r = run({"render-seq", seq, "-o", path("ref/f_%04d.exr")});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ref = images_of(dir_ / "ref");
+  ASSERT_EQ(ref.size(), size_t(n));
+
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string out = path("killed/f_%04d.exr");
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1);
+    dup2(null, 2);
+    execl(kCli.c_str(), kCli.c_str(), "render-seq", seq.c_str(), "-o", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Killed once a few frames are written: the next is then being shaded or written.
+  for (int i = 0; i < 20000; ++i) {
+    std::error_code ec;
+    size_t whole = 0;
+    for (const auto& e : fs::directory_iterator(dir_ / "killed", ec))
+      if (e.path().filename().string().find(".tmp-") == std::string::npos) ++whole;
+    if (whole >= 3 || waitpid(pid, nullptr, WNOHANG) != 0) break;
+    usleep(500);
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+
+  size_t left = 0;
+  const auto killed = images_of(dir_ / "killed", &left);
+  for (const auto& [name, pixels] : killed) {
+    ASSERT_TRUE(ref.count(name)) << name;
+    EXPECT_TRUE(pixels == ref.at(name)) << name << " is not whole";
+  }
+  const size_t whole = killed.size();
+  std::cout << "[ killed   ] after " << whole << " of " << n << " frames, " << left << " temporary left\n";
+  r = run({"render-seq", seq, "-o", path("killed/f_%04d.exr"), "--resume", "--stats"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(std::to_string(n - int(whole)) + " shaded, " + std::to_string(whole) + " skipped"),
+            std::string::npos)
+      << r.out;
+  EXPECT_TRUE(images_of(dir_ / "killed", &left) == ref);  // every frame, whole
+  EXPECT_EQ(left, 0u);                                     // and no temporary left
+  // Nothing left to do: every frame skipped, none written again.
+  r = run({"render-seq", seq, "-o", path("killed/f_%04d.exr"), "--resume", "--stats"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("0 shaded, " + std::to_string(n) + " skipped"), std::string::npos) << r.out;
+}
+
+// An error at frame 5 (its G-buffer file is not an EXR): exit 1 naming the frame; frames 0-4
+// written whole, nothing of frame 5 or after.
+TEST_F(Cli, RenderSeqErrorAtAFrameNamesItAndKeepsTheFramesBefore) {
+  const std::string seq = lecture_sequence("seq", 8);
+  std::ofstream(path("bad.exr")) << "not an OpenEXR file";
+  json j = json::parse(slurp(seq));
+  j["frames"][5]["gbuffer"] = "bad.exr";
+  std::ofstream(seq) << j.dump(1);
+  fs::create_directories(dir_ / "out");
+  const Result r = run({"render-seq", seq, "-o", path("out/f_%d.png")});
+  EXPECT_EQ(r.code, 1);
+  // The one error line; a build line may follow it only where the variant was new.
+  EXPECT_EQ(r.err.rfind("clshade: error: " + seq + ": frames[5]: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.substr(0, r.err.find('\n')).find("bad.exr"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_ / "out")) names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"f_0.png", "f_1.png", "f_2.png", "f_3.png", "f_4.png"}));
 }
 
 // ------------------------------------------------------------------------------------ devices
