@@ -148,10 +148,9 @@ class Cli : public ::testing::Test {
     return p;
   }
 
-  // The images of a folder by name, decoded (EXR files carry their time of writing, so their
-  // bytes differ from run to run; their float pixels, here as doubles, compare exactly). A file
-  // cut short does not decode: the test fails there. Temporaries (NAME.tmp-...) are counted
-  // apart, not read.
+  // The images of a folder by name, decoded (their float pixels, here as doubles, compare
+  // exactly, and a failure names the file without printing its bytes). A file cut short does not
+  // decode: the test fails there. Temporaries (NAME.tmp-...) are counted apart, not read.
   static std::map<std::string, std::vector<double>> images_of(const fs::path& folder, size_t* temporaries = nullptr) {
     std::map<std::string, std::vector<double>> out;
     if (temporaries) *temporaries = 0;
@@ -803,6 +802,8 @@ TEST_F(Cli, RenderSeqShardsAndRenderAloneGiveTheSameBytes) {
     std::snprintf(name, sizeof name, "f_%04d.exr", k);
     ASSERT_TRUE(all.count(name)) << name;
     EXPECT_TRUE(shards.count(name) && shards.at(name) == all.at(name)) << name << ": the shards' differs";
+    // Files carry no time stamp: the same pixels are the same bytes.
+    EXPECT_TRUE(slurp(dir_ / "shards" / name) == slurp(dir_ / "all" / name)) << name << ": the shards' file differs";
     // Each frame alone: its scene as a scene file, shaded by a fresh process.
     const std::string alone = path("scenes/" + std::string(name) + ".json");
     clshade::save_scene(clshade::frame_scene(m, scene, size_t(k)), alone);
@@ -810,6 +811,7 @@ TEST_F(Cli, RenderSeqShardsAndRenderAloneGiveTheSameBytes) {
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(clshade::read_image(path("alone/" + std::string(name))).rgba == all.at(name))
         << name << ": render alone differs";
+    EXPECT_TRUE(slurp(path("alone/" + std::string(name))) == slurp(dir_ / "all" / name)) << name << ": render alone's file differs";
     // The frames differ (the eye moves), so equal bytes are not equal by accident.
     if (!previous.empty()) {
       EXPECT_FALSE(all.at(name) == all.at(previous)) << name;
