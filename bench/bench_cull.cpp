@@ -7,8 +7,9 @@
 // at 4,096 lights of range 1.5 and 16,384 of range 0.75. For each: the culled frame and the
 // frame with culling off, in the same run (device times from profiling events, the median of the
 // iterations after one warm-up), the lights the culled frame shades per surface pixel
-// (FrameStats' pixel_lights_mean) against those whose range reaches it (counted exactly on the
-// host, outside timing), and the list kernels' share of the culled frame. The two images are
+// (FrameStats' pixel_lights_mean) against those whose range reaches it and the packet floor, the
+// lights that reach some pixel of its packet (both counted exactly on the host, outside timing),
+// and the list kernels' share of the culled frame. The two images are
 // compared byte for byte.
 //
 // Run: ./build/bench/bench_cull [--quick] [frame ...]   (--quick: one culled iteration, no
@@ -142,16 +143,30 @@ std::vector<Light> lights(const Frame& f, int n, double range) {
 }
 
 // The lights whose range reaches each surface pixel (d < range: the window is non-zero), on
-// average over the surface pixels: a grid of cells of the range's size, in double.
-double reaching_per_pixel(const GBuffer& g, const std::vector<Light>& ls, double range) {
+// average over the surface pixels, and the floor of any list a packet takes: per surface pixel,
+// the lights that reach some surface pixel of its packet (16 pixels of a row, which the shading
+// kernel shades together: a tile's row where the width is a multiple of 16). A grid of cells of the range's size, in double.
+struct Reach {
+  double pixel = 0, packet = 0;
+};
+Reach reaching_per_pixel(const GBuffer& g, const std::vector<Light>& ls, double range) {
   auto key = [](long long i, long long j, long long k) { return (i * 73856093) ^ (j * 19349663) ^ (k * 83492791); };
   std::unordered_map<long long, std::vector<int>> grid;
   auto cell = [&](double v) { return (long long)std::floor(v / range); };
   for (size_t k = 0; k < ls.size(); ++k)
     grid[key(cell(ls[k].position[0]), cell(ls[k].position[1]), cell(ls[k].position[2]))].push_back(int(k));
-  double sum = 0;
+  double sum = 0, packet_sum = 0;
   size_t pixels = 0;
+  std::vector<int> packet;  // the lights reaching the current packet's pixels
+  size_t packet_pixels = 0;
+  auto end_packet = [&] {
+    std::sort(packet.begin(), packet.end());
+    packet_sum += double(std::unique(packet.begin(), packet.end()) - packet.begin()) * double(packet_pixels);
+    packet.clear();
+    packet_pixels = 0;
+  };
   for (size_t i = 0; i < g.pixels(); ++i) {
+    if (i % 16 == 0) end_packet();
     if (is_background(g, i)) continue;
     const double p[3] = {g.px[i], g.py[i], g.pz[i]};
     const long long c[3] = {cell(p[0]), cell(p[1]), cell(p[2])};
@@ -166,13 +181,18 @@ double reaching_per_pixel(const GBuffer& g, const std::vector<Light>& ls, double
             // The hash may collide: only the lights of this very cell count.
             if (cell(q[0]) != c[0] + a || cell(q[1]) != c[1] + b || cell(q[2]) != c[2] + d) continue;
             const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-            n += dx * dx + dy * dy + dz * dz < range * range;
+            if (dx * dx + dy * dy + dz * dz < range * range) {
+              ++n;
+              packet.push_back(k);
+            }
           }
         }
     sum += double(n);
     ++pixels;
+    ++packet_pixels;
   }
-  return pixels ? sum / double(pixels) : 0;
+  end_packet();
+  return pixels ? Reach{sum / double(pixels), packet_sum / double(pixels)} : Reach{};
 }
 
 double median(std::vector<double> v) {
@@ -184,7 +204,7 @@ double median(std::vector<double> v) {
 struct Row {
   std::string frame;
   int lights = 0;
-  double range = 0, reach = 0, shaded = 0, tile_mean = 0, culled_ms = 0, cull_ms = 0, shade_ms = 0, off_ms = 0;
+  double range = 0, reach = 0, packet_floor = 0, shaded = 0, tile_mean = 0, culled_ms = 0, cull_ms = 0, shade_ms = 0, off_ms = 0;
   size_t tile_max = 0, entries = 0, list_bytes = 0;
   bool same = false;
 };
@@ -197,7 +217,9 @@ Row run(Context& context, const Frame& f, int n, double range, bool quick) {
   row.frame = f.name;
   row.lights = n;
   row.range = range;
-  row.reach = reaching_per_pixel(g, scene.lights, range);
+  const Reach reach = reaching_per_pixel(g, scene.lights, range);
+  row.reach = reach.pixel;
+  row.packet_floor = reach.packet;
   Renderer culled(context, scene, kernel_config(scene, context));
   Image a;
   culled.shade(g, a);  // warm-up (PoCL builds the work-group code at the first launch)
@@ -246,9 +268,9 @@ int main(int argc, char** argv) {
   Context context;
   std::printf("light culling frames, %dx%d; device %s\n\n", kWidth, kHeight, context.info().name.c_str());
   std::printf(
-      "| frame | lights, range | reach per pixel | shaded per pixel | shaded / reach | tile mean, max | list entries, "
+      "| frame | lights, range | reach per pixel | packet floor | shaded per pixel | shaded / reach | tile mean, max | list entries, "
       "bytes | culled ms | cull ms | cull share | culling off ms | speed-up | same image |\n"
-      "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+      "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   for (const Frame& f : frames()) {
     if (!only.empty() && std::find(only.begin(), only.end(), f.name) == only.end()) continue;
     for (const auto& [n, range] : {std::pair{4096, 1.5}, {16384, 0.75}}) {
@@ -259,8 +281,9 @@ int main(int argc, char** argv) {
         std::snprintf(off, sizeof off, "%.0f", r.off_ms);
         std::snprintf(speedup, sizeof speedup, "%.1fx", r.off_ms / r.culled_ms);
       }
-      std::printf("| %s | %d, %.2f | %.1f | %.1f | %.2f | %.1f, %zu | %zu, %zu | %.1f | %.2f | %.3f | %s | %s | %s |\n",
-                  r.frame.c_str(), r.lights, r.range, r.reach, r.shaded, r.shaded / r.reach, r.tile_mean, r.tile_max,
+      std::printf("| %s | %d, %.2f | %.1f | %.1f (%.2f) | %.1f | %.2f | %.1f, %zu | %zu, %zu | %.1f | %.2f | %.3f | %s | %s | %s |\n",
+                  r.frame.c_str(), r.lights, r.range, r.reach, r.packet_floor, r.packet_floor / r.reach, r.shaded,
+                  r.shaded / r.reach, r.tile_mean, r.tile_max,
                   r.entries, r.list_bytes, r.culled_ms, r.cull_ms, share, off, speedup,
                   quick ? "-" : r.same ? "yes" : "NO");
       std::fflush(stdout);

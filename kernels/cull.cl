@@ -33,14 +33,50 @@
 #include "entry.cl"  // ARG_PARAM, ARG_COMMA: the parameter lists of layout.h
 
 // tile_bounds and tile_lights run one work-item per tile: a few thousand per frame; on a CPU
-// their loops are scalar or 16 lights wide, and they cost a fraction of one light's pass over
-// the frame.
+// their loops are 16 pixels (a tile's row) or 16 lights wide, and they cost a fraction of one
+// light's pass over the frame.
 
 // The depth cell of a distance d in [zmin, zmax]: the same operations in tile_bounds (a
 // pixel's) and tile_lights (a light interval's ends, widened there by a fraction of a cell for
 // any rounding the two kernels' code may not share).
 #define DEPTH_CELL_F(d, zmin, scale) (((d) - (zmin)) * (scale))
 
+// A tile row's 16 values of plane p from pixel i on, `count` of them in the frame (the lanes
+// past them repeat the last one; the caller leaves them out).
+inline float16 row_plane(__global const gplane* restrict p, size_t i, int count) {
+#if GSTRIDE == 1
+#if HALF_GBUFFER
+  if (count == CULL_TILE) return vload_half16(0, p + i);
+#else
+  if (count == CULL_TILE) return vload16(0, p + i);
+#endif
+#endif
+  float a[CULL_TILE];
+  for (int k = 0; k < CULL_TILE; ++k) a[k] = GLOAD1(GAT(i + (size_t)min(k, count - 1)), p);
+  return vload16(0, a);
+}
+
+inline float min16(float16 v) {
+  const float8 a = fmin(v.lo, v.hi);
+  const float4 b = fmin(a.lo, a.hi);
+  const float2 c = fmin(b.lo, b.hi);
+  return fmin(c.x, c.y);
+}
+inline float max16(float16 v) {
+  const float8 a = fmax(v.lo, v.hi);
+  const float4 b = fmax(a.lo, a.hi);
+  const float2 c = fmax(b.lo, b.hi);
+  return fmax(c.x, c.y);
+}
+inline uint or16(uint16 v) {
+  const uint8 a = v.lo | v.hi;
+  const uint4 b = a.lo | a.hi;
+  const uint2 c = b.lo | b.hi;
+  return c.x | c.y;
+}
+#define float16_SUFFIX 16  // FINITE_T (gbuffer.cl) on a row
+
+// One work-item per tile, a row of 16 pixels at a time (as the shading kernel's packets).
 __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
   const size_t item = get_global_id(0);
@@ -48,79 +84,113 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tile = (int)item;
   const int x0 = (tile % tiles_x) * CULL_TILE, y0 = (tile / tiles_x) * CULL_TILE;
   const int x1 = min(x0 + CULL_TILE, width), y1 = min(y0 + CULL_TILE, height);
+  const int count = x1 - x0;
   CHANNELS_OF(py, pz);
   CHANNELS_OF(ny, nz);
-  const float3 e_hi = eye_hi.xyz, e_lo = eye_lo.xyz;
-  // Each pixel's distance from the eye (-1: background), for the cells' pass after the range.
-  float dist[CULL_TILE * CULL_TILE];
+  const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const int16 in_frame = lane < count;
+  // Each row's distances from the eye and its surface lanes, for the cells' pass after the range.
+  float16 dist[CULL_TILE];
+  int16 surface_of[CULL_TILE];
+  float row_zmin[CULL_TILE], row_zmax[CULL_TILE];
   // FLT_MAX rather than infinities: the fast mode's finite-math-only may assume no infinity.
   float3 lo = (float3)(FLT_MAX), hi = (float3)(-FLT_MAX);
   int pixels = 0;
   float zmin = FLT_MAX, zmax = -FLT_MAX;
+  __global float* b = bounds + CULL_BOX_FLOATS * tile;
+  __global int* head = heads + CULL_HEAD_INTS * tile;
   for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
-      const size_t i = (size_t)y * (size_t)width + (size_t)x;
+    const size_t i = (size_t)y * (size_t)width + (size_t)x0;
+    float16 p_x, p_y, p_z;
 #if POSITION_FROM == 0
-      const float3 p = (float3)(GLOAD1(GAT(i), px), GLOAD1(GAT(i), py), GLOAD1(GAT(i), pz));
-      const bool depth_bg = false;
+    p_x = row_plane(px, i, count), p_y = row_plane(py, i, count), p_z = row_plane(pz, i, count);
+    const int16 depth_bg = (int16)(0);
 #else
-      // Position from depth: the shading kernel's operations, one pixel at a time (gbuffer.cl).
-      float rh[16], rl[16];
-      vstore16(recon_hi, 0, rh);
-      vstore16(recon_lo, 0, rl);
-      const float z = GLOAD1(GAT(i), px);
-      float3 p;
-      DEPTH_POSITION(float, z, (float)x, (float)(y + row0), (float)width, (float)frame_height, rh, rl, eye_hi, eye_lo,
-                     p.x, p.y, p.z);
-      const bool depth_bg = DEPTH_BACKGROUND(float, z);
+    // Position from depth: the shading kernel's operations, lane by lane (gbuffer.cl).
+    float rh[16], rl[16];
+    vstore16(recon_hi, 0, rh);
+    vstore16(recon_lo, 0, rl);
+    const float16 z = row_plane(px, i, count);
+    const float16 xs = convert_float16((int16)(x0) + min(lane, count - 1)), ys = (float16)((float)(y + row0));
+    DEPTH_POSITION(float16, z, xs, ys, (float)width, (float)frame_height, rh, rl, eye_hi, eye_lo, p_x, p_y, p_z);
+    const int16 depth_bg = DEPTH_BACKGROUND(float16, z);
 #endif
+    const float16 n_x = row_plane(nx, i, count), n_y = row_plane(ny, i, count);
 #if OCT_NORMALS
-      // A finite pair is a surface's normal (the encoding has no zero); the test below needs
-      // only that.
-      const float3 n = (float3)(GLOAD1(GAT(i), nx), GLOAD1(GAT(i), ny), 1.0f);
+    // A finite pair is a surface's normal (the encoding has no zero); the test below needs only
+    // that.
+    const float16 n_z = (float16)(1.0f);
 #else
-      const float3 n = (float3)(GLOAD1(GAT(i), nx), GLOAD1(GAT(i), ny), GLOAD1(GAT(i), nz));
+    const float16 n_z = row_plane(nz, i, count);
 #endif
-      // SPEC s.1's background: no light reaches it, so it does not widen the box.
-      const bool background = !(FINITE1(p.x) && FINITE1(p.y) && FINITE1(p.z) && FINITE1(n.x) &&
-                                FINITE1(n.y) && FINITE1(n.z)) ||
-                              (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f) || depth_bg;
-      const int k = (y - y0) * CULL_TILE + (x - x0);
-      dist[k] = -1.0f;
-      if (background) continue;
-      lo = fmin(lo, p);
-      hi = fmax(hi, p);
-      ++pixels;
-      const float3 v = (p - e_hi) - e_lo;
-      const float d = sqrt(fma(v.x, v.x, fma(v.y, v.y, v.z * v.z)));
-      dist[k] = d;
-      zmin = fmin(zmin, d);
-      zmax = fmax(zmax, d);
-    }
+    // SPEC s.1's background: no light reaches it, so it does not widen the box.
+    const int16 finite = FINITE_T(float16, p_x) & FINITE_T(float16, p_y) & FINITE_T(float16, p_z) &
+                         FINITE_T(float16, n_x) & FINITE_T(float16, n_y) & FINITE_T(float16, n_z);
+    const int16 background = (finite == 0) | ((n_x == 0.0f) & (n_y == 0.0f) & (n_z == 0.0f)) | depth_bg;
+    const int16 surface = in_frame & (background == 0);
+    // The row's box (CULL_ROW_BOX): the fill pass marks which rows each listed light reaches.
+    const float16 big = (float16)(FLT_MAX), small = (float16)(-FLT_MAX);
+    float3 row_lo = (float3)(min16(select(big, p_x, surface)), min16(select(big, p_y, surface)),
+                             min16(select(big, p_z, surface)));
+    float3 row_hi = (float3)(max16(select(small, p_x, surface)), max16(select(small, p_y, surface)),
+                             max16(select(small, p_z, surface)));
+    const int row_pixels = (int)popcount(or16(select((uint16)(0u), (uint16)(1u) << as_uint16(lane), surface)));
+    const float16 vx = (p_x - eye_hi.x) - eye_lo.x, vy = (p_y - eye_hi.y) - eye_lo.y;
+    const float16 vz = (p_z - eye_hi.z) - eye_lo.z;
+    const float16 d = sqrt(fma(vx, vx, fma(vy, vy, vz * vz)));
+    dist[y - y0] = d;
+    surface_of[y - y0] = surface;
+    row_zmin[y - y0] = min16(select(big, d, surface));
+    row_zmax[y - y0] = max16(select(small, d, surface));
+    zmin = fmin(zmin, row_zmin[y - y0]);
+    zmax = fmax(zmax, row_zmax[y - y0]);
+    lo = fmin(lo, row_lo);
+    hi = fmax(hi, row_hi);
+    pixels += row_pixels;
+    // A row without a surface pixel keeps a box at the origin: its cells (none) leave it out.
+    if (row_pixels == 0) row_lo = row_hi = (float3)(0.0f);
+    __global float* r = b + CULL_ROW_BOX + (y - y0);
+    r[0] = row_lo.x, r[CULL_TILE] = row_lo.y, r[2 * CULL_TILE] = row_lo.z;
+    r[3 * CULL_TILE] = row_hi.x, r[4 * CULL_TILE] = row_hi.y, r[5 * CULL_TILE] = row_hi.z;
+    head[H_ROW_PIXELS + (y - y0)] = row_pixels;
   }
   // One cell where the range is within rounding of its distance: the cells would not separate
   // anything there, and the scale stays far from float's limits.
   const float scale = zmax - zmin > 1e-6f * zmax ? (float)CULL_CELLS / (zmax - zmin) : 0.0f;
   uint cells = 0;
   for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
-      const float d = dist[(y - y0) * CULL_TILE + (x - x0)];
-      if (d < 0.0f) continue;
-      cells |= 1u << min((int)DEPTH_CELL_F(d, zmin, scale), CULL_CELLS - 1);
-    }
+    const float16 d = dist[y - y0];
+    const int16 surface = surface_of[y - y0];
+    const int16 c = min(convert_int16(DEPTH_CELL_F(fmax(d, zmin), zmin, scale)), CULL_CELLS - 1);
+    cells |= or16(select((uint16)(0u), (uint16)(1u) << as_uint16(c), surface));
+    // The row's own cells, of its own range (0 and one cell in a row without a surface pixel).
+    const bool any_pixel = row_zmin[y - y0] <= row_zmax[y - y0];
+    const float z0 = any_pixel ? row_zmin[y - y0] : 0.0f, z1 = any_pixel ? row_zmax[y - y0] : 0.0f;
+    const float row_scale = z1 - z0 > 1e-6f * z1 ? (float)CULL_CELLS / (z1 - z0) : 0.0f;
+    const int16 rc = min(convert_int16(DEPTH_CELL_F(fmax(d, z0), z0, row_scale)), CULL_CELLS - 1);
+    head[H_ROW_CELLS + (y - y0)] = (int)or16(select((uint16)(0u), (uint16)(1u) << as_uint16(rc), surface));
+    __global float* r = b + CULL_ROW_BOX + (y - y0);
+    r[6 * CULL_TILE] = z0, r[7 * CULL_TILE] = z1, r[8 * CULL_TILE] = row_scale;
   }
-  __global float* b = bounds + CULL_BOX_FLOATS * tile;
+  // Rows past the frame's last: no surface pixel.
+  for (int y = y1; y < y0 + CULL_TILE; ++y) {
+    __global float* r = b + CULL_ROW_BOX + (y - y0);
+    for (int c = 0; c < 9; ++c) r[c * CULL_TILE] = 0.0f;
+    head[H_ROW_PIXELS + (y - y0)] = 0;
+    head[H_ROW_CELLS + (y - y0)] = 0;
+  }
   b[0] = lo.x, b[1] = lo.y, b[2] = lo.z, b[3] = hi.x, b[4] = hi.y, b[5] = hi.z;
-  heads[CULL_HEAD_INTS * tile + H_PIXELS] = pixels;
+  head[H_PIXELS] = pixels;
   b[6] = zmin, b[7] = zmax, b[8] = scale;
-  heads[CULL_HEAD_INTS * tile + H_CELLS] = (int)cells;
+  head[H_CELLS] = (int)cells;
 }
 
 // Per tile, a header of CULL_HEAD_INTS ints (layout.h's H_ slots) and its lists in one buffer:
 //   fill 0: heads[H_POINTS], heads[H_SPOTS] = the point lights and spots that reach the tile
 //   tile_offsets: heads[H_OFFSET] = the sum of the counts of the tiles before it
 //   fill 1: lists + heads[H_OFFSET]: the point lights' indices, then the spots', each in light
-//           order; the counts written again as filled (never past the room counted).
+//           order, then each entry's row mark (layout.h); the counts written again as filled
+//           (never past the room counted).
 //
 // `planes` holds, each padded to a multiple of 16 (renderer.cpp pads with lights that reach
 // nothing): the point lights' x, y, z and 1/reach (0: no reach) as four planes of n_point
@@ -160,7 +230,11 @@ typedef struct {
 // coordinates' sizes), meets a cell of the tile's that holds a surface pixel. The interval's
 // ends go to cells a ten-thousandth of a cell wider, so that a pixel's distance inside the
 // interval is in its cells whatever rounding the two kernels' cell arithmetic differs by.
-inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz, float16 inv_r) {
+// The lights' depth intervals [z0, z1] go to *span, for the rows' test (row_hits).
+typedef struct {
+  float16 z0, z1;
+} DepthSpan;
+inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz, float16 inv_r, DepthSpan* span_out) {
   const float16 vx = (qx - t->e_hi.x) - t->e_lo.x, vy = (qy - t->e_hi.y) - t->e_lo.y;
   const float16 vz = (qz - t->e_hi.z) - t->e_lo.z;
   const float16 dq = sqrt(fma(vx, vx, fma(vy, vy, vz * vz)));
@@ -173,20 +247,75 @@ inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz,
   const int16 c0 = convert_int16(fmax(f0, 0.0f)), c1 = convert_int16(fmin(f1, (float)(CULL_CELLS - 1)));
   const uint16 span =
       ((uint16)(0xFFFFFFFFu) >> as_uint16((CULL_CELLS - 1) - c1)) & ((uint16)(0xFFFFFFFFu) << as_uint16(c0));
+  span_out->z0 = z0, span_out->z1 = z1;
   return (inv_r == 0.0f) | (overlaps & ((span & (uint16)(t->cells)) != (uint16)(0u)));
 }
 
-// Counts the lanes of `keep` (lights first + k, those below n), appending them to `list` where
-// `fill`, up to `room` entries; returns the new count, which the fill pass never lets pass room.
-inline int append(int16 keep, int first, int n, int count, int fill, int room, __global int* list) {
+// Counts the lanes of `keep` (lights first + k, those below n).
+inline int count_kept(int16 keep, int first, int n, int count) {
   int r[16];
   vstore16(keep, 0, r);
+  for (int k = 0; k < 16; ++k) count += r[k] && first + k < n;
+  return count;
+}
+
+// A tile's rows (CULL_ROW_BOX): each row's box of surface positions, and its own depth cells
+// (CULL_CELLS of its pixels' distances [zmin, zmax], as a tile's).
+typedef struct {
+  float16 lo_x, lo_y, lo_z, hi_x, hi_y, hi_z, zmin, zmax, scale;
+  uint16 cells;  // 0: the row has no surface pixel
+} TileRows;
+
+// The rows of the tile that a listed light (at q, 1/reach inv_r, its depth interval [z0, z1])
+// reaches, as a lane per row: the sphere test against the row's box, with the slack of the
+// tile's box (whose largest coordinate bounds the row's), and the light's interval against the
+// row's cells. A light left out of a row is left out by the tile's own argument (above) applied
+// to the row's pixels, so the row's packets would take +0 from it. A light without a reach
+// reaches every row with a surface pixel.
+inline int16 row_hits(const TileRows* r, float box_size, float qx, float qy, float qz, float inv_r, float z0,
+                      float z1) {
+  const int16 surface = r->cells != (uint16)(0u);
+  if (inv_r == 0.0f) return surface;
+  const float16 ox = fmax(fmax(r->lo_x - qx, qx - r->hi_x), 0.0f), oy = fmax(fmax(r->lo_y - qy, qy - r->hi_y), 0.0f);
+  const float16 oz = fmax(fmax(r->lo_z - qz, qz - r->hi_z), 0.0f);
+  const float16 dist = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
+  const float slack = 4e-7f * (fmax(fmax(fabs(qx), fabs(qy)), fabs(qz)) + box_size);
+  // The cells as depth_meets takes them, a row's in each lane.
+  const int16 overlaps = (z1 >= r->zmin) & (z0 <= r->zmax);
+  const float16 f0 = DEPTH_CELL_F(fmax(z0, r->zmin), r->zmin, r->scale) - 1e-4f;
+  const float16 f1 = DEPTH_CELL_F(fmin(z1, r->zmax), r->zmin, r->scale) + 1e-4f;
+  const int16 c0 = convert_int16(fmax(f0, 0.0f)), c1 = convert_int16(fmin(f1, (float)(CULL_CELLS - 1)));
+  const uint16 span =
+      ((uint16)(0xFFFFFFFFu) >> as_uint16((CULL_CELLS - 1) - c1)) & ((uint16)(0xFFFFFFFFu) << as_uint16(c0));
+  return surface & ((dist - slack) * inv_r <= 1.0f + 1e-5f) & overlaps & ((r->cells & span) != (uint16)(0u));
+}
+
+// Appends the lanes of `keep` (lights first + k, those below n; q: the first of their planes,
+// `padded` apart) to `list` up to `room` entries, and each one's row mark (bit y: it reaches row
+// y, row_hits) to `rows`; *row_lights counts per row the lights marked. Returns the new count,
+// which never passes room.
+inline int append_rows(int16 keep, const DepthSpan* span, __global const float* q, int padded, int first, int n,
+                       int count, int room, __global int* list, __global ushort* rows, const TileRows* r,
+                       float box_size, int16* row_lights) {
+  int kept[16];
+  float z0[16], z1[16];
+  vstore16(keep, 0, kept);
+  vstore16(span->z0, 0, z0);
+  vstore16(span->z1, 0, z1);
+  const int16 bit = (int16)(1 << 0, 1 << 1, 1 << 2, 1 << 3, 1 << 4, 1 << 5, 1 << 6, 1 << 7, 1 << 8, 1 << 9, 1 << 10,
+                            1 << 11, 1 << 12, 1 << 13, 1 << 14, 1 << 15);
   for (int k = 0; k < 16; ++k) {
-    if (r[k] && first + k < n) {
-      if (fill) {
-        if (count >= room) break;
-        list[count] = first + k;
-      }
+    if (kept[k] && first + k < n) {
+      if (count >= room) break;
+      const int16 hit =
+          row_hits(r, box_size, q[k], q[padded + k], q[2 * padded + k], q[3 * padded + k], z0[k], z1[k]);
+      *row_lights -= hit;  // a lane of a comparison is -1 where it holds
+      const int16 m = hit & bit;
+      const int8 m8 = m.lo | m.hi;
+      const int4 m4 = m8.lo | m8.hi;
+      const int2 m2 = m4.lo | m4.hi;
+      rows[count] = (ushort)(m2.x | m2.y);
+      list[count] = first + k;
       ++count;
     }
   }
@@ -200,12 +329,12 @@ typedef struct {
   TileDepth depth;
 } TileTest;
 
-inline int16 point_group(const TileTest* t, __global const float* planes, int padded, int i) {
+inline int16 point_group(const TileTest* t, __global const float* planes, int padded, int i, DepthSpan* span) {
   const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded + i);
   const float16 qz = vload16(0, planes + 2 * padded + i), inv_r = vload16(0, planes + 3 * padded + i);
   const int16 keep = sphere_reaches(t->lo, t->hi, t->box_size, qx, qy, qz, inv_r);
   if (!any(keep)) return keep;  // int16 whatever LANES is
-  return keep & depth_meets(&t->depth, qx, qy, qz, inv_r);
+  return keep & depth_meets(&t->depth, qx, qy, qz, inv_r, span);
 }
 
 // Spots: the sphere as for point lights, and the cone. The box's bounding sphere (centre c,
@@ -213,7 +342,7 @@ inline int16 point_group(const TileTest* t, __global const float* planes, int pa
 // surface, |V| sin(theta - w) = y cos w - x sin w with V = c - Q, x = V.D, y = |V x D|,
 // passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
 // which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
-inline int16 spot_group(const TileTest* t, __global const float* sp, int padded, int i) {
+inline int16 spot_group(const TileTest* t, __global const float* sp, int padded, int i, DepthSpan* span) {
   const float16 qx = vload16(0, sp + i), qy = vload16(0, sp + padded + i);
   const float16 qz = vload16(0, sp + 2 * padded + i), inv_r = vload16(0, sp + 3 * padded + i);
   const float16 dx = vload16(0, sp + 4 * padded + i), dy = vload16(0, sp + 5 * padded + i);
@@ -228,7 +357,7 @@ inline int16 spot_group(const TileTest* t, __global const float* sp, int padded,
   const int16 in_cone = fma(y, cos_w, -x * sin_w) - slack <= t->R;
   const int16 keep = sphere_reaches(t->lo, t->hi, t->box_size, qx, qy, qz, inv_r) & in_cone;
   if (!any(keep)) return keep;
-  return keep & depth_meets(&t->depth, qx, qy, qz, inv_r);
+  return keep & depth_meets(&t->depth, qx, qy, qz, inv_r, span);
 }
 
 // Blocks of CULL_BLOCK x CULL_BLOCK tiles: the box around their tiles' boxes, and a bit per
@@ -309,49 +438,71 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     const int blocks_x = (tiles_x - 1) / CULL_BLOCK + 1;
     const int block = (tile / tiles_x) / CULL_BLOCK * blocks_x + (tile % tiles_x) / CULL_BLOCK;
     __global const uint* coarse = block_groups + (size_t)block * (size_t)words;
+    DepthSpan span;  // not needed here
     for (int w = 0; w < words; ++w) {
       uint word = 0;
       for (uint bits = coarse[w]; bits != 0; bits &= bits - 1) {
         const int j = 31 - (int)clz(bits & (0u - bits)), g = 32 * w + j;
-        const int16 keep = g < point_groups ? point_group(&t, planes, padded_point, 16 * g)
-                                            : spot_group(&t, sp, padded_spot, 16 * (g - point_groups));
+        const int16 keep = g < point_groups ? point_group(&t, planes, padded_point, 16 * g, &span)
+                                            : spot_group(&t, sp, padded_spot, 16 * (g - point_groups), &span);
         if (!any(keep)) continue;
         word |= 1u << j;
         if (g < point_groups)
-          n = append(keep, 16 * g, n_point, n, 0, 0, lists);
+          n = count_kept(keep, 16 * g, n_point, n);
         else
-          m = append(keep, 16 * (g - point_groups), n_spot, m, 0, 0, lists);
+          m = count_kept(keep, 16 * (g - point_groups), n_spot, m);
       }
       marks[w] = word;
     }
-  } else {
-    // Within the room its count pass found, from the tile's offset.
-    const int room = head[H_POINTS] + head[H_SPOTS];
-    __global int* list = lists + head[H_OFFSET];
-    for (int w = 0; w < words; ++w) {
-      for (uint bits = marks[w]; bits != 0; bits &= bits - 1) {
-        const int g = 32 * w + (31 - (int)clz(bits & (0u - bits)));
-        if (g < point_groups) {
-          n = append(point_group(&t, planes, padded_point, 16 * g), 16 * g, n_point, n, 1, room, list);
-        } else {
-          const int i = 16 * (g - point_groups);
-          m = append(spot_group(&t, sp, padded_spot, i), i, n_spot, m, 1, room - n, list + n);
-        }
+    head[H_POINTS] = n;
+    head[H_SPOTS] = m;
+    return;
+  }
+  // Within the room its count pass found, from the tile's offset; the row marks after the
+  // entries (CULL_LIST_INTS).
+  const int room = head[H_POINTS] + head[H_SPOTS];
+  __global int* list = lists + head[H_OFFSET];
+  __global ushort* rows = (__global ushort*)(list + room);
+  TileRows r;
+  r.lo_x = vload16(0, b + CULL_ROW_BOX), r.lo_y = vload16(0, b + CULL_ROW_BOX + CULL_TILE);
+  r.lo_z = vload16(0, b + CULL_ROW_BOX + 2 * CULL_TILE), r.hi_x = vload16(0, b + CULL_ROW_BOX + 3 * CULL_TILE);
+  r.hi_y = vload16(0, b + CULL_ROW_BOX + 4 * CULL_TILE), r.hi_z = vload16(0, b + CULL_ROW_BOX + 5 * CULL_TILE);
+  r.zmin = vload16(0, b + CULL_ROW_BOX + 6 * CULL_TILE), r.zmax = vload16(0, b + CULL_ROW_BOX + 7 * CULL_TILE);
+  r.scale = vload16(0, b + CULL_ROW_BOX + 8 * CULL_TILE);
+  r.cells = as_uint16(vload16(0, head + H_ROW_CELLS));
+  int16 row_lights = (int16)(0);
+  for (int w = 0; w < words; ++w) {
+    for (uint bits = marks[w]; bits != 0; bits &= bits - 1) {
+      const int g = 32 * w + (31 - (int)clz(bits & (0u - bits)));
+      DepthSpan span = {(float16)(0.0f), (float16)(0.0f)};
+      if (g < point_groups) {
+        const int i = 16 * g;
+        const int16 keep = point_group(&t, planes, padded_point, i, &span);
+        n = append_rows(keep, &span, planes + i, padded_point, i, n_point, n, room, list, rows, &r, t.box_size,
+                        &row_lights);
+      } else {
+        const int i = 16 * (g - point_groups);
+        const int16 keep = spot_group(&t, sp, padded_spot, i, &span);
+        m = append_rows(keep, &span, sp + i, padded_spot, i, n_spot, m, room - n, list + n, rows + n, &r, t.box_size,
+                        &row_lights);
       }
     }
   }
-
   head[H_POINTS] = n;
   head[H_SPOTS] = m;
-  if (!fill) return;
   __global int* line = counters + COUNTER_STRIDE * (tile & (COUNTER_LINES - 1));
   atomic_add(&line[C_LISTED], n + m);
   atomic_add(&line[C_SURFACE_TILES], 1);
   atomic_max(&line[C_FEWEST], C_FEWEST_BIAS - (n + m));
   atomic_max(&line[C_MOST], n + m);
   const int pixels = head[H_PIXELS];
-  // Fewer than 2^24 lights (layout.h) times at most 256 pixels: within 32 bits unsigned.
-  const uint shaded = (uint)(n + m) * (uint)pixels;
+  // Each row's marked lights times its surface pixels: fewer than 2^24 lights (layout.h) times at
+  // most 256 pixels, within 32 bits unsigned.
+  const uint16 row_shaded = as_uint16(row_lights) * as_uint16(vload16(0, head + H_ROW_PIXELS));
+  const uint8 s8 = row_shaded.lo + row_shaded.hi;
+  const uint4 s4 = s8.lo + s8.hi;
+  const uint2 s2 = s4.lo + s4.hi;
+  const uint shaded = s2.x + s2.y;
   atomic_add(&line[C_SURFACE_PIXELS], pixels);
   // In two parts, the low 16 bits and the rest, each a sum that stays within 31 bits over a
   // line's tiles, with no branch on an atomic's result.
@@ -359,17 +510,19 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   atomic_add(&line[C_SHADED_HI], (int)(shaded >> 16));
 }
 
-// The tiles' offsets: an exclusive prefix sum of their counts, in one work-group of up to
+// The tiles' offsets: an exclusive prefix sum of their lists' ints (CULL_LIST_INTS of their
+// counts), in one work-group of up to
 // CULL_SCAN_GROUP work-items, each summing a run of consecutive tiles; the total goes to
 // heads[CULL_HEAD_INTS n_tiles] for the host, which sizes the list buffer by it before the fill.
-// The list buffer stays below 2^31 entries (the host's slices keep a slice's worst case there).
+// The list buffer stays below 2^31 ints (the host's slices keep a slice's worst case there).
 __kernel void tile_offsets(SCAN_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   __local int part[CULL_SCAN_GROUP];
   const int g = (int)get_local_size(0), k = (int)get_local_id(0);
   const int run = (n_tiles + g - 1) / g;
   const int t0 = min(k * run, n_tiles), t1 = min(t0 + run, n_tiles);
   int sum = 0;
-  for (int t = t0; t < t1; ++t) sum += heads[CULL_HEAD_INTS * t + H_POINTS] + heads[CULL_HEAD_INTS * t + H_SPOTS];
+  for (int t = t0; t < t1; ++t)
+    sum += CULL_LIST_INTS(heads[CULL_HEAD_INTS * t + H_POINTS] + heads[CULL_HEAD_INTS * t + H_SPOTS]);
   part[k] = sum;
   barrier(CLK_LOCAL_MEM_FENCE);
   if (k == 0) {
@@ -386,6 +539,6 @@ __kernel void tile_offsets(SCAN_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   for (int t = t0; t < t1; ++t) {
     __global int* h = heads + CULL_HEAD_INTS * t;
     h[H_OFFSET] = offset;
-    offset += h[H_POINTS] + h[H_SPOTS];
+    offset += CULL_LIST_INTS(h[H_POINTS] + h[H_SPOTS]);
   }
 }

@@ -1,7 +1,7 @@
 // layout.h: the records the host writes and the kernels read, written once. This file is
 // compiled both as OpenCL C (the kernels #include it) and as C++ (host/core/layout.hpp includes
-// it inside namespace clshade::layout), so it holds only enumerators, the kernels' parameter
-// lists as X-macros, and the checks below: no types, no functions.
+// it inside namespace clshade::layout), so it holds only enumerators, one size macro, the
+// kernels' parameter lists as X-macros, and the checks below: no types, no functions.
 //
 // Every scene array is float32 (an index, model id or flag is stored as a float holding a small
 // integer, exact below 2^24); lights come sorted by type into three arrays of fixed-stride
@@ -70,17 +70,25 @@ enum {
   // --- Light culling (cull.cl) -----------------------------------------------------------------
   CULL_TILE = 16,     // tiles of CULL_TILE x CULL_TILE pixels
   // A tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z; then its surface pixels' distances from the
-  // eye, zmin and zmax, and the depth cells' scale CULL_CELLS / (zmax - zmin) (0: one cell).
-  CULL_BOX_FLOATS = 9,
+  // eye, zmin and zmax, and the depth cells' scale CULL_CELLS / (zmax - zmin) (0: one cell); from
+  // CULL_ROW_BOX on, its rows' boxes and depth ranges as nine planes of CULL_TILE floats (lo.x of
+  // rows 0 .. 15, lo.y, lo.z, hi.x, hi.y, hi.z, zmin, zmax, scale; a row without a surface pixel
+  // has them all 0).
+  CULL_ROW_BOX = 16,
+  CULL_BOX_FLOATS = CULL_ROW_BOX + 9 * CULL_TILE,
   CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
   // A tile's header: CULL_HEAD_INTS ints. Its lists are its point lights' indices from
-  // H_OFFSET on, then its spots', each in ascending light order.
-  CULL_HEAD_INTS = 5,
+  // H_OFFSET on, then its spots', each in ascending light order, then a 16-bit row mark per
+  // entry, in the same order (bit y: the light reaches row y of the tile), packed two to an int:
+  // CULL_LIST_INTS(entries) ints.
+  CULL_HEAD_INTS = 5 + 2 * CULL_TILE,
   H_OFFSET = 0,       // the tile's first entry in the list buffer
   H_POINTS = 1,       // point lights listed
   H_SPOTS = 2,        // spots listed
   H_PIXELS = 3,       // the tile's surface pixels
   H_CELLS = 4,        // bit k: a surface pixel lies in depth cell k of [zmin, zmax] (CULL_CELLS cells)
+  H_ROW_CELLS = 5,    // [CULL_TILE] each row's cells of its own [zmin, zmax] (0: no surface pixel in it)
+  H_ROW_PIXELS = 5 + CULL_TILE, // [CULL_TILE] each row's surface pixels
   CULL_CELLS = 32,
   CULL_SCAN_GROUP = 64, // work-items of the list offsets' scan (one work-group)
   CULL_BLOCK = 4,     // blocks of CULL_BLOCK x CULL_BLOCK tiles mark the light groups their tiles test
@@ -121,6 +129,9 @@ enum {
   OUT_SRGB8 = 2,      // 8-bit RGBA, RGB sRGB-encoded, alpha linear, 4 bytes: the host's PNG bytes
   OUT_FLOAT4_BYTES = 16, OUT_HALF4_BYTES = 8, OUT_SRGB8_BYTES = 4  // a pixel's bytes in each
 };
+
+// The ints of a tile's lists of `entries` entries: the indices and their row marks (above).
+#define CULL_LIST_INTS(entries) ((entries) + ((entries) + 1) / 2)
 
 // --- The kernels' parameters ----------------------------------------------------------------------
 // One list per kernel, in order: P(type, name) for each parameter, S() between two. entry.cl and
@@ -182,6 +193,7 @@ static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional
 static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
 static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SURFACE_PIXELS < COUNTER_STRIDE, "counter lines");
 static_assert(SUM_BLOCK >= 1, "a block of the light sum holds at least one light");
+static_assert(CULL_TILE == 16 && CULL_ROW_BOX >= 9, "a tile's rows are 16 lanes, its row marks 16 bits");
 #endif
 
 #endif  // CLSHADE_LAYOUT_H

@@ -231,51 +231,63 @@ inline ALWAYS_INLINE void sum_flush(vec3N* d, vec3N* s, vec3N* diffuse, vec3N* s
 
 // The lights a packet takes (choose_lights): the scene's three arrays, sorted by type, and for
 // the point lights and the spots either all of the array or, where `indexed` (`spot_indexed`),
-// the n_point (n_spot) listed in point_index (spot_index), a tile's list (cull.cl) in the
-// array's order.
+// those of the n_point (n_spot) listed in point_index (spot_index), a tile's list (cull.cl) in
+// the array's order, whose row mark (point_rows, spot_rows) has one of the packet's row_bits.
 typedef struct {
   __global const float* point_lights;
   __global const float* directional_lights;
   __global const float* spot_lights;
   __global const int* point_index;
   __global const int* spot_index;
+  __global const ushort* point_rows;
+  __global const ushort* spot_rows;
   int n_point, n_directional, n_spot;
   bool indexed, spot_indexed;
+  uint row_bits;
 } Lights;
 
-// The point lights' terms. Software-pipelined: each iteration takes the way to light i + 1 (a
-// square root and a division deep) beside light i's terms, so that the two chains overlap in
-// the core's window (the loop is bound by their latency, not by its operation count:
-// docs/PERFORMANCE.md). The last iteration recomputes light n - 1 instead of branching.
+// The point lights' terms. Software-pipelined: each iteration takes the way to the next light
+// (a square root and a division deep) beside this light's terms, so that the two chains overlap
+// in the core's window (the loop is bound by their latency, not by its operation count:
+// docs/PERFORMANCE.md). The last iteration recomputes its own light instead of branching. A
+// tile's list skips, by a scalar scan, the lights whose row mark misses the packet's rows: they
+// would add +0 (cull.cl), so the sums keep their bits.
 inline ALWAYS_INLINE void add_point_lights(const Surface* sf, vec3N P, __global const float* restrict point_lights,
-                                           int n_point, __global const int* restrict point_index, bool indexed,
+                                           int n_point, __global const int* restrict point_index,
+                                           __global const ushort* restrict point_rows, uint row_bits, bool indexed,
                                            vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
                                            const int ROBUST, floatN* lo, floatN* hi) {
-#define POINT_AT(i) (point_lights + (indexed ? point_index[i] : (i)) * POINT_STRIDE)
-  if (n_point > 0) {
+#define POINT_INDEX(i) (indexed ? point_index[i] : (i))
+#define NEXT_LISTED(j) \
+  while (indexed && (j) < n_point && (point_rows[j] & row_bits) == 0) ++(j)
+  int i = 0;
+  NEXT_LISTED(i);
+  if (i < n_point) {
     Toward w_next;
-    floatN f_next = toward_light(POINT_AT(0), P, sf->n, &w_next, ROBUST, lo, hi);
+    floatN f_next = toward_light(point_lights + POINT_INDEX(i) * POINT_STRIDE, P, sf->n, &w_next, ROBUST, lo, hi);
     vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
-    // Blocks of the scene's indices: [i, end) are the listed lights of one block. A tile's list
-    // finds each block's end by a scalar scan; the whole array's blocks are SUM_BLOCK long.
-    for (int i = 0; i < n_point;) {
-      int end = min(i + SUM_BLOCK, n_point);
-      if (indexed) {
-        const int block = point_index[i] / SUM_BLOCK;
-        end = i + 1;
-        while (end < n_point && point_index[end] / SUM_BLOCK == block) ++end;
+    // Blocks of the scene's indices: a block's sums go to the totals where the next light's
+    // index passes a multiple of SUM_BLOCK (or at the end).
+    int block = POINT_INDEX(i) / SUM_BLOCK;
+    while (i < n_point) {
+      int j = i + 1;
+      NEXT_LISTED(j);
+      __global const float* l = point_lights + POINT_INDEX(i) * POINT_STRIDE;
+      const Toward w = w_next;
+      const floatN f = f_next;
+      f_next = toward_light(point_lights + POINT_INDEX(j < n_point ? j : i) * POINT_STRIDE, P, sf->n, &w_next,
+                            ROBUST, lo, hi);
+      add_light(sf, &w, f, l[LP_IP], l[LP_IP + 1], l[LP_IP + 2], &d, &s, MODEL, S);
+      const int next_block = j < n_point ? POINT_INDEX(j) / SUM_BLOCK : -1;
+      if (next_block != block) {
+        sum_flush(&d, &s, diffuse, specular);
+        block = next_block;
       }
-      for (; i < end; ++i) {
-        __global const float* l = POINT_AT(i);
-        const Toward w = w_next;
-        const floatN f = f_next;
-        f_next = toward_light(POINT_AT(min(i + 1, n_point - 1)), P, sf->n, &w_next, ROBUST, lo, hi);
-        add_light(sf, &w, f, l[LP_IP], l[LP_IP + 1], l[LP_IP + 2], &d, &s, MODEL, S);
-      }
-      sum_flush(&d, &s, diffuse, specular);
+      i = j;
     }
   }
-#undef POINT_AT
+#undef NEXT_LISTED
+#undef POINT_INDEX
 }
 
 // The directional lights' terms: a unit D toward the light, d = 1 and no attenuation.
@@ -309,12 +321,14 @@ inline ALWAYS_INLINE floatN spot_cone(__global const float* l, const Toward* w) 
 // The spots' terms: a point light's, times the cone factor. A block ends where the scene's
 // index passes a multiple of SUM_BLOCK, as for the point lights.
 inline ALWAYS_INLINE void add_spot_lights(const Surface* sf, vec3N P, __global const float* restrict spot_lights,
-                                          int n_spot, __global const int* restrict spot_index, bool spot_indexed,
-                                          vec3N* diffuse, vec3N* specular, const int MODEL, const int S,
-                                          const int ROBUST, floatN* lo, floatN* hi) {
+                                          int n_spot, __global const int* restrict spot_index,
+                                          __global const ushort* restrict spot_rows, uint row_bits,
+                                          bool spot_indexed, vec3N* diffuse, vec3N* specular, const int MODEL,
+                                          const int S, const int ROBUST, floatN* lo, floatN* hi) {
   vec3N d = v3s(0.0f, 0.0f, 0.0f), s = d;
   int block = n_spot > 0 ? (spot_indexed ? spot_index[0] : 0) / SUM_BLOCK : 0;
   for (int i = 0; i < n_spot; ++i) {
+    if (spot_indexed && (spot_rows[i] & row_bits) == 0) continue;  // +0 at the packet's rows
     const int k = spot_indexed ? spot_index[i] : i;
     if (k / SUM_BLOCK != block) {
       sum_flush(&d, &s, diffuse, specular);
@@ -336,15 +350,15 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, const Lights*
                                        vec3N* specular, const int MODEL, const int S, const int ROBUST, floatN* lo,
                                        floatN* hi) {
 #if HAS_POINT
-  add_point_lights(sf, P, lights->point_lights, lights->n_point, lights->point_index, lights->indexed, diffuse,
-                   specular, MODEL, S, ROBUST, lo, hi);
+  add_point_lights(sf, P, lights->point_lights, lights->n_point, lights->point_index, lights->point_rows,
+                   lights->row_bits, lights->indexed, diffuse, specular, MODEL, S, ROBUST, lo, hi);
 #endif
 #if HAS_DIRECTIONAL
   add_directional_lights(sf, lights->directional_lights, lights->n_directional, diffuse, specular, MODEL, S);
 #endif
 #if HAS_SPOT
-  add_spot_lights(sf, P, lights->spot_lights, lights->n_spot, lights->spot_index, lights->spot_indexed, diffuse,
-                  specular, MODEL, S, ROBUST, lo, hi);
+  add_spot_lights(sf, P, lights->spot_lights, lights->n_spot, lights->spot_index, lights->spot_rows,
+                  lights->row_bits, lights->spot_indexed, diffuse, specular, MODEL, S, ROBUST, lo, hi);
 #endif
 }
 
@@ -366,8 +380,9 @@ inline ALWAYS_INLINE void shade_lights_checked(const Surface* sf, vec3N P, const
 #endif
 #if !FP64
 // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
-// and the packet lies in one tile (always, where the width is a multiple of LANES), else all
-// of them. Pixels [base, last] are the packet's.
+// and the packet lies in one tile (always, where the width is a multiple of LANES), those of
+// them whose row marks have one of the packet's rows; else all of them. Pixels [base, last]
+// are the packet's.
 inline ALWAYS_INLINE void choose_lights(int base, int last, int width, int culled,
                                         __global const int* restrict tile_heads,
                                         __global const int* restrict tile_lists, Lights* lights) {
@@ -381,6 +396,11 @@ inline ALWAYS_INLINE void choose_lights(int base, int last, int width, int culle
       lights->n_spot = head[H_SPOTS];
       lights->point_index = tile_lists + head[H_OFFSET];
       lights->spot_index = lights->point_index + lights->n_point;
+      lights->point_rows = (__global const ushort*)(lights->spot_index + lights->n_spot);
+      lights->spot_rows = lights->point_rows + lights->n_point;
+      // Rows y0 % CULL_TILE to y1 % CULL_TILE of the tile (more than one in a frame narrower
+      // than a packet).
+      lights->row_bits = (2u << (y1 % CULL_TILE)) - (1u << (y0 % CULL_TILE));
       lights->indexed = lights->spot_indexed = true;
     }
   }
@@ -691,8 +711,8 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
   v1 += 3;
 #endif
 
-  Lights lights = {point_lights, directional_lights, spot_lights, tile_lists, tile_lists,
-                   n_point_all,  n_directional,      n_spot_all,  false,      false};
+  Lights lights = {point_lights, directional_lights, spot_lights, tile_lists, tile_lists, 0, 0,
+                   n_point_all,  n_directional,      n_spot_all,  false,      false,      0u};
   choose_lights(base, base + count - 1, width, culled, tile_heads, tile_lists, &lights);
   prefetch_packet(packet, px, py, pz, nx, ny, nz, mat, u0, v0, out, out_format);
   GBufferLanes g;

@@ -155,7 +155,7 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
 
 std::size_t LightCuller::band_bytes(std::size_t width, int n_point, int n_spot) {
   const size_t band_tiles = (width - 1) / CULL_TILE + 1;
-  const size_t per_tile = std::max({(size_t(n_point) + size_t(n_spot)) * sizeof(cl_int),
+  const size_t per_tile = std::max({size_t(CULL_LIST_INTS(size_t(n_point) + size_t(n_spot))) * sizeof(cl_int),
                                     CULL_BOX_FLOATS * sizeof(cl_float), CULL_HEAD_INTS * sizeof(cl_int)});
   return band_tiles * per_tile;
 }
@@ -279,7 +279,7 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
     // scene of a few lights lists them all in every tile without growing the buffer.
     const size_t limit = list_limit_bytes(context_.limits()) / sizeof(cl_int);
     const size_t grown =
-        std::max({needed, std::min(2 * tile_list_ints_, limit), std::min(tiles * kMinLights, limit)});
+        std::max({needed, std::min(2 * tile_list_ints_, limit), std::min(tiles * CULL_LIST_INTS(kMinLights), limit)});
     tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
     check(err, "clCreateBuffer(tile lists)");
     tile_list_ints_ = grown;

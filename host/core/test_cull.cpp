@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "common.hpp"
 
@@ -82,15 +83,20 @@ void expect_same_as_unculled(Renderer& culled, const Scene& s, const GBuffer& g,
   EXPECT_EQ(std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)), 0) << what;
 }
 
-// Two tiles of a floor: 700 lights just above the first (more than any fixed list length short
-// of the light count) all reach it, none reaches the second. The first tile's list holds every
-// light, the second's none.
+// The bytes of a tile list of n entries: an index and a 16-bit row mark each (kernels/layout.h).
+size_t list_bytes(size_t n) { return (n + (n + 1) / 2) * sizeof(cl_int); }
+
+// Two tiles of a floor, the second 10 units from the first: 700 lights just above the first
+// (more than any fixed list length short of the light count) all reach every pixel of it (at
+// most 0.46 from them, range 0.8), none reaches the second. The first tile's list holds every
+// light, for every row, the second's none.
 TEST(CullLists, EveryLightInOneTileNoneInTheOther) {
   Random r("CullListsAll");
   Scene s = floor_scene({1.6, 0.8, 6});
   for (int i = 0; i < 700; ++i)
-    s.lights.push_back(ranged({r.uniform(0.2, 0.6), r.uniform(0.2, 1.4), r.uniform(0.05, 0.3)}, 0.8));
-  const GBuffer g = floor_gbuffer(32, 16, 0.1);
+    s.lights.push_back(ranged({r.uniform(0.05, 0.25), r.uniform(0.05, 0.25), r.uniform(0.05, 0.3)}, 0.8));
+  const GBuffer g =
+      gbuffer(32, 16, [](int x, int y) { return x < 16 ? Vec3{0.02 * x, 0.02 * y, 0} : Vec3{10 + 0.1 * x, 0.1 * y, 0}; });
   Renderer culled(context(), s, kernel_config(s, context()));
   expect_same_as_unculled(culled, s, g, "700 lights");
   const CullStats& c = culled.stats().frame.cull;
@@ -100,8 +106,28 @@ TEST(CullLists, EveryLightInOneTileNoneInTheOther) {
   EXPECT_EQ(c.list_entries, 700u);
   EXPECT_DOUBLE_EQ(c.pixel_lights_mean, 350.0);
   EXPECT_EQ(c.pixel_lights, 700u * 256u);
-  EXPECT_GE(c.list_bytes, 700 * sizeof(cl_int));
-  EXPECT_LE(c.list_bytes, 2 * 700 * sizeof(cl_int));
+  EXPECT_GE(c.list_bytes, list_bytes(700));
+  EXPECT_LE(c.list_bytes, 2 * list_bytes(700));
+}
+
+// Row marks: a tile whose 16 rows lie 1 unit apart, each reached by its own 4 lights alone
+// (range 0.35; a light is within 0.27 of its row's pixels and 0.9 or more from any other row's).
+// The tile's list holds all 64 lights, each marked for its one row: 16 pixel-lights each. Then
+// frames 16, 10 and 6 pixels wide, whose packets of 16 pixels span one, two and three rows of
+// the tile and take the lights of each.
+TEST(CullLists, RowMarks) {
+  Random r("CullListsRows");
+  Scene s = floor_scene({0.1, 8, 6});
+  for (int i = 0; i < 64; ++i)
+    s.lights.push_back(ranged({r.uniform(0, 0.15), (i % 16) + r.uniform(-0.1, 0.1), r.uniform(0.05, 0.2)}, 0.35));
+  for (int w : {16, 10, 6}) {
+    const GBuffer g = gbuffer(w, 16, [](int x, int y) { return Vec3{0.01 * x, 1.0 * y, 0}; });
+    Renderer culled(context(), s, kernel_config(s, context()));
+    expect_same_as_unculled(culled, s, g, "rows, width " + std::to_string(w));
+    const CullStats& c = culled.stats().frame.cull;
+    EXPECT_EQ(c.list_entries, 64u);
+    EXPECT_EQ(c.pixel_lights, 64u * size_t(w)) << "width " << w;
+  }
 }
 
 // The list buffer is sized by the first frame's lists, grows (once, within twice the entries)
@@ -125,10 +151,10 @@ TEST(CullLists, GrowBetweenFramesAndStay) {
   g = large;
   expect_same_as_unculled(culled, s, g, "large", &image);
   const CullStats grown = culled.stats().frame.cull;
-  ASSERT_GT(grown.list_entries * sizeof(cl_int), first.list_bytes) << "the large frame must need more than the first";
+  ASSERT_GT(list_bytes(grown.list_entries), first.list_bytes) << "the large frame must need more than the first";
   EXPECT_EQ(culled.stats().lifetime.buffers_created, made + 1);  // the list buffer alone
-  EXPECT_GE(grown.list_bytes, grown.list_entries * sizeof(cl_int));
-  EXPECT_LE(grown.list_bytes, 2 * grown.list_entries * sizeof(cl_int));
+  EXPECT_GE(grown.list_bytes, list_bytes(grown.list_entries));
+  EXPECT_LE(grown.list_bytes, 2 * list_bytes(grown.list_entries));
   for (const GBuffer* next : {&small, &large, &small}) {
     g = *next;
     expect_same_as_unculled(culled, s, g, next == &small ? "small again" : "large again", &image);

@@ -100,7 +100,7 @@ std::string stats_text(const FrameStats& s) {
     t += format("lights per tile    min %zu, mean %.1f, max %zu point and spot lights (%.1f%% of them culled); "
                 "lists built in %.3f ms\n",
                 c.tile_lights_min, c.tile_lights_mean, c.tile_lights_max, 100 * c.culled_share, c.ms);
-    t += format("lights per pixel   mean %.1f (a surface pixel's tile list)\n", c.pixel_lights_mean);
+    t += format("lights per pixel   mean %.1f (a surface pixel's tile list, its row's entries)\n", c.pixel_lights_mean);
   }
   t += format("device time        %.3f ms (the last frame): shading %.3f ms, culling %.3f ms\n", f.device_ms,
               f.shade_ms, c.ms);

@@ -8,22 +8,23 @@
 
 namespace clshade {
 
-// Light culling (kernels/cull.cl) of one frame: its tiles of 16 x 16 pixels and the most point
-// lights and spots a tile's lists hold (a tile reached by more takes every light of that type).
+// Light culling (kernels/cull.cl) of one frame: its tiles of 16 x 16 pixels, each with a list of
+// the point lights and spots that reach it (no cap) and, per entry, the tile's rows it reaches.
 // Not culled where it is off (set_culling), or where no point or spot light has a reach.
 struct CullStats {
   bool culled = false;
   std::size_t tiles = 0;
   // The tiles' lists: their entries (one per light and tile, over the frame's slices) and the
-  // bytes of the list buffer that held them (kept between frames, grown when a frame needs more).
+  // bytes of the list buffer that held them (6 an entry: its index and row mark; kept between
+  // frames, grown when a frame needs more).
   std::size_t list_entries = 0, list_bytes = 0;
   // Over the surface tiles (those with a surface pixel; the others shade nothing): how many
   // there were, the fewest, mean and most point and spot lights their pixels take (each tile's
   // list length), and the share of the scene's point and spot lights left out, on average.
   std::size_t surface_tiles = 0, tile_lights_min = 0, tile_lights_max = 0;
   double tile_lights_mean = 0, culled_share = 0;
-  // The lights the shading takes at each surface pixel of a listed tile, its tile's list: their
-  // sum over those pixels and its mean per pixel.
+  // The lights the shading takes at each surface pixel of a listed tile, the entries of its
+  // tile's list marked for its row: their sum over those pixels and its mean per pixel.
   std::size_t pixel_lights = 0;
   double pixel_lights_mean = 0;
   double ms = 0;  // building the boxes and lists on the device (profiling events; else 0)
