@@ -133,7 +133,8 @@ clshade_library(clshade_tools tools
   host/tools/stability.cpp
   host/tools/stability_cases.cpp
   host/tools/stability_random.cpp
-  host/tools/formulations.cpp)
+  host/tools/formulations.cpp
+  host/tools/sequence_render.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
 # stability_cases.cpp states the light sum's bound from kernels/layout.h's SUM_BLOCK.
 target_include_directories(clshade_tools PRIVATE ${PROJECT_SOURCE_DIR}/kernels)

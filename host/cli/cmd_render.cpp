@@ -14,6 +14,7 @@
 #include "clshade/image.hpp"
 #include "clshade/kernel_config.hpp"
 #include "clshade/renderer.hpp"
+#include "clshade/sequence.hpp"
 
 namespace clshade::cli {
 namespace {
@@ -64,13 +65,7 @@ ShadeOptions shade_options(const Args& a, const std::string& command, const std:
 }
 
 KernelConfig shade_config(const Scene& scene, const GBuffer& g, Context& context, const ShadeOptions& o) {
-  KernelConfig config = kernel_config(scene, context, o.variant, o.precision);
-  // A depth G-buffer (SPEC s.5) has its positions rebuilt in the kernel from the depth and the
-  // scene's camera; the half-gbuffer and fp64 modes read position planes, which the host then
-  // makes (positions_from_depth, in double, already done by gbuffer_for and scene_gbuffer).
-  if (!g.depth.empty() && scene.camera && o.precision != Precision::HalfGBuffer && o.precision != Precision::Fp64)
-    config.layout.position = GBufferLayout::Position::Depth;
-  return config;
+  return frame_kernel_config(scene, g, context, o.variant, o.precision);
 }
 
 void configure(Renderer& renderer, const ShadeOptions& o) {

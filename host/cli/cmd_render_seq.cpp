@@ -25,51 +25,13 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-// An output pattern: the text around its one integer conversion (%d, or %0Nd / %Nd: at least N
-// digits, zero- or space-padded), with %% a literal %.
-struct Pattern {
-  std::string before, after;
-  int width = 0;
-  bool zero = false;
-
-  std::string path(std::size_t k) const {
-    std::string digits = std::to_string(k);
-    if (int(digits.size()) < width) digits.insert(0, std::size_t(width) - digits.size(), zero ? '0' : ' ');
-    return before + digits + after;
+// -o's pattern; its errors are usage errors.
+OutputPattern parse_pattern(const std::string& text) {
+  try {
+    return OutputPattern::parse(text);
+  } catch (const InputError& e) {
+    throw UsageError("render-seq: -o " + e.problem());
   }
-};
-
-Pattern parse_pattern(const std::string& text) {
-  const std::string usage = "render-seq: -o " + text +
-                            ": expected a path with one integer conversion for the frame's index (%d or %04d; "
-                            "%% for a literal %)";
-  Pattern p;
-  bool found = false;
-  std::string* side = &p.before;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] != '%') {
-      *side += text[i];
-      continue;
-    }
-    if (i + 1 < text.size() && text[i + 1] == '%') {
-      *side += '%';
-      ++i;
-      continue;
-    }
-    std::size_t j = i + 1;
-    const bool zero = j < text.size() && text[j] == '0';
-    if (zero) ++j;
-    int width = 0;
-    while (j < text.size() && text[j] >= '0' && text[j] <= '9' && width < 100) width = width * 10 + (text[j++] - '0');
-    if (j >= text.size() || text[j] != 'd' || width > 20 || found) throw UsageError(usage);
-    found = true;
-    p.zero = zero;
-    p.width = width;
-    side = &p.after;
-    i = j;
-  }
-  if (!found) throw UsageError(usage);
-  return p;
 }
 
 // --shard I/N: 0 <= I < N.
@@ -89,23 +51,6 @@ std::pair<std::size_t, std::size_t> parse_shard(const std::string& v) {
 bool exists(const std::string& path) {
   std::error_code ec;
   return fs::is_regular_file(path, ec);
-}
-
-// A run killed while writing frame k leaves its temporary (write_whole's PATH.tmp-XXXXXXXX,
-// eight hex digits) beside the output; --resume removes those of the frames it is about to
-// shade. Frames of other shards are not touched: their runs may be writing them now.
-void remove_temporaries(const std::set<fs::path>& folders, const std::set<std::string>& outputs) {
-  for (const fs::path& folder : folders) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(folder.empty() ? fs::path(".") : folder, ec)) {
-      const std::string name = e.path().filename().string();
-      const auto tmp = name.rfind(".tmp-");
-      if (tmp == std::string::npos || name.size() != tmp + 13 ||
-          name.find_first_not_of("0123456789abcdef", tmp + 5) != std::string::npos)
-        continue;
-      if (outputs.count((folder / name.substr(0, tmp)).string())) fs::remove(e.path(), ec);
-    }
-  }
 }
 
 // The progress line, on a terminal only: a log file gets nothing but errors.
@@ -137,7 +82,7 @@ int cmd_render_seq(int argc, char** argv) {
                         "pixel-format"},
                        {"resume", "stats", "json", "opaque-background"}, 1);
   const std::string out = output_path(a, "render-seq", kImageTypes);
-  const Pattern pattern = parse_pattern(out);
+  const OutputPattern pattern = parse_pattern(out);
   const ShadeOptions o = shade_options(a, "render-seq", out);
   const auto [shard, shards] = a.value("shard") ? parse_shard(*a.value("shard")) : std::pair<std::size_t, std::size_t>{0, 1};
   const std::string layer = a.value("layer").value_or("");
@@ -153,61 +98,47 @@ int cmd_render_seq(int argc, char** argv) {
     if (a.flag("resume") && exists(pattern.path(k))) ++skipped;
     else todo.push_back(k);
   }
-  std::set<std::string> outputs;
   std::set<fs::path> folders;
-  for (std::size_t k : todo) {
-    outputs.insert(pattern.path(k));
-    folders.insert(fs::path(pattern.path(k)).parent_path());
-  }
+  for (std::size_t k : todo) folders.insert(fs::path(pattern.path(k)).parent_path());
   for (const fs::path& folder : folders) {
     std::error_code ec;
     if (!folder.empty() && !fs::is_directory(folder, ec))
       throw Error("cannot write " + out + ": the folder " + folder.string() + " does not exist");
   }
-  if (a.flag("resume")) remove_temporaries(folders, outputs);
+  if (a.flag("resume")) remove_temporaries(pattern, todo);
+
+  SequenceOptions options;
+  options.layer = a.value("layer").value_or("");
+  options.variant = o.variant;
+  options.precision = o.precision;
+  options.format = o.format;
+  options.encoding = o.encoding;
+  options.culling = o.culling;
+  options.light_cutoff = o.cutoff;
+  options.opaque_background = o.opaque_background;
 
   Progress progress;
   const auto start = std::chrono::steady_clock::now();
   std::optional<Context> context;
-  std::optional<Renderer> renderer;
-  Scene current;
-  GBufferLayout::Position layout{};
-  FrameImages images;
+  std::optional<SequenceRenderer> frames;
   double device_ms = 0;
-  std::size_t built = 0;  // kernel variants built, not taken from the disk cache
-  double build_ms = 0;
   for (std::size_t done = 0; done < todo.size(); ++done) {
     const std::size_t k = todo[done];
     progress.show(done + 1, todo.size(), k);
     const std::string path = pattern.path(k);
     try {
-      const Scene next = frame_scene(m, scene, k);
-      const GBuffer g = quietly([&] { return scene_gbuffer(next, layer); });
-      if (!context) context.emplace(a.value("device").value_or(""));
-      const KernelConfig config = shade_config(next, g, *context, o);
-      // The layout (position planes or depth) is fixed per renderer: a frame that needs the
-      // other one gets a renderer of its own, as `render` would make for it.
-      bool changed_kernel = true;
-      if (!renderer || config.layout.position != layout) {
-        renderer.reset();
-        renderer.emplace(*context, next, config);
-        configure(*renderer, o);
-        layout = config.layout.position;
-      } else {
-        apply_frame(*renderer, current, next);
-        changed_kernel = renderer->stats().lifetime.rebuilt;
+      if (!context) {
+        context.emplace(a.value("device").value_or(""));
+        frames.emplace(*context, m, scene, options);
       }
-      current = next;
-      images.shade(*renderer, g, o.format);
-      images.write(path, o);
-      const FrameStats& s = renderer->stats();
+      const FrameStats& s = quietly([&]() -> const FrameStats& { return frames->render(k, path); });
       device_ms += s.frame.device_ms;
       if (a.flag("json")) {
         progress.end();
         const json j = {{"frame", k},
                         {"output", path},
-                        {"width", g.width},
-                        {"height", g.height},
+                        {"width", frames->width()},
+                        {"height", frames->height()},
                         {"variant", o.variant_name},
                         {"precision", precision_name(o.precision)},
                         {"pixel_format", pixel_format_name(o.format)},
@@ -217,13 +148,9 @@ int cmd_render_seq(int argc, char** argv) {
         std::cout << j.dump() << "\n" << std::flush;
       } else if (a.flag("stats")) {
         progress.end();
-        std::printf("frames[%zu]  %s  %d x %d  device %.3f ms%s\n", k, path.c_str(), g.width, g.height,
+        std::printf("frames[%zu]  %s  %d x %d  device %.3f ms%s\n", k, path.c_str(), frames->width(), frames->height(),
                     s.frame.device_ms, s.lifetime.rebuilt ? "  (rebuilt)" : "");
         std::fflush(stdout);
-      }
-      if (changed_kernel && s.kernel.program_source == "built") {
-        ++built;
-        build_ms += s.kernel.build_ms;
       }
     } catch (const BuildError&) {
       progress.end();
@@ -231,7 +158,7 @@ int cmd_render_seq(int argc, char** argv) {
     } catch (const std::exception& e) {
       progress.end();
       // Frames before this one are written; this one is not (outputs are renamed into place).
-      throw Error(m.source + ": " + "frames[" + std::to_string(k) + "]" + ": " + e.what());
+      throw Error(m.source + ": frames[" + std::to_string(k) + "]: " + e.what());
     }
   }
   progress.end();
@@ -243,12 +170,13 @@ int cmd_render_seq(int argc, char** argv) {
                 s > 0 ? double(todo.size()) / s : 0.0, device_ms);
   }
   // As render says it, once, at the end (a failing run prints its one error line alone).
+  const std::size_t built = frames ? frames->kernels_built() : 0;
   if (built == 1)
     std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the disk cache\n",
-                 build_ms * 1e-3);
+                 frames->build_ms() * 1e-3);
   else if (built > 1)
     std::fprintf(stderr, "clshade: built %zu new kernel variants in %.1f s; later runs take them from the disk cache\n",
-                 built, build_ms * 1e-3);
+                 built, frames->build_ms() * 1e-3);
   return 0;
 }
 

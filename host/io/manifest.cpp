@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -166,6 +167,69 @@ std::vector<std::size_t> shard_frames(std::size_t frames, std::size_t index, std
   std::vector<std::size_t> out;
   for (std::size_t k = index; k < frames; k += count) out.push_back(k);
   return out;
+}
+
+OutputPattern OutputPattern::parse(const std::string& text) {
+  const auto fail = [&] {
+    throw InputError("", "output pattern",
+                     text + ": expected a path with one integer conversion for the frame's index (%d or %04d; %% for a "
+                            "literal %)");
+  };
+  OutputPattern p;
+  bool found = false;
+  std::string* side = &p.before;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '%') {
+      *side += text[i];
+      continue;
+    }
+    if (i + 1 < text.size() && text[i + 1] == '%') {
+      *side += '%';
+      ++i;
+      continue;
+    }
+    std::size_t j = i + 1;
+    const bool zero = j < text.size() && text[j] == '0';
+    if (zero) ++j;
+    int width = 0;
+    while (j < text.size() && text[j] >= '0' && text[j] <= '9' && width < 100) width = width * 10 + (text[j++] - '0');
+    if (j >= text.size() || text[j] != 'd' || width > 20 || found) fail();
+    found = true;
+    p.zero = zero;
+    p.width = width;
+    side = &p.after;
+    i = j;
+  }
+  if (!found) fail();
+  return p;
+}
+
+std::string OutputPattern::path(std::size_t k) const {
+  std::string digits = std::to_string(k);
+  if (int(digits.size()) < width) digits.insert(0, std::size_t(width) - digits.size(), zero ? '0' : ' ');
+  return before + digits + after;
+}
+
+std::size_t remove_temporaries(const OutputPattern& pattern, const std::vector<std::size_t>& frames) {
+  std::set<std::string> outputs;
+  std::set<fs::path> folders;
+  for (std::size_t k : frames) {
+    outputs.insert(pattern.path(k));
+    folders.insert(fs::path(pattern.path(k)).parent_path());
+  }
+  std::size_t removed = 0;
+  for (const fs::path& folder : folders) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(folder.empty() ? fs::path(".") : folder, ec)) {
+      const std::string name = e.path().filename().string();
+      const auto tmp = name.rfind(".tmp-");
+      if (tmp == std::string::npos || name.size() != tmp + 13 ||
+          name.find_first_not_of("0123456789abcdef", tmp + 5) != std::string::npos)
+        continue;
+      if (outputs.count((folder / name.substr(0, tmp)).string()) && fs::remove(e.path(), ec)) ++removed;
+    }
+  }
+  return removed;
 }
 
 }  // namespace clshade

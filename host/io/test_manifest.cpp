@@ -277,3 +277,33 @@ TEST(Manifest, ApplyFrameGivesAFreshRenderersImage) {
     }
   }
 }
+
+TEST(Manifest, OutputPatterns) {
+  EXPECT_EQ(OutputPattern::parse("out/frame_%04d.exr").path(7), "out/frame_0007.exr");
+  EXPECT_EQ(OutputPattern::parse("out/frame_%04d.exr").path(123456), "out/frame_123456.exr");
+  EXPECT_EQ(OutputPattern::parse("f%d.png").path(0), "f0.png");
+  EXPECT_EQ(OutputPattern::parse("f%3d.png").path(5), "f  5.png");
+  EXPECT_EQ(OutputPattern::parse("100%%/%d/f.png").path(12), "100%/12/f.png");
+  for (const char* bad : {"f.png", "f%d%d.png", "f%s.png", "f%d_%.png", "f%", "f%5.png", "f%-4d.png", "f%021d.png", "%%d"}) {
+    const std::string what = input_error([&] { OutputPattern::parse(bad); });
+    EXPECT_NE(what.find(std::string("output pattern: ") + bad + ": expected a path with one integer conversion"),
+              std::string::npos)
+        << bad << ": " << what;
+  }
+}
+
+// The temporaries of the given frames' outputs go; other frames', other names and the outputs
+// stay.
+TEST(Manifest, RemoveTemporariesOfTheFramesOnly) {
+  TempDir d;
+  const OutputPattern p = OutputPattern::parse(d.file("f_%02d.exr"));
+  for (const char* name : {"f_01.exr.tmp-0123abcd", "f_02.exr.tmp-deadbeef", "f_02.exr.tmp-89abcdef", "f_02.exr",
+                           "f_03.exr.tmp-01234567", "f_02.exr.tmp-0123abc", "f_02.exr.tmp-0123ABCD", "g_02.exr.tmp-01234567"})
+    d.write(name, "x");
+  EXPECT_EQ(remove_temporaries(p, {1, 2}), 3u);
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(d.file(""))) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"f_02.exr", "f_02.exr.tmp-0123ABCD", "f_02.exr.tmp-0123abc",
+                                            "f_03.exr.tmp-01234567", "g_02.exr.tmp-01234567"}));
+}

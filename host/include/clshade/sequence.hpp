@@ -17,6 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "clshade/context.hpp"
+#include "clshade/image.hpp"
+#include "clshade/kernel_config.hpp"
 #include "clshade/renderer.hpp"
 #include "clshade/scene.hpp"
 
@@ -72,5 +75,81 @@ FrameChange apply_frame(Renderer& renderer, const Scene& current, const Scene& n
 
 // The frames a shard takes: the indices k with k mod count == index (0 <= index < count).
 std::vector<std::size_t> shard_frames(std::size_t frames, std::size_t index, std::size_t count);
+
+// An output pattern: a path with one integer conversion for the frame's index, %d or %Nd / %0Nd
+// (at least N digits, space- or zero-padded, N <= 20); %% is a literal %. parse() throws
+// InputError (key "output pattern") for none, two, or any other conversion.
+struct OutputPattern {
+  std::string before, after;
+  int width = 0;
+  bool zero = false;
+  static OutputPattern parse(const std::string& pattern);
+  std::string path(std::size_t k) const;
+};
+
+// A killed run leaves its frame's temporary beside the output (PATH.tmp-XXXXXXXX, eight hex
+// digits, as every clshade output is written); removes those of `frames`' outputs and no
+// others (another shard's run may be writing its own). Returns how many it removed.
+std::size_t remove_temporaries(const OutputPattern& pattern, const std::vector<std::size_t>& frames);
+
+// --- Shading a sequence (clshade::tools: it reads G-buffers and ray-casts) ---------------------
+
+// What every frame is shaded with: render's options.
+struct SequenceOptions {
+  std::string layer;  // the view layer of multi-layer G-buffer files ("": the only one)
+  Variant variant = Variant::Specialised;
+  Precision precision = Precision::Precise;
+  PixelFormat format = PixelFormat::RGBA32F;  // what the kernel writes (RGBA16F: .exr only)
+  Encoding encoding = Encoding::SRGB;         // 8-bit files of float images
+  bool culling = true;
+  double light_cutoff = 0;
+  bool opaque_background = false;
+};
+
+// The kernel configuration `clshade render` takes for a scene and its G-buffer: kernel_config()
+// and, where the G-buffer gives depth and the scene a camera (SPEC s.5), positions rebuilt from
+// depth in the kernel (not in the half-gbuffer and fp64 modes, which read position planes: the
+// host makes them, positions_from_depth, as scene_gbuffer() does).
+KernelConfig frame_kernel_config(const Scene& scene, const GBuffer& g, Context& context, Variant variant,
+                                 Precision precision);
+
+// The frames of a manifest, shaded one at a time by one renderer (made at the first frame, then
+// brought from frame to frame by apply_frame(); a frame that needs the other G-buffer layout gets
+// a renderer of its own), each written whole to its output: what `clshade render-seq` and the
+// Python module's workers run, frame for frame the same bytes as `clshade render` of that
+// frame's scene. Holds a reference to the context. One thread at a time.
+class SequenceRenderer {
+ public:
+  // The scene is the manifest's, loaded (load_scene(manifest.scene)); checks every frame
+  // (check_manifest) before anything else.
+  SequenceRenderer(Context& context, Manifest manifest, Scene scene, SequenceOptions options = {});
+  // Shades frame k (its scene, its G-buffer: the file's or ray-cast) and writes the image to
+  // `output` whole, in the format of its extension as write_image() takes it. Throws what the
+  // steps throw, named as they name it (the G-buffer file, its channel); the caller adds the
+  // frame. Returns the frame's statistics, valid until the next call.
+  const FrameStats& render(std::size_t k, const std::string& output);
+  // Kernel variants this object built (not taken from a cache), and the milliseconds they took.
+  std::size_t kernels_built() const { return built_; }
+  double build_ms() const { return build_ms_; }
+  // The last frame's size.
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const Manifest& manifest() const { return manifest_; }
+  const Scene& scene() const { return scene_; }
+
+ private:
+  Context& context_;
+  Manifest manifest_;
+  Scene scene_;
+  SequenceOptions options_;
+  std::optional<Renderer> renderer_;
+  Scene current_;  // the frame state the renderer holds
+  Image rgba_;
+  ImageHalf half_;
+  Image8 srgb8_;
+  std::size_t built_ = 0;
+  double build_ms_ = 0;
+  int width_ = 0, height_ = 0;
+};
 
 }  // namespace clshade
