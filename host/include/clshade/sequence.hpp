@@ -83,7 +83,7 @@ struct OutputPattern {
   std::string before, after;
   int width = 0;
   bool zero = false;
-  static OutputPattern parse(const std::string& pattern);
+  static OutputPattern parse(const std::string& text);
   std::string path(std::size_t k) const;
 };
 
