@@ -875,6 +875,24 @@ TEST_F(Cli, RenderSeqResumeAfterAKillLeavesEveryFrameWhole) {
   EXPECT_NE(r.out.find("0 shaded, " + std::to_string(n) + " skipped"), std::string::npos) << r.out;
 }
 
+// The progress line is for a terminal: under script(1) (a pseudo-terminal; bsdutils, essential
+// in Debian) each frame's count is shown and the line ended; redirected, stderr holds nothing
+// (RenderSeqShardsAndRenderAloneGiveTheSameBytes).
+TEST_F(Cli, RenderSeqProgressOnATerminal) {
+  const std::string seq = lecture_sequence("seq", 3);
+  fs::create_directories(dir_ / "out");
+  const std::string inner = quote(kCli) + " render-seq " + quote(seq) + " -o " + quote(path("out/f_%d.png"));
+  const std::string cmd = "script -qec " + quote(inner) + " /dev/null >" + quote(path("tty.txt")) + " 2>&1 </dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string tty = slurp(path("tty.txt"));
+  for (int k = 0; k < 3; ++k) {
+    const std::string line = "\rclshade: frame " + std::to_string(k + 1) + " of 3 (frames[" + std::to_string(k) + "])";
+    EXPECT_NE(tty.find(line), std::string::npos) << tty;
+  }
+  EXPECT_NE(tty.find("frames[2])   \r\n"), std::string::npos) << tty;  // the line ended (the terminal's CR LF)
+  EXPECT_EQ(images_of(dir_ / "out").size(), 3u);
+}
+
 // An error at frame 5 (its G-buffer file is not an EXR): exit 1 naming the frame; frames 0-4
 // written whole, nothing of frame 5 or after.
 TEST_F(Cli, RenderSeqErrorAtAFrameNamesItAndKeepsTheFramesBefore) {
