@@ -875,6 +875,38 @@ TEST_F(Cli, RenderSeqResumeAfterAKillLeavesEveryFrameWhole) {
   EXPECT_NE(r.out.find("0 shaded, " + std::to_string(n) + " skipped"), std::string::npos) << r.out;
 }
 
+// A sequence over a depth G-buffer (positions rebuilt in the kernel from the frame's eye and
+// camera) with a frame of a position G-buffer between (the other layout: a renderer of its
+// own), each frame the bytes of `render` of its scene alone.
+TEST_F(Cli, RenderSeqDepthAndPositionFrames) {
+  auto variant = [this](const std::string& name, std::function<void(json&)> edit) { return lecture_variant(name, edit); };
+  std::string geometry;
+  std::size_t background = 0;
+  const std::string scene = make_depth_scene(variant, path("depth.exr"), geometry, background);
+  clshade::write_gbuffer(clshade::raycast(clshade::load_scene(geometry)), path("positions.exr"));
+  const json frames = json::parse(R"([{}, {"camera": {"fov_deg": 50, "target": [0, 0.2, 0]}},
+      {"gbuffer": "positions.exr"}, {"ambient": [0.2, 0.2, 0.2]}])");
+  std::ofstream(path("seq.json")) << json({{"scene", "depth.json"}, {"frames", frames}}).dump();
+  fs::create_directories(dir_ / "out");
+  fs::create_directories(dir_ / "alone");
+  Result r = run({"render-seq", path("seq.json"), "-o", path("out/f_%d.exr"), "--stats"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const clshade::Manifest m = clshade::read_manifest(path("seq.json"));
+  const clshade::Scene base = clshade::load_scene(m.scene);
+  std::vector<std::string> files;
+  for (size_t k = 0; k < m.frames.size(); ++k) {
+    const std::string alone = path("alone/f_" + std::to_string(k) + ".json");
+    clshade::save_scene(clshade::frame_scene(m, base, k), alone);
+    r = run({"render", alone, "-o", path("alone/f_" + std::to_string(k) + ".exr")});
+    ASSERT_EQ(r.code, 0) << r.err;
+    files.push_back(slurp(path("out/f_" + std::to_string(k) + ".exr")));
+    EXPECT_TRUE(files.back() == slurp(path("alone/f_" + std::to_string(k) + ".exr"))) << "frame " << k;
+  }
+  // The camera moved the view, the position file is the depth file's frame, the ambient lit it.
+  EXPECT_FALSE(files[1] == files[0]);
+  EXPECT_FALSE(files[3] == files[0]);
+}
+
 // The progress line is for a terminal: under script(1) (a pseudo-terminal; bsdutils, essential
 // in Debian) each frame's count is shown and the line ended; redirected, stderr holds nothing
 // (RenderSeqShardsAndRenderAloneGiveTheSameBytes).
