@@ -563,9 +563,11 @@ void host_animation(bool copy) {
       for (auto& v : images[j].rgba) v = std::numeric_limits<typename decltype(images[0].rgba)::value_type>::max();
     }
     // Each of the ring's slots makes its buffers once: steady from the second round.
-    if (k == kSlots - 1) made = ring.stats().lifetime.buffers_created;
-    else if (k > kSlots - 1)
+    if (k == kSlots - 1) {
+      made = ring.stats().lifetime.buffers_created;
+    } else if (k > kSlots - 1) {
       EXPECT_EQ(ring.stats().lifetime.buffers_created, made) << "frame " << k;
+    }
   }
 }
 TEST(FrameAsync, HostMemoryRingSameAsShade) {
