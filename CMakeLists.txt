@@ -152,6 +152,32 @@ if(BUILD_SHARED_LIBS)
   set_target_properties(clshade-cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 endif()
 
+# The Python module (python/, docs/PYTHON.md): on where pybind11 and Python's headers are found
+# (Debian's pybind11-dev, python3-dev). The libraries are then position-independent, as a shared
+# extension module that links them statically needs.
+# Debian's python3 (with python3-numpy), not another one first on PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+set(clshade_python_default OFF)
+if(Python3_FOUND AND pybind11_FOUND AND NOT CLSHADE_FUZZ)
+  set(clshade_python_default ${PROJECT_IS_TOP_LEVEL})
+endif()
+option(CLSHADE_PYTHON "Build the Python module (pybind11)" ${clshade_python_default})
+# Debian's layout for a prefix's packages; with the default prefix, /usr/local/lib/python3/dist-packages.
+set(CLSHADE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where `cmake --install` puts the Python package, relative to the prefix")
+if(CLSHADE_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "CLSHADE_PYTHON needs pybind11 (apt-get install pybind11-dev python3-dev)")
+  endif()
+  set_target_properties(clshade clshade_io clshade_tools PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set(CLSHADE_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
+  add_subdirectory(python)
+endif()
+
 if(CLSHADE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -2,7 +2,7 @@
 # Installs a clshade build into a temporary prefix and uses it as another project would, through
 # find_package(clshade) and CMAKE_PREFIX_PATH: builds and runs examples/embed (checks its PNG),
 # checks that the package gives clshade::clshade, clshade::io and clshade::tools, and that a
-# program linking clshade::clshade alone (OpenCL only) links and runs.
+# program linking clshade::clshade alone (OpenCL only) links and runs; and the Python package.
 #   scripts/check_install.sh [BUILD_DIR]     (default: build; it must be built already)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +21,21 @@ cmake --build "$work/embed" >/dev/null
 if [ ! -s "$work/embed.png" ] || [ "$(head -c 4 "$work/embed.png" | tail -c 3)" != PNG ]; then
   echo "check_install: examples/embed wrote no PNG" >&2
   exit 1
+fi
+
+# The Python package where the docs say (<prefix>/lib/python3/dist-packages, Debian's layout),
+# importable from there alone, shading a frame.
+if [ -f "$build/python/clshade/__init__.py" ]; then
+  site=$prefix/lib/python3/dist-packages
+  test -f "$site/clshade/__init__.py" || { echo "check_install: no clshade package in $site" >&2; exit 1; }
+  (cd "$work" && PYTHONPATH=$site /usr/bin/python3 -c '
+import clshade, numpy as np
+assert clshade.__file__.startswith("'"$site"'"), clshade.__file__
+s = clshade.Scene.from_dict({"version": 1, "eye": [0, 0, 3], "materials": [{}], "lights": [{"type": "directional", "direction": [0, 0, -1]}],
+                             "geometry": {"width": 8, "height": 4, "objects": [{"type": "sphere", "center": [0, 0, 0]}]}})
+img = clshade.Renderer(clshade.Context(), s).shade(clshade.raycast(s))
+assert img.shape == (4, 8, 4) and np.isfinite(img).all()
+print("check_install: the Python package imports from", clshade.__file__.rsplit("/", 2)[0], "and shades")')
 fi
 
 # The package's targets, and the core alone.

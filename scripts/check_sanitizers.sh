@@ -23,11 +23,13 @@ jobs=${CLSHADE_JOBS:-$(nproc)}
 flags="-fsanitize=address,undefined -fno-omit-frame-pointer"
 
 start=$SECONDS
+# The Python module is left out: an extension built with ASan loads into python only with the
+# sanitizer's runtime preloaded; its tests run in the plain build (python_tests).
 # RelWithDebInfo at -O1 -g1 (line tables): 2.6 times faster to compile than its -O2 -g with the
 # sanitizers (host/io/test_scene_io.cpp: 48 s against 124 s of CPU), with the same file:line
 # stacks; -O1 is what ASan's documentation suggests.
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DCLSHADE_BUILD_BENCH=OFF -DCLSHADE_INSTALL=OFF -DCLSHADE_TEST_SUBSETS=ON -DCMAKE_CXX_FLAGS="$flags" \
+  -DCLSHADE_BUILD_BENCH=OFF -DCLSHADE_INSTALL=OFF -DCLSHADE_TEST_SUBSETS=ON -DCLSHADE_PYTHON=OFF -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="$flags" -DCMAKE_SHARED_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$build" -j"$jobs"
 built=$SECONDS

@@ -5,6 +5,7 @@ packages=(
   build-essential cmake pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-c-headers opencl-clhpp-headers clinfo
   libopenimageio-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-distributed  # the Python module and its tests
   "$@"  # what a caller needs besides (scripts/check_*.sh, .ci/run)
 )
 missing=()

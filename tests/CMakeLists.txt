@@ -105,3 +105,12 @@ endforeach()
 set_tests_properties(test_kernel PROPERTIES COST 600)
 set_tests_properties(test_stability PROPERTIES COST 330)
 set_tests_properties(test_precision test_degenerate test_frames test_cli test_output test_layouts PROPERTIES COST 120)
+
+# The Python module's tests (python/tests, pytest): the module built into build/python, the CLI
+# of this build for the comparisons with it.
+if(TARGET clshade_python)
+  add_test(NAME python_tests
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_tests PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CLSHADE_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1;CLSHADE_CLI=$<TARGET_FILE:clshade-cli>")
+endif()
