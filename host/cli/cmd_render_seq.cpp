@@ -85,7 +85,6 @@ int cmd_render_seq(int argc, char** argv) {
   const OutputPattern pattern = parse_pattern(out);
   const ShadeOptions o = shade_options(a, "render-seq", out);
   const auto [shard, shards] = a.value("shard") ? parse_shard(*a.value("shard")) : std::pair<std::size_t, std::size_t>{0, 1};
-  const std::string layer = a.value("layer").value_or("");
 
   // Everything that can be checked is, before the first frame: the manifest, its G-buffer files'
   // presence, the scene, every frame's values, the output folder.
