@@ -56,25 +56,67 @@ inline float16 row_plane(__global const gplane* restrict p, size_t i, int count)
   return vload16(0, a);
 }
 
-inline float min16(float16 v) {
-  const float8 a = fmin(v.lo, v.hi);
-  const float4 b = fmin(a.lo, a.hi);
-  const float2 c = fmin(b.lo, b.hi);
-  return fmin(c.x, c.y);
-}
-inline float max16(float16 v) {
-  const float8 a = fmax(v.lo, v.hi);
-  const float4 b = fmax(a.lo, a.hi);
-  const float2 c = fmax(b.lo, b.hi);
-  return fmax(c.x, c.y);
-}
-inline uint or16(uint16 v) {
-  const uint8 a = v.lo | v.hi;
-  const uint4 b = a.lo | a.hi;
-  const uint2 c = b.lo | b.hi;
-  return c.x | c.y;
-}
+// Reductions of 16 lanes: the halves folded, four steps; lane by lane with -DNO_VECTOR_REDUCE=1,
+// since oclgrind 21.10 takes a vector's .hi half as uninitialised (packet.cl's count_lanes).
+#define OR_OP(a, b) ((a) | (b))
+#define ADD_OP(a, b) ((a) + (b))
+#if defined(NO_VECTOR_REDUCE) && NO_VECTOR_REDUCE
+#define REDUCE16(T, v, OP)                          \
+  T a_[16];                                         \
+  vstore16(v, 0, a_);                               \
+  T r_ = a_[0];                                     \
+  for (int k_ = 1; k_ < 16; ++k_) r_ = OP(r_, a_[k_]); \
+  return r_
+#else
+#define REDUCE16(T, v, OP)                           \
+  const CLS_CAT(T, 8) a_ = OP((v).lo, (v).hi);       \
+  const CLS_CAT(T, 4) b_ = OP(a_.lo, a_.hi);         \
+  const CLS_CAT(T, 2) c_ = OP(b_.lo, b_.hi);         \
+  return OP(c_.x, c_.y)
+#endif
+inline float min16(float16 v) { REDUCE16(float, v, fmin); }
+inline float max16(float16 v) { REDUCE16(float, v, fmax); }
+inline uint or16(uint16 v) { REDUCE16(uint, v, OR_OP); }
+inline uint sum16(uint16 v) { REDUCE16(uint, v, ADD_OP); }
 #define float16_SUFFIX 16  // FINITE_T (gbuffer.cl) on a row
+
+// Row y's positions from pixel x0 on (count of them in the frame) and its surface lanes: SPEC
+// s.1's background (no light reaches it) and the lanes past the frame are not surface.
+inline int16 row_surface(__global const gplane* restrict px, __global const gplane* restrict py,
+                         __global const gplane* restrict pz, __global const gplane* restrict nx,
+                         __global const gplane* restrict ny, __global const gplane* restrict nz, int width, int x0,
+                         int y, int count, float4 eye_hi, float4 eye_lo, float16 recon_hi, float16 recon_lo,
+                         int row0, int frame_height, float16* p_x_out, float16* p_y_out, float16* p_z_out) {
+  const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const size_t i = (size_t)y * (size_t)width + (size_t)x0;
+  float16 p_x, p_y, p_z;
+#if POSITION_FROM == 0
+  p_x = row_plane(px, i, count), p_y = row_plane(py, i, count), p_z = row_plane(pz, i, count);
+  const int16 depth_bg = (int16)(0);
+#else
+  // Position from depth: the shading kernel's operations, lane by lane (gbuffer.cl).
+  float rh[16], rl[16];
+  vstore16(recon_hi, 0, rh);
+  vstore16(recon_lo, 0, rl);
+  const float16 z = row_plane(px, i, count);
+  const float16 xs = convert_float16((int16)(x0) + min(lane, count - 1)), ys = (float16)((float)(y + row0));
+  DEPTH_POSITION(float16, z, xs, ys, (float)width, (float)frame_height, rh, rl, eye_hi, eye_lo, p_x, p_y, p_z);
+  const int16 depth_bg = DEPTH_BACKGROUND(float16, z);
+#endif
+  const float16 n_x = row_plane(nx, i, count), n_y = row_plane(ny, i, count);
+#if OCT_NORMALS
+  // A finite pair is a surface's normal (the encoding has no zero); the test below needs only
+  // that.
+  const float16 n_z = (float16)(1.0f);
+#else
+  const float16 n_z = row_plane(nz, i, count);
+#endif
+  const int16 finite = FINITE_T(float16, p_x) & FINITE_T(float16, p_y) & FINITE_T(float16, p_z) &
+                       FINITE_T(float16, n_x) & FINITE_T(float16, n_y) & FINITE_T(float16, n_z);
+  const int16 background = (finite == 0) | ((n_x == 0.0f) & (n_y == 0.0f) & (n_z == 0.0f)) | depth_bg;
+  *p_x_out = p_x, *p_y_out = p_y, *p_z_out = p_z;
+  return (lane < count) & (background == 0);
+}
 
 // One work-item per tile, a row of 16 pixels at a time (as the shading kernel's packets).
 __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
@@ -88,7 +130,6 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   CHANNELS_OF(py, pz);
   CHANNELS_OF(ny, nz);
   const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const int16 in_frame = lane < count;
   // Each row's distances from the eye and its surface lanes, for the cells' pass after the range.
   float16 dist[CULL_TILE];
   int16 surface_of[CULL_TILE];
@@ -100,34 +141,9 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   __global float* b = bounds + CULL_BOX_FLOATS * tile;
   __global int* head = heads + CULL_HEAD_INTS * tile;
   for (int y = y0; y < y1; ++y) {
-    const size_t i = (size_t)y * (size_t)width + (size_t)x0;
     float16 p_x, p_y, p_z;
-#if POSITION_FROM == 0
-    p_x = row_plane(px, i, count), p_y = row_plane(py, i, count), p_z = row_plane(pz, i, count);
-    const int16 depth_bg = (int16)(0);
-#else
-    // Position from depth: the shading kernel's operations, lane by lane (gbuffer.cl).
-    float rh[16], rl[16];
-    vstore16(recon_hi, 0, rh);
-    vstore16(recon_lo, 0, rl);
-    const float16 z = row_plane(px, i, count);
-    const float16 xs = convert_float16((int16)(x0) + min(lane, count - 1)), ys = (float16)((float)(y + row0));
-    DEPTH_POSITION(float16, z, xs, ys, (float)width, (float)frame_height, rh, rl, eye_hi, eye_lo, p_x, p_y, p_z);
-    const int16 depth_bg = DEPTH_BACKGROUND(float16, z);
-#endif
-    const float16 n_x = row_plane(nx, i, count), n_y = row_plane(ny, i, count);
-#if OCT_NORMALS
-    // A finite pair is a surface's normal (the encoding has no zero); the test below needs only
-    // that.
-    const float16 n_z = (float16)(1.0f);
-#else
-    const float16 n_z = row_plane(nz, i, count);
-#endif
-    // SPEC s.1's background: no light reaches it, so it does not widen the box.
-    const int16 finite = FINITE_T(float16, p_x) & FINITE_T(float16, p_y) & FINITE_T(float16, p_z) &
-                         FINITE_T(float16, n_x) & FINITE_T(float16, n_y) & FINITE_T(float16, n_z);
-    const int16 background = (finite == 0) | ((n_x == 0.0f) & (n_y == 0.0f) & (n_z == 0.0f)) | depth_bg;
-    const int16 surface = in_frame & (background == 0);
+    const int16 surface = row_surface(px, py, pz, nx, ny, nz, width, x0, y, count, eye_hi, eye_lo, recon_hi, recon_lo,
+                                      row0, frame_height, &p_x, &p_y, &p_z);
     // The row's box (CULL_ROW_BOX): the fill pass marks which rows each listed light reaches.
     const float16 big = (float16)(FLT_MAX), small = (float16)(-FLT_MAX);
     float3 row_lo = (float3)(min16(select(big, p_x, surface)), min16(select(big, p_y, surface)),
@@ -310,11 +326,7 @@ inline int append_rows(int16 keep, const DepthSpan* span, __global const float* 
       const int16 hit =
           row_hits(r, box_size, q[k], q[padded + k], q[2 * padded + k], q[3 * padded + k], z0[k], z1[k]);
       *row_lights -= hit;  // a lane of a comparison is -1 where it holds
-      const int16 m = hit & bit;
-      const int8 m8 = m.lo | m.hi;
-      const int4 m4 = m8.lo | m8.hi;
-      const int2 m2 = m4.lo | m4.hi;
-      rows[count] = (ushort)(m2.x | m2.y);
+      rows[count] = (ushort)or16(as_uint16(hit & bit));
       list[count] = first + k;
       ++count;
     }
@@ -498,11 +510,7 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int pixels = head[H_PIXELS];
   // Each row's marked lights times its surface pixels: fewer than 2^24 lights (layout.h) times at
   // most 256 pixels, within 32 bits unsigned.
-  const uint16 row_shaded = as_uint16(row_lights) * as_uint16(vload16(0, head + H_ROW_PIXELS));
-  const uint8 s8 = row_shaded.lo + row_shaded.hi;
-  const uint4 s4 = s8.lo + s8.hi;
-  const uint2 s2 = s4.lo + s4.hi;
-  const uint shaded = s2.x + s2.y;
+  const uint shaded = sum16(as_uint16(row_lights) * as_uint16(vload16(0, head + H_ROW_PIXELS)));
   atomic_add(&line[C_SURFACE_PIXELS], pixels);
   // In two parts, the low 16 bits and the rest, each a sum that stays within 31 bits over a
   // line's tiles, with no branch on an atomic's result.
@@ -541,4 +549,57 @@ __kernel void tile_offsets(SCAN_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     h[H_OFFSET] = offset;
     offset += CULL_LIST_INTS(h[H_POINTS] + h[H_SPOTS]);
   }
+}
+
+// A statistics pass (Renderer::set_cull_efficiency), after a slice's shading and outside its
+// timed kernels: per surface pixel, the lights that reach it, counted over its row's entries of
+// its tile's list (which leave out no light that reaches a pixel of the row): a point light
+// within its reach of the pixel, a spot also with the pixel inside its cone (both as the culling
+// planes hold them: a range's own 1/r, the cutoff widened by the culling's 1e-5), a light
+// without a reach everywhere. Summed into the counter lines' C_REACH_ slots.
+__kernel void pixel_reach(REACH_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
+  const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
+  const size_t item = get_global_id(0);
+  if (item >= (size_t)tiles_x * (size_t)tiles_y) return;
+  const int tile = (int)item;
+  const int x0 = (tile % tiles_x) * CULL_TILE, y0 = (tile / tiles_x) * CULL_TILE;
+  const int x1 = min(x0 + CULL_TILE, width), y1 = min(y0 + CULL_TILE, height);
+  const int count = x1 - x0;
+  CHANNELS_OF(py, pz);
+  CHANNELS_OF(ny, nz);
+  __global const int* head = heads + CULL_HEAD_INTS * tile;
+  const int n = head[H_POINTS], m = head[H_SPOTS];
+  __global const int* list = lists + head[H_OFFSET];
+  __global const ushort* marks = (__global const ushort*)(list + n + m);
+  const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
+  const int padded_spot = (n_spot + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
+  __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
+  uint reached = 0;
+  for (int y = y0; y < y1; ++y) {
+    float16 p_x, p_y, p_z;
+    const int16 surface = row_surface(px, py, pz, nx, ny, nz, width, x0, y, count, eye_hi, eye_lo, recon_hi, recon_lo,
+                                      row0, frame_height, &p_x, &p_y, &p_z);
+    if (!any(surface)) continue;
+    const uint bit = 1u << (y - y0);
+    int16 lights = (int16)(0);
+    for (int k = 0; k < n + m; ++k) {
+      if ((marks[k] & bit) == 0u) continue;
+      const bool spot = k >= n;
+      const int padded = spot ? padded_spot : padded_point;
+      __global const float* q = (spot ? sp : planes) + list[k];
+      const float inv_r = q[3 * padded];
+      const float16 vx = p_x - q[0], vy = p_y - q[padded], vz = p_z - q[2 * padded];
+      const float16 d2 = fma(vx, vx, fma(vy, vy, vz * vz));
+      int16 in = inv_r == 0.0f ? (int16)(-1) : d2 * (inv_r * inv_r) < 1.0f;
+      // Inside the cone: the way from the spot to the pixel within w of its axis D.
+      if (spot) in &= fma(vx, q[4 * padded], fma(vy, q[5 * padded], vz * q[6 * padded])) >= q[7 * padded] * sqrt(d2);
+      lights -= in & surface;  // a lane of a comparison is -1 where it holds
+    }
+    reached += sum16(as_uint16(lights));
+  }
+  // Fewer than 2^24 lights times 256 pixels: within 32 bits unsigned; summed in two parts as the
+  // fill pass's C_SHADED_ slots.
+  __global int* line = counters + COUNTER_STRIDE * (tile & (COUNTER_LINES - 1));
+  atomic_add(&line[C_REACH_LO], (int)(reached & 0xffffu));
+  atomic_add(&line[C_REACH_HI], (int)(reached >> 16));
 }

@@ -113,6 +113,8 @@ enum {
   C_SHADED_LO = 6,    // culling: pixel-lights the lists give (a tile's lights times its surface
   C_SHADED_HI = 7,    //   pixels), summed as its low 16 bits and the rest (>> 16) apart
   C_SURFACE_PIXELS = 8,// culling: surface pixels of the listed tiles
+  C_REACH_LO = 9,     // culling's statistics pass (pixel_reach): pixel-lights that reach, as C_SHADED_
+  C_REACH_HI = 10,
   // The fewest lights are kept as a maximum (one atomic kind for both extremes) of this bias
   // minus the count; the bias passes any light count a buffer can hold.
   C_FEWEST_BIAS = 1 << 30,
@@ -181,6 +183,16 @@ enum {
   P(const int, tiles_x) S() P(const int, tiles_y) S() P(__global const float* restrict, bounds) S()                \
   P(__global const float* restrict, planes) S() P(const int, n_point) S() P(const int, n_spot) S()                  \
   P(__global uint* restrict, groups)
+// pixel_reach: per surface pixel, the lights of its tile's list that reach it (a statistics pass).
+#define REACH_ARG_LIST(P, S)                                                                                          \
+  P(const int, width) S() P(const int, height) S() P(__global const gplane* restrict, px) S()                       \
+  P(__global const gplane* restrict, py) S() P(__global const gplane* restrict, pz) S()                             \
+  P(__global const gplane* restrict, nx) S() P(__global const gplane* restrict, ny) S()                             \
+  P(__global const gplane* restrict, nz) S() P(const float4, eye_hi) S() P(const float4, eye_lo) S()                \
+  P(const float16, recon_hi) S() P(const float16, recon_lo) S() P(const int, row0) S()                              \
+  P(const int, frame_height) S() P(__global const int* restrict, heads) S()                                         \
+  P(__global const int* restrict, lists) S() P(__global const float* restrict, planes) S()                          \
+  P(const int, n_point) S() P(const int, n_spot) S() P(__global int* restrict, counters)
 // tile_offsets: the tiles' list offsets, the prefix sum of their counts, and the total.
 #define SCAN_ARG_LIST(P, S) P(const int, n_tiles) S() P(__global int* restrict, heads)
 
@@ -191,7 +203,7 @@ static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == 
 static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < SPOT_STRIDE, "a spot's record is a point's, then its cone");
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
 static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
-static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_SURFACE_PIXELS < COUNTER_STRIDE, "counter lines");
+static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_REACH_HI < COUNTER_STRIDE, "counter lines");
 static_assert(SUM_BLOCK >= 1, "a block of the light sum holds at least one light");
 static_assert(CULL_TILE == 16 && CULL_ROW_BOX >= 9, "a tile's rows are 16 lanes, its row marks 16 bits");
 #endif

@@ -45,8 +45,8 @@ export CLSHADE_DEVICE=oclgrind
 
 # name | environment | scene | clshade options [| output extension, exr by default]. Together
 # the variants set every HAS_* switch of kernel_config.cpp both ways where a scene can, every
-# precision mode, culling on and off, the general variant, LANES 1 and 16, and the three output
-# formats (the pipeline: docs/ROBUSTNESS-CHECKS.md).
+# precision mode, culling on and off (and its statistics pass, --stats), the general variant,
+# LANES 1 and 16, and the three output formats (the pipeline: docs/ROBUSTNESS-CHECKS.md).
 runs=(
   "point_phong_l16|CLSHADE_LANES=16|point_phong|"
   "point_phong_l1|CLSHADE_LANES=1|point_phong|"
@@ -60,6 +60,7 @@ runs=(
   "mixed_half_gbuffer|CLSHADE_LANES=16|mixed|--precision half-gbuffer"
   "mixed_fp64|CLSHADE_LANES=16|mixed|--precision fp64"
   "mixed_culling_off|CLSHADE_LANES=16|mixed|--culling off"
+  "mixed_stats|CLSHADE_LANES=16|mixed|--stats"
   "mixed_general|CLSHADE_LANES=16|mixed|--variant general"
   "mixed_general_l1|CLSHADE_LANES=1|mixed|--variant general --culling off"
   "mixed_rsqrt_newton|CLSHADE_LANES=16 CLSHADE_RSQRT=newton|mixed|"
@@ -86,9 +87,9 @@ for run in "${runs[@]}"; do
   fi
   # The log's reports are blocks separated by blank lines.
   touch "$log"
-  filled=$(awk -v RS= '/^Uninitialized value written to global memory/ && /Kernel: (shade|tile_lights)\n/ &&
+  filled=$(awk -v RS= '/^Uninitialized value written to global memory/ && /Kernel: (shade|tile_lights|pixel_reach)\n/ &&
                        /@_Z10atomic_(add|max)PU3AS1Vii/ { n++ } END { print n + 0 }' "$log")
-  awk -v RS= -v ORS='\n\n' '!(/^Uninitialized value written to global memory/ && /Kernel: (shade|tile_lights)\n/ &&
+  awk -v RS= -v ORS='\n\n' '!(/^Uninitialized value written to global memory/ && /Kernel: (shade|tile_lights|pixel_reach)\n/ &&
                              /@_Z10atomic_(add|max)PU3AS1Vii/)' "$log" >"$log.rest"
   # Any other report, in the log or on stderr (clshade itself prints nothing there on success
   # but the line that says a kernel variant was built).

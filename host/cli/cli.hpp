@@ -100,6 +100,7 @@ struct ShadeOptions {
   bool culling = true;
   double cutoff = 0;
   bool opaque_background = false;
+  bool cull_efficiency = false;  // --stats or --json: the lights that reach each pixel counted too
 };
 ShadeOptions shade_options(const Args& a, const std::string& command, const std::string& out);
 // The kernel configuration for the scene and its G-buffer: position from depth in the kernel

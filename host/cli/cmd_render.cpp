@@ -61,6 +61,7 @@ ShadeOptions shade_options(const Args& a, const std::string& command, const std:
   if (o.format == PixelFormat::SRGBA8 && o.encoding == Encoding::Raw)
     throw UsageError(command + ": --pixel-format srgb8 is sRGB-encoded: --encode raw does not apply");
   o.opaque_background = a.flag("opaque-background");
+  o.cull_efficiency = a.flag("stats") || a.flag("json");
   return o;
 }
 
@@ -70,6 +71,7 @@ KernelConfig shade_config(const Scene& scene, const GBuffer& g, Context& context
 
 void configure(Renderer& renderer, const ShadeOptions& o) {
   renderer.set_culling(o.culling);
+  renderer.set_cull_efficiency(o.cull_efficiency);
   renderer.set_light_cutoff(o.cutoff);
   renderer.set_opaque_background(o.opaque_background);
 }

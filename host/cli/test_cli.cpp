@@ -283,7 +283,7 @@ TEST_F(Cli, RenderCullingStats) {
   const Result plain = run({"render", scene, "-o", path("a.png"), "--stats"});
   ASSERT_EQ(plain.code, 0) << plain.err;
   for (const char* word : {"light reaches      2 lights, 2.5 to 3 (ranges)", "light culling      1200 tiles",
-                           "lights per tile    min ", "culled); lists built in"})
+                           "lights per tile    min ", "culled); lists built in", "lights reaching    mean "})
     EXPECT_NE(plain.out.find(word), std::string::npos) << "no \"" << word << "\" in\n" << plain.out;
   const Result cut = run({"render", scene, "-o", path("b.png"), "--json", "--light-cutoff", "1e-3"});
   ASSERT_EQ(cut.code, 0) << cut.err;
@@ -293,6 +293,10 @@ TEST_F(Cli, RenderCullingStats) {
   EXPECT_TRUE(cull.value("culled", false));
   EXPECT_LE(cull.value("tile_lights_min", 99), cull.value("tile_lights_max", -1));
   EXPECT_GT(cull.value("culled_share", 0.0), 0.0);
+  // --json counts the lights that reach each pixel too: no more than the lists give it.
+  EXPECT_TRUE(cull.value("reach_counted", false));
+  EXPECT_GT(cull.value("pixel_reach", 0), 0);
+  EXPECT_LE(cull.value("pixel_reach", 0), cull.value("pixel_lights", 0));
   EXPECT_DOUBLE_EQ(j.value("light_cutoff", 0.0), 1e-3);
   EXPECT_DOUBLE_EQ(j["stats"]["scene"].value("light_cutoff", 0.0), 1e-3);
 }

@@ -61,5 +61,6 @@ template class ArgBinder<BoundsArg, BA_COUNT>;
 template class ArgBinder<ListsArg, LA_COUNT>;
 template class ArgBinder<ScanArg, CA_COUNT>;
 template class ArgBinder<BlockArg, KA_COUNT>;
+template class ArgBinder<ReachArg, RA_COUNT>;
 
 }  // namespace clshade::layout

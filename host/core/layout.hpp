@@ -16,18 +16,22 @@ namespace clshade::layout {
 #define CLSHADE_LISTS_ENUM(type, name) LA_##name
 #define CLSHADE_SCAN_ENUM(type, name) CA_##name
 #define CLSHADE_BLOCK_ENUM(type, name) KA_##name
+#define CLSHADE_REACH_ENUM(type, name) RA_##name
 enum ShadeArg : unsigned { SHADE_ARG_LIST(CLSHADE_SHADE_ENUM, CLSHADE_ARG_COMMA), SA_COUNT };
 enum BoundsArg : unsigned { BOUNDS_ARG_LIST(CLSHADE_BOUNDS_ENUM, CLSHADE_ARG_COMMA), BA_COUNT };
 enum ListsArg : unsigned { LISTS_ARG_LIST(CLSHADE_LISTS_ENUM, CLSHADE_ARG_COMMA), LA_COUNT };
 enum ScanArg : unsigned { SCAN_ARG_LIST(CLSHADE_SCAN_ENUM, CLSHADE_ARG_COMMA), CA_COUNT };
 enum BlockArg : unsigned { BLOCK_ARG_LIST(CLSHADE_BLOCK_ENUM, CLSHADE_ARG_COMMA), KA_COUNT };
+enum ReachArg : unsigned { REACH_ARG_LIST(CLSHADE_REACH_ENUM, CLSHADE_ARG_COMMA), RA_COUNT };
 #undef CLSHADE_SHADE_ENUM
 #undef CLSHADE_BOUNDS_ENUM
 #undef CLSHADE_LISTS_ENUM
 #undef CLSHADE_SCAN_ENUM
 #undef CLSHADE_BLOCK_ENUM
+#undef CLSHADE_REACH_ENUM
 #undef CLSHADE_ARG_COMMA
-static_assert(SA_COUNT <= 64 && BA_COUNT <= 64 && LA_COUNT <= 64 && CA_COUNT <= 64 && KA_COUNT <= 64, "ArgBinder's mask holds 64 arguments");
+static_assert(SA_COUNT <= 64 && BA_COUNT <= 64 && LA_COUNT <= 64 && CA_COUNT <= 64 && KA_COUNT <= 64 && RA_COUNT <= 64,
+              "ArgBinder's mask holds 64 arguments");
 
 // Sets a kernel's arguments by their enumerators and checks, before the launch, that each was
 // set: a parameter added to a list without a value on the host fails here, with its index.

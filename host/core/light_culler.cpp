@@ -35,11 +35,13 @@ LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& p
   check(err, "clCreateKernel(tile_offsets)");
   k.blocks = cl::Kernel(program, "block_marks", &err);
   check(err, "clCreateKernel(block_marks)");
+  k.reach = cl::Kernel(program, "pixel_reach", &err);
+  check(err, "clCreateKernel(pixel_reach)");
   const DeviceLimits& lim = context.limits();
   size_t group = 64, scan_group = CULL_SCAN_GROUP;
   for (const auto& [kernel, name] :
        {std::pair{&k.bounds, "tile_bounds"}, {&k.lists, "tile_lights"}, {&k.offsets, "tile_offsets"},
-        {&k.blocks, "block_marks"}}) {
+        {&k.blocks, "block_marks"}, {&k.reach, "pixel_reach"}}) {
     size_t m = 0;
     check(kernel->getWorkGroupInfo(context.device(), CL_KERNEL_WORK_GROUP_SIZE, &m),
           "clGetKernelWorkGroupInfo(CL_KERNEL_WORK_GROUP_SIZE)");
@@ -293,10 +295,37 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   return launch;
 }
 
+void LightCuller::enqueue_reach(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters) {
+  const size_t tiles_x = (size_t(s.width) - 1) / CULL_TILE + 1, tiles_y = (size_t(s.rows) - 1) / CULL_TILE + 1;
+  const FramePlacement& f = *s.placement;
+  ArgBinder<ReachArg, RA_COUNT> b(kernels_.reach, "clSetKernelArg(pixel_reach)");
+  b(RA_width, cl_int(s.width));
+  b(RA_height, cl_int(s.rows));
+  const ReachArg plane_args[6] = {RA_px, RA_py, RA_pz, RA_nx, RA_ny, RA_nz};
+  for (int k = 0; k < 6; ++k) b(plane_args[k], s.planes[k]);
+  b(RA_eye_hi, f.eye_hi);
+  b(RA_eye_lo, f.eye_lo);
+  b(RA_recon_hi, f.recon_hi);
+  b(RA_recon_lo, f.recon_lo);
+  b(RA_row0, cl_int(s.row0));
+  b(RA_frame_height, cl_int(s.frame_height));
+  b(RA_heads, tile_heads_);
+  b(RA_lists, tile_lists_);
+  b(RA_planes, planes_.buffer);
+  b(RA_n_point, cl_int(n_point));
+  b(RA_n_spot, cl_int(n_spot));
+  b(RA_counters, counters);
+  b.check_all();
+  const size_t group = kernels_.group, tiles = tiles_x * tiles_y;
+  check(context_.queue().enqueueNDRangeKernel(kernels_.reach, cl::NullRange,
+                                              cl::NDRange((tiles + group - 1) / group * group), cl::NDRange(group)),
+        "clEnqueueNDRangeKernel(pixel_reach)");
+}
+
 void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot, const cl::Event& first,
                        const cl::Event& last, CullStats& out) {
   size_t listed = 0, fewest = 0, most = 0, pixels = 0;
-  unsigned long long shaded = 0;
+  unsigned long long shaded = 0, reached = 0;
   out.surface_tiles = 0;
   for (int k = 0; k < COUNTER_LINES; ++k) {
     const cl_int* line = lines.data() + std::ptrdiff_t(k) * COUNTER_STRIDE;
@@ -307,10 +336,16 @@ void LightCuller::fold(const std::vector<cl_int>& lines, int n_point, int n_spot
     pixels += size_t(line[C_SURFACE_PIXELS]);
     shaded += (static_cast<unsigned long long>(std::uint32_t(line[C_SHADED_HI])) << 16) +
               std::uint32_t(line[C_SHADED_LO]);
+    reached += (static_cast<unsigned long long>(std::uint32_t(line[C_REACH_HI])) << 16) +
+               std::uint32_t(line[C_REACH_LO]);
   }
   out.list_entries = listed;
   out.pixel_lights = shaded;
   out.pixel_lights_mean = pixels > 0 ? double(shaded) / double(pixels) : 0;
+  if (out.reach_counted) {
+    out.pixel_reach = reached;
+    out.pixel_reach_mean = pixels > 0 ? double(reached) / double(pixels) : 0;
+  }
   if (out.surface_tiles > 0) {
     const size_t all = size_t(n_point) + size_t(n_spot);
     out.tile_lights_min = size_t(C_FEWEST_BIAS) - fewest;

@@ -21,7 +21,7 @@ class LightCuller {
   // The culling kernels of a program, checked against the device's limits; made before
   // anything changes (Renderer's use_config) and taken by adopt().
   struct Kernels {
-    cl::Kernel bounds, lists, offsets, blocks;
+    cl::Kernel bounds, lists, offsets, blocks, reach;
     std::size_t group = 64, scan_group = 1;
   };
   static Kernels kernels(Context& context, const cl::Program& program);
@@ -58,13 +58,16 @@ class LightCuller {
   };
   Launch enqueue(const Slice& slice, int n_point, int n_spot, const cl::Buffer& counters,
                  const std::vector<cl::Event>* wait);
+  // The statistics pass (pixel_reach) over a slice whose lists enqueue() made, after its
+  // shading: the lights that reach each surface pixel, into `counters`' C_REACH_ slots.
+  void enqueue_reach(const Slice& slice, int n_point, int n_spot, const cl::Buffer& counters);
   const cl::Buffer& heads() const { return tile_heads_; }
   const cl::Buffer& lists() const { return tile_lists_; }
   // The bytes the list buffer holds (its capacity, kept between frames).
   std::size_t list_bytes() const { return tile_list_ints_ * sizeof(cl_int); }
 
   // A collected frame's culling statistics from its counter lines and the events of its first
-  // and last culling kernels.
+  // and last culling kernels (the lights that reach a pixel where out.reach_counted).
   static void fold(const std::vector<cl_int>& lines, int n_point, int n_spot, const cl::Event& first,
                    const cl::Event& last, CullStats& out);
 

@@ -35,6 +35,7 @@ struct Renderer::Parts {
   detail::ShadingKernel kernel;
   int lanes = 16;  // pinned for the renderer's life
   bool culling = true;
+  bool cull_efficiency = false;  // the statistics pass after each culled slice (pixel_reach)
   std::array<double, 16> inverse_vp{};  // the DepthNDC layout's matrix
   bool inverse_vp_set = false;
   bool rebuilt = false;
@@ -205,6 +206,8 @@ void Renderer::set_light_cutoff(double eps) {
 
 double Renderer::light_cutoff() const { return p_->culler.cutoff(); }
 void Renderer::set_culling(bool on) { p_->culling = on; }
+void Renderer::set_cull_efficiency(bool on) { p_->cull_efficiency = on; }
+bool Renderer::cull_efficiency() const { return p_->cull_efficiency; }
 void Renderer::set_opaque_background(bool on) { p_->scene.set_opaque_background(on); }
 bool Renderer::opaque_background() const { return p_->scene.opaque_background(); }
 bool Renderer::culling() const { return p_->culling; }
@@ -252,6 +255,7 @@ Renderer::Parts::Launch Renderer::Parts::begin_frame(int rows, std::size_t slice
   r.slices = slices;
   r.slice_rows = rows;
   r.cull.culled = f.cull;
+  r.cull.reach_counted = f.cull && cull_efficiency;
   return f;
 }
 
@@ -273,6 +277,9 @@ void Renderer::Parts::launch_slice(const Launch& f, const Slice& slice, PixelFor
     lists = {&culler.heads(), &culler.lists()};
   }
   slot.kernels.push_back(kernel.enqueue(slice, scene, f.cull ? &lists : nullptr, slot.counters, format, shade_wait));
+  // After the shading kernel, whose end closes the frame's device time (but for the slices
+  // before the last, which the next slice's culling follows).
+  if (slot.result.cull.reach_counted) culler.enqueue_reach(slice, scene.n_point(), scene.n_spot(), slot.counters);
 }
 
 // A frame of the caller's device buffers: one launch where it fits, else slices over

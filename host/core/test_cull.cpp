@@ -123,10 +123,14 @@ TEST(CullLists, RowMarks) {
   for (int w : {16, 10, 6}) {
     const GBuffer g = gbuffer(w, 16, [](int x, int y) { return Vec3{0.01 * x, 1.0 * y, 0}; });
     Renderer culled(context(), s, kernel_config(s, context()));
+    culled.set_cull_efficiency(true);
     expect_same_as_unculled(culled, s, g, "rows, width " + std::to_string(w));
     const CullStats& c = culled.stats().frame.cull;
     EXPECT_EQ(c.list_entries, 64u);
     EXPECT_EQ(c.pixel_lights, 64u * size_t(w)) << "width " << w;
+    // Each light reaches the w pixels of its row: the marks are exact here.
+    EXPECT_TRUE(c.reach_counted);
+    EXPECT_EQ(c.pixel_reach, 64u * size_t(w)) << "width " << w;
   }
 }
 
@@ -180,9 +184,20 @@ TEST(CullLists, DepthEdgeInsideATile) {
     return Vec3{-1.6 + 0.1 * x, -1.6 + 0.1 * y, (x + y) % 2 ? -8.0 : 2.0};
   });
   Renderer culled(context(), s, kernel_config(s, context()));
+  culled.set_cull_efficiency(true);
   expect_same_as_unculled(culled, s, g, "depth edge");
   const CullStats& c = culled.stats().frame.cull;
   EXPECT_EQ(c.surface_tiles, 4u);
+  // The statistics pass's lights that reach each pixel, against a count in double (no light
+  // lies within float's rounding of its range from a pixel: positions are uniform at random).
+  size_t reach = 0;
+  for (size_t i = 0; i < g.pixels(); ++i)
+    for (const Light& l : s.lights) {
+      const double dx = l.position[0] - g.px[i], dy = l.position[1] - g.py[i], dz = l.position[2] - g.pz[i];
+      reach += dx * dx + dy * dy + dz * dz < l.range * l.range;
+    }
+  EXPECT_EQ(c.pixel_reach, reach);
+  EXPECT_LE(c.pixel_reach, c.pixel_lights);
   EXPECT_GT(c.tile_lights_min, 0u);
   EXPECT_LE(c.tile_lights_max, size_t(2 * near_far)) << "lights between the surfaces were listed";
 }

@@ -24,6 +24,9 @@ json cull_json(const CullStats& c) {
           {"culled_share", c.culled_share},
           {"pixel_lights", c.pixel_lights},
           {"pixel_lights_mean", c.pixel_lights_mean},
+          {"reach_counted", c.reach_counted},
+          {"pixel_reach", c.pixel_reach},
+          {"pixel_reach_mean", c.pixel_reach_mean},
           {"ms", c.ms}};
 }
 
@@ -101,6 +104,9 @@ std::string stats_text(const FrameStats& s) {
                 "lists built in %.3f ms\n",
                 c.tile_lights_min, c.tile_lights_mean, c.tile_lights_max, 100 * c.culled_share, c.ms);
     t += format("lights per pixel   mean %.1f (a surface pixel's tile list, its row's entries)\n", c.pixel_lights_mean);
+    if (c.reach_counted)
+      t += format("lights reaching    mean %.1f per surface pixel: shaded %.2fx the lights that reach\n",
+                  c.pixel_reach_mean, c.pixel_reach_mean > 0 ? c.pixel_lights_mean / c.pixel_reach_mean : 0.0);
   }
   t += format("device time        %.3f ms (the last frame): shading %.3f ms, culling %.3f ms\n", f.device_ms,
               f.shade_ms, c.ms);

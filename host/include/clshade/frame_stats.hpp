@@ -27,6 +27,13 @@ struct CullStats {
   // tile's list marked for its row: their sum over those pixels and its mean per pixel.
   std::size_t pixel_lights = 0;
   double pixel_lights_mean = 0;
+  // With Renderer::set_cull_efficiency (--stats): the lights that reach each of those pixels
+  // (a point light within its reach, a spot also inside its cone, a light without a reach
+  // everywhere), counted by a statistics pass after the frame's shading, outside its timed
+  // kernels; their sum and mean per pixel, beside pixel_lights (0 where not counted).
+  bool reach_counted = false;
+  std::size_t pixel_reach = 0;
+  double pixel_reach_mean = 0;
   double ms = 0;  // building the boxes and lists on the device (profiling events; else 0)
 };
 

@@ -99,6 +99,12 @@ class Renderer {
   // light at every pixel), so set_light_cutoff() has no effect there.
   void set_culling(bool on);
   bool culling() const;
+  // The culling-efficiency figure (off by default): after each culled frame's shading, a
+  // statistics pass counts the lights that reach each surface pixel (CullStats::pixel_reach,
+  // beside pixel_lights, the lights its list gives it). Outside the frame's timed kernels where
+  // it is one launch; it adds about a pass of the lists over the frame.
+  void set_cull_efficiency(bool on);
+  bool cull_efficiency() const;
   // The error budget for lights without a range (0, the default: none; they are never culled).
   // With eps > 0, each point or spot light without a range is culled as if it had the reach
   // beyond which its largest possible contribution to any channel of any pixel is below eps, in
