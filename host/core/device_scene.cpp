@@ -129,14 +129,6 @@ void DeviceScene::check_lights(const std::vector<Light>& lights) const {
   fits(point, POINT_STRIDE, "point lights");
   fits(directional, DIRECTIONAL_STRIDE, "directional lights");
   fits(spot, SPOT_STRIDE, "spot lights");
-  // The culling planes hold both, padded each: 4 floats a point light, 9 a spot.
-  const size_t pad = CULL_PAD;
-  const size_t planes =
-      ((point + pad - 1) / pad * pad * CULL_POINT_PLANES + (spot + pad - 1) / pad * pad * CULL_SPOT_PLANES) * sizeof(float);
-  if (planes > max_alloc)
-    throw Error(std::to_string(point) + " point lights and " + std::to_string(spot) + " spots need " +
-                std::to_string(planes) + " bytes of culling planes, more than the device's largest allocation "
-                "(CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " + std::to_string(max_alloc) + " bytes");
 }
 
 void DeviceScene::set_frame_constants(const Scene& scene) {

@@ -155,6 +155,20 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
                                   "clCreateBuffer(culling planes)");
 }
 
+void LightCuller::check_planes(const std::vector<Light>& lights) const {
+  size_t point = 0, spot = 0;
+  for (const Light& l : lights) {
+    if (l.type == LightType::Directional) continue;
+    ++(l.type == LightType::Point || l.cutoff_deg == 180 ? point : spot);  // as upload_planes sorts them
+  }
+  const size_t max_alloc = context_.limits().max_alloc_bytes;
+  const size_t planes = (padded(point) * CULL_POINT_PLANES + padded(spot) * CULL_SPOT_PLANES) * sizeof(float);
+  if (planes > max_alloc)
+    throw Error(std::to_string(point) + " point lights and " + std::to_string(spot) + " spots need " +
+                std::to_string(planes) + " bytes of culling planes, more than the device's largest allocation "
+                "(CL_DEVICE_MAX_MEM_ALLOC_SIZE) of " + std::to_string(max_alloc) + " bytes");
+}
+
 std::size_t LightCuller::band_bytes(std::size_t width, int n_point, int n_spot) {
   const size_t band_tiles = (width - 1) / CULL_TILE + 1;
   const size_t per_tile = std::max({size_t(CULL_LIST_INTS(size_t(n_point) + size_t(n_spot))) * sizeof(cl_int),

@@ -9,6 +9,7 @@
 
 #include "clshade/context.hpp"
 #include "clshade/frame_stats.hpp"
+#include "clshade/scene.hpp"
 #include "device_array.hpp"
 #include "frame_geometry.hpp"
 
@@ -36,6 +37,9 @@ class LightCuller {
   // The planes of the scene's point lights and spots, their reaches (ranges, and the cutoff's
   // budget) and the scene's reach statistics; after the scene's lights, materials and textures.
   void upload_planes(const DeviceScene& scene);
+  // Throws Error where the planes of these lights would pass the device's largest allocation;
+  // before anything changes.
+  void check_planes(const std::vector<Light>& lights) const;
   // Whether a frame of this scene is culled, with culling switched on: some point or spot light
   // has a reach.
   bool any_reach() const { return reach_.lights_with_reach > 0; }

@@ -122,6 +122,7 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   p_->kernel.config() = config;  // check_layout() reads the layout and precision asked for
   p_->check_layout(scene);
   p_->scene.check_lights(scene.lights);
+  p_->culler.check_planes(scene.lights);
   p_->use_config(config);
   p_->scene.set_frame_constants(scene);  // first: the eye is the lights' origin where P comes from depth
   p_->scene.upload_lights(scene.lights, p_->origin());
@@ -140,6 +141,7 @@ void Renderer::update(const Scene& scene) {
   validate_scene(scene);
   p_->check_layout(scene);
   p_->scene.check_lights(scene.lights);
+  p_->culler.check_planes(scene.lights);
   p_->adopt_config(scene);
   p_->scene.set_frame_constants(scene);
   p_->scene.upload_lights(scene.lights, p_->origin());
@@ -189,6 +191,7 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
   s.lights = lights;
   detail::check_fields(s, s.source);
   p_->scene.check_lights(lights);
+  p_->culler.check_planes(lights);
   const std::vector<int> old_cases = p_->config().case_of;
   p_->adopt_config(s);
   p_->scene.upload_lights(lights, p_->origin());
