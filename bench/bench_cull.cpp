@@ -12,11 +12,15 @@
 // and the list kernels' share of the culled frame. The two images are
 // compared byte for byte.
 //
-// Run: ./build/bench/bench_cull [--quick] [frame ...]   (--quick: one culled iteration, no
-// culling-off frame)
+// Run: ./build/bench/bench_cull [--quick] [--accuracy K] [frame ...]   (--quick: one culled
+// iteration, no culling-off frame; --accuracy K: the culled image against the double reference
+// on every K-th row, SPEC s.2's figures: no 8-bit sRGB pixel off by 2, at most 1e-4 of them off
+// by 1, max rel 2e-5 where the reference passes 1e-3 of the image's largest value; exit 1 where
+// one fails)
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -24,6 +28,7 @@
 #include <vector>
 
 #include "clshade/clshade.hpp"
+#include "sample_rows.hpp"
 
 namespace {
 
@@ -207,7 +212,12 @@ struct Row {
   double range = 0, reach = 0, packet_floor = 0, shaded = 0, tile_mean = 0, culled_ms = 0, cull_ms = 0, shade_ms = 0, off_ms = 0;
   size_t tile_max = 0, entries = 0, list_bytes = 0;
   bool same = false;
+  // --accuracy: against the double reference on every accuracy_rows-th row (SPEC s.2's figures).
+  double max_rel = 0, off1_share = 0;
+  size_t off2 = 0;
 };
+
+int accuracy_rows = 0;  // 0: no accuracy check
 
 Row run(Context& context, const Frame& f, int n, double range, bool quick) {
   Scene scene = f.scene;
@@ -240,6 +250,17 @@ Row run(Context& context, const Frame& f, int n, double range, bool quick) {
   row.tile_max = st.frame.cull.tile_lights_max;
   row.entries = st.frame.cull.list_entries;
   row.list_bytes = st.frame.cull.list_bytes;
+  if (accuracy_rows > 0) {
+    const GBuffer rows = clshade::bench::every_kth_row(g, accuracy_rows);
+    const ImageD ref = reference_shade(scene, rows);
+    double largest = 0;  // the image's largest value: the relative figure counts above 1e-3 of it
+    for (size_t i = 0; i < ref.rgba.size(); ++i)
+      if (i % 4 != 3) largest = std::max(largest, ref.rgba[i]);
+    const ErrorStats e = compare_images(ref, to_double(clshade::bench::every_kth_row(a, accuracy_rows)), 1e-3 * largest);
+    row.max_rel = e.max_rel;
+    row.off1_share = double(e.srgb8_steps_hist[0]) / double(e.pixels);
+    row.off2 = e.srgb8_steps_hist[1] + e.srgb8_steps_hist[2] + e.srgb8_steps_hist[3];
+  }
   if (!quick) {
     Renderer off(context, scene, kernel_config(scene, context));
     off.set_culling(false);
@@ -257,11 +278,14 @@ Row run(Context& context, const Frame& f, int n, double range, bool quick) {
 
 int main(int argc, char** argv) {
   bool quick = false;
+  int failed = 0;
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--quick")
       quick = true;
+    else if (arg == "--accuracy" && i + 1 < argc)
+      accuracy_rows = std::max(1, std::atoi(argv[++i]));
     else
       only.push_back(arg);
   }
@@ -286,8 +310,12 @@ int main(int argc, char** argv) {
                   r.shaded / r.reach, r.tile_mean, r.tile_max,
                   r.entries, r.list_bytes, r.culled_ms, r.cull_ms, share, off, speedup,
                   quick ? "-" : r.same ? "yes" : "NO");
+      if (accuracy_rows > 0)
+        std::printf("|   accuracy, every %dth row | max rel %.3g | 8-bit sRGB off by 1: %.2g of pixels | off by 2+: %zu |\n",
+                    accuracy_rows, r.max_rel, r.off1_share, r.off2);
       std::fflush(stdout);
+      failed += accuracy_rows > 0 && (r.off2 > 0 || r.off1_share > 1e-4 || r.max_rel > 2e-5);
     }
   }
-  return 0;
+  return failed ? 1 : 0;
 }

@@ -28,10 +28,12 @@
 
 #include "clshade/clshade.hpp"
 #include "omp_shade.hpp"
+#include "sample_rows.hpp"
 
 namespace {
 
 using namespace clshade;
+using clshade::bench::every_kth_row;
 
 constexpr int kWidth = 1920, kHeight = 1080;
 constexpr int kLightCounts[] = {0, 1, 16, 128, 1024};
@@ -263,23 +265,6 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
 // 4096 lights would take many minutes). Prints SPEC s.2's figures and the 8-bit sRGB steps.
 std::string cpu_model();
 
-// Rows 0, k, 2k, ... of a G-buffer with positions: the sample the double reference is run on
-// where the whole frame would take it too long.
-GBuffer every_kth_row(const GBuffer& g, int k) {
-  GBuffer rows(g.width, (g.height + k - 1) / k);
-  if (g.has_uv1()) rows.add_uv1();
-  const size_t w = size_t(g.width);
-  for (int y = 0; y < rows.height; ++y) {
-    const size_t i = size_t(y) * w, j = size_t(y) * size_t(k) * w;
-    for (auto plane : {&GBuffer::px, &GBuffer::py, &GBuffer::pz, &GBuffer::nx, &GBuffer::ny, &GBuffer::nz,
-                       &GBuffer::u0, &GBuffer::v0, &GBuffer::u1, &GBuffer::v1})
-      if (!(g.*plane).empty())  // empty u1, v1 (uv1 = uv0) stay empty
-        std::copy_n((g.*plane).begin() + std::ptrdiff_t(j), w, (rows.*plane).begin() + std::ptrdiff_t(i));
-    std::copy_n(g.material.begin() + std::ptrdiff_t(j), w, rows.material.begin() + std::ptrdiff_t(i));
-  }
-  return rows;
-}
-
 int culling_accuracy() {
   const GBuffer& full = frame_gbuffer();
   constexpr int kEvery = 8;
@@ -295,10 +280,7 @@ int culling_accuracy() {
     Image image;
     renderer.shade(full, image);
     const FrameStats st = renderer.stats();
-    Image sampled(rows.width, rows.height);
-    for (int y = 0; y < rows.height; ++y)
-      std::copy_n(image.rgba.begin() + std::ptrdiff_t(size_t(y * kEvery) * size_t(full.width) * 4),
-                  size_t(full.width) * 4, sampled.rgba.begin() + std::ptrdiff_t(size_t(y) * size_t(full.width) * 4));
+    const Image sampled = every_kth_row(image, kEvery);
     const ErrorStats e = compare_images(reference_shade(scene, rows), to_double(sampled));
     const size_t off2 = e.srgb8_steps_hist[1] + e.srgb8_steps_hist[2] + e.srgb8_steps_hist[3];
     std::printf("| %d | %.1f | %.1f%% | %.3g | %zu (%.2g) | %zu |\n", n, st.frame.cull.tile_lights_mean, 100 * st.frame.cull.culled_share,
