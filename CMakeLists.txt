@@ -112,6 +112,7 @@ target_include_directories(clshade PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 # private (no public header names them); a static build still needs them at the consumer's link.
 clshade_library(clshade_io io
   host/io/scene_io.cpp
+  host/io/gltf_io.cpp
   host/io/texture_io.cpp
   host/io/gbuffer_io.cpp
   host/io/image_io.cpp

@@ -135,13 +135,20 @@ void check_light(const FieldCheck& c, const Light& l, const std::string& key) {
   c.non_negative(child_key(key, "intensity"), l.intensity);
   if (l.type != LightType::Directional) {
     c.finite(child_key(key, "position"), l.position);
-    c.non_negative(child_key(key, "attenuation"), l.attenuation);
+    if (l.falloff == Falloff::Lecture) c.non_negative(child_key(key, "attenuation"), l.attenuation);
     // No "range" is an infinite one; a given range must be a number > 0.
     if (!(l.range > 0))
       c.fail(child_key(key, "range"), "expected a number > 0 (the light's reach), got " + format_number(l.range));
   }
   if (l.type != LightType::Point) c.non_zero(child_key(key, "direction"), l.direction);
-  if (l.type == LightType::Spot) {
+  if (l.type == LightType::Spot && l.falloff == Falloff::Gltf) {
+    const std::string inner = child_key(key, "inner_cone_deg"), outer = child_key(key, "outer_cone_deg");
+    c.in_range(outer, l.outer_cone_deg, 0, 90);
+    c.in_range(inner, l.inner_cone_deg, 0, 90);
+    if (!(l.inner_cone_deg < l.outer_cone_deg))
+      c.fail(inner, "expected an angle below outer_cone_deg (" + format_number(l.outer_cone_deg) + "), got " +
+                        format_number(l.inner_cone_deg));
+  } else if (l.type == LightType::Spot) {
     const std::string cutoff = child_key(key, "cutoff_deg");
     c.finite(cutoff, l.cutoff_deg);
     if (!((l.cutoff_deg >= 0 && l.cutoff_deg <= 90) || l.cutoff_deg == 180))

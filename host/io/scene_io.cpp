@@ -53,6 +53,7 @@ using detail::parse_json;
 
 constexpr Name<LightType> kLightTypes[] = {
     {"point", LightType::Point}, {"directional", LightType::Directional}, {"spot", LightType::Spot}};
+constexpr Name<Falloff> kFalloffs[] = {{"lecture", Falloff::Lecture}, {"gltf", Falloff::Gltf}};
 constexpr Name<SpecularModel> kSpecularModels[] = {{"none", SpecularModel::None},
                                                    {"phong", SpecularModel::Phong},
                                                    {"blinn-phong", SpecularModel::BlinnPhong},
@@ -109,17 +110,33 @@ Material read_material(const json& j, const std::string& file, const std::string
 }
 
 Light read_light(const json& j, const std::string& file, const std::string& path) {
-  // The type decides which keys apply, so it is read before the keys are checked.
+  // The type and the falloff decide which keys apply, so they are read before the keys are checked.
   ObjectReader untyped(j, file, path, "a light");
   untyped.require("type", "a \"type\" (" + list_names(kLightTypes) + ")");
   Light l;
   l.type = untyped.choice("type", kLightTypes, l.type);
-  ObjectReader r(j, file, path, std::string("a ") + name_of(kLightTypes, l.type) + " light");
+  l.falloff = untyped.choice("falloff", kFalloffs, l.falloff);
+  const bool gltf = l.falloff == Falloff::Gltf;
+  ObjectReader r(j, file, path, std::string("a ") + (gltf ? "gltf " : "") + name_of(kLightTypes, l.type) + " light");
+  // SPEC s.1: the keys of the other falloff are errors, with a message that says why.
+  for (const char* k : {"attenuation", "cutoff_deg", "exponent"})
+    if (gltf && l.type != LightType::Directional && r.has(k))
+      r.fail(k, "not a key of a light with \"falloff\": \"gltf\" (it applies to \"lecture\" lights)");
+  for (const char* k : {"inner_cone_deg", "outer_cone_deg"})
+    if (!gltf && l.type == LightType::Spot && r.has(k))
+      r.fail(k, "not a key of a light with \"falloff\": \"lecture\" (it applies to \"gltf\" spots)");
   switch (l.type) {
-    case LightType::Point: r.allow({"type", "position", "intensity", "attenuation", "range"}); break;
-    case LightType::Directional: r.allow({"type", "direction", "intensity"}); break;
+    case LightType::Point:
+      if (gltf) r.allow({"type", "position", "intensity", "range", "falloff"});
+      else r.allow({"type", "position", "intensity", "attenuation", "range", "falloff"});
+      break;
+    case LightType::Directional: r.allow({"type", "direction", "intensity", "falloff"}); break;
     case LightType::Spot:
-      r.allow({"type", "position", "direction", "intensity", "attenuation", "cutoff_deg", "exponent", "range"});
+      if (gltf)
+        r.allow({"type", "position", "direction", "intensity", "range", "falloff", "inner_cone_deg", "outer_cone_deg"});
+      else
+        r.allow({"type", "position", "direction", "intensity", "attenuation", "cutoff_deg", "exponent", "range",
+                 "falloff"});
       break;
   }
   if (l.type != LightType::Directional) l.position = r.required_vec3("position");
@@ -129,6 +146,8 @@ Light read_light(const json& j, const std::string& file, const std::string& path
   l.cutoff_deg = r.number("cutoff_deg", l.cutoff_deg);
   l.exponent = r.number("exponent", l.exponent);
   l.range = r.number("range", l.range);  // validated (> 0) with the other fields
+  l.inner_cone_deg = r.number("inner_cone_deg", l.inner_cone_deg);
+  l.outer_cone_deg = r.number("outer_cone_deg", l.outer_cone_deg);
   return l;
 }
 
@@ -187,10 +206,25 @@ std::string resolve(const std::string& path, const std::string& base_dir) {
   return fs::absolute(base_dir.empty() ? p : fs::path(base_dir) / p).string();
 }
 
+// SPEC s.4's "gltf_lights": {"path": ..., "z_up": false}; the file's lights come after the
+// scene's own.
+std::vector<Light> read_gltf_lights(const json& j, const std::string& file, const std::string& base_dir) {
+  ObjectReader r(j, file, "gltf_lights", "the glTF lights");
+  r.allow({"path", "z_up"});
+  r.require("path", "a \"path\" to a .gltf or .glb file");
+  const std::string path = r.string("path");
+  const bool z_up = r.boolean("z_up", false);
+  const std::string resolved = resolve(path, base_dir);
+  std::error_code ec;
+  if (!fs::is_regular_file(resolved, ec))
+    r.fail("path", "glTF file \"" + path + "\" not found (looked for " + resolved + ")");
+  return load_gltf_lights(resolved, z_up);
+}
+
 Scene read_scene(const json& root, const std::string& file, const std::string& base_dir) {
   ObjectReader r(root, file, "", "a scene");
-  r.allow({"version", "eye", "ambient", "background", "textures", "materials", "lights", "geometry", "gbuffer",
-           "camera"});
+  r.allow({"version", "eye", "ambient", "background", "textures", "materials", "lights", "gltf_lights", "geometry",
+           "gbuffer", "camera"});
   r.require("version", "\"version\": 1");
   if (r.integer("version", 0) != 1) r.fail("version", "expected 1 (the only version), got " + describe(r.at("version")));
 
@@ -204,6 +238,10 @@ Scene read_scene(const json& root, const std::string& file, const std::string& b
   s.materials =
       r.array<Material>("materials", [&](const json& e, const std::string& p) { return read_material(e, file, p); });
   s.lights = r.array<Light>("lights", [&](const json& e, const std::string& p) { return read_light(e, file, p); });
+  if (r.has("gltf_lights")) {
+    std::vector<Light> more = read_gltf_lights(r.at("gltf_lights"), file, base_dir);
+    s.lights.insert(s.lights.end(), more.begin(), more.end());
+  }
 
   // SPEC s.4: one or the other. Neither leaves the renderer nothing to shade.
   if (r.has("geometry") && r.has("gbuffer"))
@@ -272,14 +310,21 @@ ordered_json material_json(const Material& m) {
 
 ordered_json light_json(const Light& l) {
   ordered_json j;
+  const bool gltf = l.falloff == Falloff::Gltf;
   j["type"] = name_of(kLightTypes, l.type);
   if (l.type != LightType::Directional) j["position"] = vec3_json(l.position);
   if (l.type != LightType::Point) j["direction"] = vec3_json(l.direction);
   j["intensity"] = vec3_json(l.intensity);
-  if (l.type != LightType::Directional) j["attenuation"] = vec3_json(l.attenuation);
-  if (l.type == LightType::Spot) {
+  // The default falloff is left out, so that a scene of lecture lights is written as before.
+  if (gltf) j["falloff"] = name_of(kFalloffs, l.falloff);
+  if (l.type != LightType::Directional && !gltf) j["attenuation"] = vec3_json(l.attenuation);
+  if (l.type == LightType::Spot && !gltf) {
     j["cutoff_deg"] = l.cutoff_deg;
     j["exponent"] = l.exponent;
+  }
+  if (l.type == LightType::Spot && gltf) {
+    j["inner_cone_deg"] = l.inner_cone_deg;
+    j["outer_cone_deg"] = l.outer_cone_deg;
   }
   if (l.type != LightType::Directional && std::isfinite(l.range)) j["range"] = l.range;
   return j;

@@ -14,6 +14,13 @@ using Vec3 = std::array<double, 3>;
 
 enum class LightType { Point, Directional, Spot };
 
+// SPEC s.1: how a point or spot light falls off. Lecture: min(1 / (c1 + c2 d + c3 d^2), 1), the
+// window max(0, 1 - (d/r)^4)^2 and the cone max(cos_a, 0)^e. Gltf: KHR_lights_punctual's
+// w_g(d) / max(d^2, 1e-4) with w_g = min(max(1 - (d/r)^4, 0), 1), and the cone
+// min(max(cos_a s + o, 0), 1)^2 between inner_cone_deg and outer_cone_deg. A directional
+// light's f_att is 1 under either.
+enum class Falloff { Lecture, Gltf };
+
 struct Light {
   LightType type = LightType::Point;
   Vec3 position{0, 0, 0};     // point, spot
@@ -25,10 +32,21 @@ struct Light {
   // point, spot: the reach r > 0 of SPEC s.1's window max(0, 1 - (d/r)^4)^2, exactly 0 from
   // d = r on; infinite: no range (the file has no "range"), the window is 1.
   double range = INFINITY;
+  Falloff falloff = Falloff::Lecture;
+  // gltf spot: the cone's inner and outer angles, 0 <= inner < outer <= 90 (the lecture's
+  // attenuation, cutoff_deg and exponent do not apply to a gltf light).
+  double inner_cone_deg = 0;
+  double outer_cone_deg = 45;
   // Field by field (== on the doubles): what a frame of a sequence compares to send only what
   // changed.
   bool operator==(const Light&) const = default;
 };
+
+// A spot whose factor is not 1 everywhere: a gltf spot, or a lecture spot with a cone
+// (cutoff_deg 180 makes a lecture spot a point light, SPEC s.1).
+inline bool has_cone(const Light& l) {
+  return l.type == LightType::Spot && (l.falloff == Falloff::Gltf || l.cutoff_deg != 180);
+}
 
 enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance };
 
@@ -111,6 +129,12 @@ struct Scene {
   std::optional<Camera> camera;
   std::string source;                // the file the scene came from (for messages); may be empty
 };
+
+// SPEC s.4's "gltf_lights": the KHR_lights_punctual lights of a glTF 2.0 file (.gltf or .glb),
+// one per node that carries one, of the nodes reachable from the file's scene in ascending node
+// index, each with falloff Gltf; z_up maps glTF's (x, y, z) to (x, -z, y). Buffers and images
+// are not read. Throws InputError naming the file and the key.
+std::vector<Light> load_gltf_lights(const std::string& path, bool z_up);
 
 // Reads and validates a scene file (SPEC s.4) and loads its textures. Throws InputError that
 // names the file, the key and what was expected; nothing is loaded on error.
