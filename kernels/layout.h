@@ -19,8 +19,12 @@ enum {
   // of the two is Ip f_att.
   LP_IP = 6,          // [3] intensity Ip / 2^e (R, G, B)
   LP_ATT = 9,         // [3] attenuation c1, c2, c3, each / 2^e
-  LP_F_CONST = 12,    // 2^e min(1 / c1, 1), f_att scaled where c2 = c3 = 0 (2^e where c1 = 0)
+  LP_F_CONST = 12,    // 2^e min(1 / c1, 1), f_att scaled where c2 = c3 = 0 (2^e where c1 = 0); -1: a gltf light
   LP_IS_CONST = 13,   // +2^e where c2 = c3 = 0 (f_att is LP_F_CONST), else -2^e; the magnitude bounds f_att
+  // A gltf light (SPEC s.1's falloff "gltf") is written as c1 = c2 = 0, c3 = 1 with the bound
+  // 1e4 (both in its scale 2^e), which is min(1 / d^2, 1e4) = 1 / max(d^2, 1e-4); LP_F_CONST = -1
+  // marks it, for its window w_g = max(1 - (d/r)^4, 0), not squared. The kernels read the mark
+  // only where the scene has a gltf light (HAS_GLTF); a lecture light's record is unchanged.
   LP_INV_RANGE = 14,  // 1 / range (0: no range, the window is 1)
   LP_INV_RANGE2 = 15, // 1 / range^2
   POINT_STRIDE = 16,
@@ -29,6 +33,9 @@ enum {
   LS_DIR = 16,        // [3] unit travel direction D
   LS_T_CUT = 19,      // 1 - cos(cutoff) as 2 sin^2(cutoff / 2): inside where 1 - cos_a <= this
   LS_EXPONENT = 20,   // the cone's exponent
+  // A gltf spot: LS_T_CUT is 1 - cos(outer), and its factor min(max(s (LS_T_CUT - t), 0), 1)^2
+  // with t = 1 - cos_a is SPEC's min(max(cos_a s + o, 0), 1)^2; 0 for a lecture spot.
+  LS_SLOPE = 21,      // s = 1 / max(1e-3, cos(inner) - cos(outer))
   SPOT_STRIDE = 24,
 
   // --- A directional light: DIRECTIONAL_STRIDE floats ------------------------------------------
@@ -200,7 +207,8 @@ enum {
 static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == LP_IP + 3 &&
                   LP_F_CONST == LP_ATT + 3 && LP_INV_RANGE2 < POINT_STRIDE,
               "point light fields overlap");
-static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < SPOT_STRIDE, "a spot's record is a point's, then its cone");
+static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < LS_SLOPE && LS_SLOPE < SPOT_STRIDE,
+              "a spot's record is a point's, then its cone");
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
 static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
 static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_REACH_HI < COUNTER_STRIDE, "counter lines");

@@ -64,6 +64,9 @@
 #ifndef HAS_RANGE  // some point or spot light has a range (SPEC s.1's window)
 #define HAS_RANGE 1
 #endif
+#ifndef HAS_GLTF  // some point or spot light falls off as glTF's (SPEC s.1's falloff "gltf")
+#define HAS_GLTF 0
+#endif
 #ifndef ONE_MATERIAL  // the scene has one material: every lane reads the same record
 #define ONE_MATERIAL 0
 #endif
@@ -158,7 +161,12 @@ inline ALWAYS_INLINE floatN toward_light(__global const float* l, vec3N P, vec3N
   if (l[LP_INV_RANGE] != 0.0f) {
     const floatN q = ROBUST ? (d * l[LP_INV_RANGE]) * (d * l[LP_INV_RANGE]) : d2 * l[LP_INV_RANGE2];
     const floatN t = fmax(fma(-q, q, 1.0f), 0.0f);
+#if HAS_GLTF
+    // A gltf light's window is t itself (LP_F_CONST < 0 marks it: layout.h).
+    f = f * (l[LP_F_CONST] < 0.0f ? t : t * t);
+#else
     f = f * (t * t);
+#endif
   }
 #endif
   return f;
@@ -315,6 +323,13 @@ inline ALWAYS_INLINE floatN spot_cone(__global const float* l, const Toward* w) 
   const vec3N L = v3_scale(w->D, w->inv);
   const vec3N LD = v3_add(L, v3s(l[LS_DIR], l[LS_DIR + 1], l[LS_DIR + 2]));
   const floatN t = 0.5f * v3_dot(LD, LD);
+#if HAS_GLTF
+  // A gltf spot's ramp, s (1 - cos(outer) - t): SPEC's cos_a s + o with 1 - cos_a as t above.
+  if (l[LS_SLOPE] > 0.0f) {
+    const floatN a = clamp(l[LS_SLOPE] * (l[LS_T_CUT] - t), 0.0f, 1.0f);
+    return a * a;
+  }
+#endif
   return select((floatN)(0.0f), pow_one_minus(fmin(t, 1.0f), (floatN)(l[LS_EXPONENT])), t <= l[LS_T_CUT]);
 }
 

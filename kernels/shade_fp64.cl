@@ -26,6 +26,10 @@
 #include "output.cl"
 #include "entry.cl"  // SHADE_PARAMS, SHADE_KERNEL
 
+#ifndef HAS_GLTF  // some point or spot light falls off as glTF's (kernel_config.cpp)
+#define HAS_GLTF 0
+#endif
+
 #if FP64
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 
@@ -301,6 +305,15 @@ inline double toward_light_d(__global const float* l, d3 P, d3 n, d3* L) {
   const d3 toward = d3_sub(Q, P);
   const double d = d3_length(toward);
   *L = d3_normalize_or(toward, n);  // d = 0: L = n
+#if HAS_GLTF
+  // A gltf light (LP_F_CONST < 0, layout.h): its window max(1 - (d/r)^4, 0), not squared.
+  if (l[LP_F_CONST] < 0.0f) {
+    const double f = attenuation_d(l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2], d, fabs((double)l[LP_IS_CONST]));
+    if (l[LP_INV_RANGE] == 0.0f) return f;
+    const double x = d * l[LP_INV_RANGE];
+    return x < 1.0 ? f * (1.0 - (x * x) * (x * x)) : 0.0;
+  }
+#endif
   return attenuation_d(l[LP_ATT], l[LP_ATT + 1], l[LP_ATT + 2], d, fabs((double)l[LP_IS_CONST])) *
          range_window_d(d, l[LP_INV_RANGE]);
 }
@@ -384,6 +397,13 @@ inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PA
       // Spots with cutoff 180 are in the point lights' array.
       const d3 D = d3_normalize_or(d3_make(l[LS_DIR], l[LS_DIR + 1], l[LS_DIR + 2]), d3_make(0.0, 0.0, 0.0));
       const double cos_a = clamp_cos(d3_dot(d3_neg(L), D));
+#if HAS_GLTF
+      if (l[LS_SLOPE] > 0.0f) {
+        // A gltf spot: min(max(cos_a s + o, 0), 1)^2 with o = -cos(outer) s = -(1 - t_cut) s.
+        const double a = dmin(dmax((cos_a - (1.0 - (double)l[LS_T_CUT])) * (double)l[LS_SLOPE], 0.0), 1.0);
+        f = f * a * a;
+      } else
+#endif
       f = cos_a < 1.0 - (double)l[LS_T_CUT] ? 0.0 : f * power(dmax(cos_a, 0.0), l[LS_EXPONENT]);
       I = add_light_d(I, &sf, L, f, d3_make(l[LP_IP], l[LP_IP + 1], l[LP_IP + 2]));
     }

@@ -44,9 +44,10 @@ export CLSHADE_CACHE_DIR=off   # build every variant through oclgrind, never fro
 export CLSHADE_DEVICE=oclgrind
 
 # name | environment | scene | clshade options [| output extension, exr by default]. Together
-# the variants set every HAS_* switch of kernel_config.cpp both ways where a scene can, every
-# precision mode, culling on and off (and its statistics pass, --stats), the general variant,
-# LANES 1 and 16, and the three output formats (the pipeline: docs/ROBUSTNESS-CHECKS.md).
+# the variants set every HAS_* switch of kernel_config.cpp both ways where a scene can (HAS_GLTF
+# with the gltf scene, whose lights mix both falloffs), every precision mode, culling on and off
+# (and its statistics pass, --stats), the general variant, LANES 1 and 16, and the three output
+# formats (the pipeline: docs/ROBUSTNESS-CHECKS.md).
 runs=(
   "point_phong_l16|CLSHADE_LANES=16|point_phong|"
   "point_phong_l1|CLSHADE_LANES=1|point_phong|"
@@ -67,6 +68,8 @@ runs=(
   "mixed_srgb8|CLSHADE_LANES=16|mixed|--pixel-format srgb8|png"
   "mixed_srgb8_l1|CLSHADE_LANES=1|mixed|--pixel-format srgb8|png"
   "mixed_half_out|CLSHADE_LANES=16|mixed|--pixel-format half"
+  "gltf_l16|CLSHADE_LANES=16|gltf|"
+  "gltf_fp64|CLSHADE_LANES=16|gltf|--precision fp64"
 )
 
 failed=0

@@ -17,9 +17,11 @@ endfunction()
 clshade_test(test_scene_io ${PROJECT_SOURCE_DIR}/host/io/test_scene_io.cpp)
 clshade_test(test_files ${PROJECT_SOURCE_DIR}/host/io/test_files.cpp)
 clshade_test(test_manifest ${PROJECT_SOURCE_DIR}/host/io/test_manifest.cpp)
+clshade_test(test_gltf_io ${PROJECT_SOURCE_DIR}/host/io/test_gltf_io.cpp)
 clshade_test(test_reference ${PROJECT_SOURCE_DIR}/host/tools/test_reference.cpp)
 clshade_test(test_texture ${PROJECT_SOURCE_DIR}/host/core/test_texture.cpp)
 clshade_test(test_kernel ${PROJECT_SOURCE_DIR}/host/core/test_kernel.cpp)
+clshade_test(test_gltf ${PROJECT_SOURCE_DIR}/host/core/test_gltf.cpp)
 clshade_test(test_cull ${PROJECT_SOURCE_DIR}/host/core/test_cull.cpp)
 clshade_test(test_cli ${PROJECT_SOURCE_DIR}/host/cli/test_cli.cpp)
 clshade_test(test_frames ${PROJECT_SOURCE_DIR}/host/core/test_frames.cpp)
@@ -55,6 +57,7 @@ set(CLSHADE_QUICK_COST_test_stability 30)
 set(CLSHADE_QUICK_COST_test_slices 30)
 set(CLSHADE_QUICK_COST_test_output 30)
 set(CLSHADE_QUICK_COST_test_layouts 30)
+set(CLSHADE_QUICK_COST_test_gltf 10)
 set(CLSHADE_QUICK_test_kernel
   "KernelSpecialised.FeaturesDerivedFromTheScene:KernelErrors.*:KernelContext.*:KernelDeviceBuffers.*:KernelCulling.TileStatistics:KernelCulling.CutoffMustBeFiniteAndNonNegative:KernelExtreme.FarFromOrigin")
 set(CLSHADE_QUICK_test_frames
@@ -84,6 +87,8 @@ set(CLSHADE_QUICK_test_output
   "Output.Srgb8ExactAtEveryCodeBoundary:Output.DeviceBuffersInEachFormat:Output.FormatNamesRoundTrip")
 set(CLSHADE_QUICK_test_layouts
   "Layouts.OctahedralRoundTrip:Layouts.InterleavedHalfTargets:Layouts.DepthWithAnInverseViewProjection")
+# test_gltf builds a kernel per scene (seven): its quick subset keeps the switch's derivation.
+set(CLSHADE_QUICK_test_gltf "GltfFalloff.SwitchOnlyWithGltfLights")
 # test_degenerate is one test that builds a kernel per case and mode: slow under the
 # sanitizers, no subset. The subsets' build (scripts/check_sanitizers.sh) does not run it, so it
 # does not build it either: `cmake --build` there skips it (build it by name to run it).
@@ -92,7 +97,7 @@ if(CLSHADE_TEST_SUBSETS)
   set_target_properties(test_degenerate PROPERTIES EXCLUDE_FROM_ALL ON)
 endif()
 foreach(name test_kernel test_frames test_precision test_cache test_cli test_stability test_slices test_output
-             test_layouts)
+             test_layouts test_gltf)
   set_tests_properties(${name} PROPERTIES LABELS slow)
   if(CLSHADE_TEST_SUBSETS)
     add_test(NAME ${name}_quick COMMAND ${name} --gtest_filter=${CLSHADE_QUICK_${name}})
@@ -104,7 +109,7 @@ endforeach()
 # kernel compilations (one thread each in PoCL's LLVM) overlap instead of one waiting at the end.
 set_tests_properties(test_kernel PROPERTIES COST 600)
 set_tests_properties(test_stability PROPERTIES COST 330)
-set_tests_properties(test_precision test_degenerate test_frames test_cli test_output test_layouts PROPERTIES COST 120)
+set_tests_properties(test_precision test_degenerate test_frames test_cli test_output test_layouts test_gltf PROPERTIES COST 120)
 
 # The Python module's tests (python/tests, pytest): the module built into build/python, the CLI
 # of this build for the comparisons with it.

@@ -43,9 +43,11 @@ float* new_record(std::vector<float>& out, int stride) {
 // Ip = 1e30 and c3 = 1e32, f_att at d = 1e5 is 1e-42, below float's normal range, while
 // Ip f_att = 1e-12 is well within it. e is kept where the scaled coefficients stay below 2^100
 // and every non-zero channel above 2^-100.
-int record_scale(const Light& l) {
+// `att` is the attenuation as the record holds it (a gltf light's c3 = 1, kAttGltf), `top` the
+// largest e whose scaled bound stays in float's range.
+int record_scale(const Light& l, const Vec3& att, int top) {
   const double ip = std::max({l.intensity[0], l.intensity[1], l.intensity[2]});
-  const double c = std::max({l.attenuation[0], l.attenuation[1], l.attenuation[2]});
+  const double c = std::max({att[0], att[1], att[2]});
   if (!(ip > 0) || !std::isfinite(ip) || (ip >= 0x1p-64 && ip <= 0x1p64)) return 0;
   int e = std::ilogb(ip);
   if (c > 0 && std::isfinite(c)) e = std::max(e, std::ilogb(c) - 100);
@@ -53,26 +55,34 @@ int record_scale(const Light& l) {
   // (1e30, 1e-30, 0) keeps e = 0, as its channels could not share another scale.
   for (const double v : l.intensity)
     if (v > 0) e = std::min(e, std::ilogb(v) + 100);
-  return std::clamp(e, -120, 120);
+  return std::clamp(e, -120, top);
 }
+
+// SPEC s.1's falloff "gltf" as the lecture's attenuation with a bound: 1 / max(d^2, 1e-4) is
+// min(1 / (0 + 0 d + 1 d^2), 1e4), exactly (layout.h). Its scale stays below 2^112, where the
+// bound 1e4 2^e is still a float.
+constexpr Vec3 kAttGltf{0, 0, 1};
+constexpr double kGltfBound = 1e4;
 
 // The fields a point light and a spot share (LP_ in layout.h). The position relative to
 // `origin`, in double before the split; intensity and attenuation divided by 2^e
 // (record_scale), exactly, so that the kernel's Ip' f_att' is Ip f_att.
 void write_position_and_attenuation(float* r, const Light& l, const Vec3& origin) {
-  const int e = record_scale(l);
+  const bool gltf = l.falloff == Falloff::Gltf;
+  const Vec3& att = gltf ? kAttGltf : l.attenuation;
+  const int e = record_scale(l, att, gltf ? 112 : 120);
   for (int k = 0; k < 3; ++k) {
     split(l.position[size_t(k)] - origin[size_t(k)], r[LP_POS_HI + k], r[LP_POS_LO + k]);
     r[LP_IP + k] = to_float_clamped(std::ldexp(l.intensity[size_t(k)], -e));
-    r[LP_ATT + k] = to_float_clamped(std::ldexp(l.attenuation[size_t(k)], -e));
+    r[LP_ATT + k] = to_float_clamped(std::ldexp(att[size_t(k)], -e));
   }
   // Constant attenuation (c2 = c3 = 0) is one number per light, computed here in double.
-  const bool constant = l.attenuation[1] == 0 && l.attenuation[2] == 0;
-  const double c1 = l.attenuation[0];
-  r[LP_F_CONST] = float(std::ldexp(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0), e));
+  const bool constant = !gltf && att[1] == 0 && att[2] == 0;
+  const double c1 = att[0];
+  r[LP_F_CONST] = gltf ? -1.0f : float(std::ldexp(c1 == 0 ? 1.0 : std::min(1.0 / c1, 1.0), e));
   // The flag and the bound of f_att in the record's scale, 2^e, in one: its sign says which
   // attenuation the kernel takes.
-  r[LP_IS_CONST] = float(std::ldexp(constant ? 1.0 : -1.0, e));
+  r[LP_IS_CONST] = float(std::ldexp(constant ? 1.0 : gltf ? -kGltfBound : -1.0, e));
   // The range window's 1 / r and 1 / r^2 (0 without a range: the window is then exactly 1).
   // Clamped to float's largest: a range below 3e-39 then still reaches d = 0 and nothing beyond.
   const double inv_r = std::isfinite(l.range) ? 1.0 / l.range : 0.0;
@@ -116,7 +126,7 @@ void DeviceScene::check_lights(const std::vector<Light>& lights) const {
   size_t point = 0, directional = 0, spot = 0;
   for (const Light& l : lights)
     ++(l.type == LightType::Directional                   ? directional
-       : l.type == LightType::Point || l.cutoff_deg == 180 ? point
+       : !has_cone(l)                                      ? point
                                                           : spot);
   const size_t max_alloc = context_.limits().max_alloc_bytes;
   auto fits = [&](size_t count, size_t stride, const char* what) {
@@ -171,9 +181,23 @@ void DeviceScene::upload_lights(const std::vector<Light>& lights, const Vec3& or
         r[LD_L + k] = float(-L[size_t(k)]);
         r[LD_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
       }
-    } else if (l.type == LightType::Point || l.cutoff_deg == 180) {
+    } else if (!has_cone(l)) {
       // SPEC: a spot with cutoff 180 has factor 1 whatever its exponent: a point light.
       write_position_and_attenuation(new_record(points, POINT_STRIDE), l, origin);
+    } else if (l.falloff == Falloff::Gltf) {
+      float* r = new_record(spots, SPOT_STRIDE);
+      write_position_and_attenuation(r, l, origin);
+      const Vec3 D = unit(l.direction);
+      for (int k = 0; k < 3; ++k) r[LS_DIR + k] = float(D[size_t(k)]);
+      // 1 - cos(x) as 2 sin^2(x / 2), for the outer angle (where a reaches 0) and the slope
+      // s = 1 / max(1e-3, cos(inner) - cos(outer)), whose difference then has no cancellation.
+      auto one_minus_cos = [](double deg) {
+        const double h = std::sin(deg * std::numbers::pi / 360.0);
+        return 2.0 * h * h;
+      };
+      const double t_outer = one_minus_cos(l.outer_cone_deg), t_inner = one_minus_cos(l.inner_cone_deg);
+      r[LS_T_CUT] = float(t_outer);
+      r[LS_SLOPE] = float(1.0 / std::max(1e-3, t_outer - t_inner));
     } else {
       float* r = new_record(spots, SPOT_STRIDE);
       write_position_and_attenuation(r, l, origin);

@@ -91,6 +91,7 @@ std::string KernelConfig::build_options() const {
     << " -DPOSITION_FROM="
     << (layout.position == GBufferLayout::Position::Depth ? 1 : layout.position == GBufferLayout::Position::DepthNDC ? 2 : 0)
     << " -DFP64=" << (precision == Precision::Fp64);
+  if (gltf) o << " -DHAS_GLTF=1";  // absent otherwise: the options of a scene without gltf lights stay as they were
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -127,6 +128,7 @@ std::string KernelConfig::describe() const {
     << (spot_lights ? "spot" : "") << (point_lights || directional_lights || spot_lights ? "" : "none") << "\n";
   o << "attenuation        " << (constant_attenuation ? "constant (c2 = c3 = 0)" : "per light") << "\n";
   o << "range window       " << (range ? "yes (some light has a range)" : "no") << "\n";
+  if (gltf) o << "gltf falloff       yes (some light falls off as KHR_lights_punctual)\n";
   o << "materials          " << (one_material ? "one (no gathers)" : "several") << "\n";
   o << "textures           " << (textures ? (two_textures ? "two" : "one") : "none")
     << (textures ? std::string(", filters nearest") + (linear ? "+linear" : "") + ", wraps repeat" +
@@ -184,6 +186,10 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   // every scene.
   if (precision == Precision::Fp64) variant = Variant::General;
   c.variant = variant;
+  // Every variant: a scene without gltf lights keeps the kernel it had before they existed.
+  c.gltf = std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) {
+    return l.falloff == Falloff::Gltf && l.type != LightType::Directional;
+  });
   if (variant == Variant::General) return c;  // every feature, shininess at run time
 
   c.phong = c.blinn_phong = c.cook_torrance = false;
@@ -198,8 +204,8 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
       continue;
     }
     // A spot with cutoff 180 is shaded as a point light (renderer.cpp).
-    (l.type == LightType::Point || l.cutoff_deg == 180 ? c.point_lights : c.spot_lights) = true;
-    c.constant_attenuation &= l.attenuation[1] == 0 && l.attenuation[2] == 0;
+    (has_cone(l) ? c.spot_lights : c.point_lights) = true;
+    c.constant_attenuation &= l.falloff == Falloff::Lecture && l.attenuation[1] == 0 && l.attenuation[2] == 0;
     c.range |= std::isfinite(l.range);
   }
   c.one_material = scene.materials.size() == 1;

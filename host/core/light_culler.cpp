@@ -96,6 +96,9 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
     for (size_t c = 0; c < 3; ++c) M = std::max(M, l.intensity[c] * response[c]);
     if (!std::isfinite(M)) return double(INFINITY);
     const double K = M / cutoff_ * (1 + 1e-5);
+    // falloff "gltf": f_att = 1 / max(d^2, 1e-4) is at most 1e4 (under eps everywhere where
+    // 1e4 < 1 / K), and at most 1 / K from d = sqrt(K) on.
+    if (l.falloff == Falloff::Gltf) return K < 1e-4 ? 0.0 : std::sqrt(K);
     const double c1 = l.attenuation[0], c2 = l.attenuation[1], c3 = l.attenuation[2];
     if (K <= 1 || c1 >= K) return 0.0;  // f_att <= 1: under eps at any distance
     if (c2 == 0 && c3 == 0) return double(INFINITY);
@@ -113,7 +116,7 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
       reach_.reach_min = std::min(reach_.reach_min, reach);
       reach_.reach_max = std::max(reach_.reach_max, reach);
     }
-    (l.type == LightType::Point || l.cutoff_deg == 180 ? point_reach : spot_reach).push_back(reach);
+    (has_cone(l) ? spot_reach : point_reach).push_back(reach);
   }
   if (reach_.lights_with_reach == 0) reach_.reach_min = 0;
   // 1/reach as the kernel tests it: a range's own float 1/r (the window's, from the record); a
@@ -159,7 +162,7 @@ void LightCuller::check_planes(const std::vector<Light>& lights) const {
   size_t point = 0, spot = 0;
   for (const Light& l : lights) {
     if (l.type == LightType::Directional) continue;
-    ++(l.type == LightType::Point || l.cutoff_deg == 180 ? point : spot);  // as upload_planes sorts them
+    ++(has_cone(l) ? spot : point);  // as upload_planes sorts them
   }
   const size_t max_alloc = context_.limits().max_alloc_bytes;
   const size_t planes = (padded(point) * CULL_POINT_PLANES + padded(spot) * CULL_SPOT_PLANES) * sizeof(float);

@@ -250,6 +250,25 @@ double spot_factor(const Light& light, V3 L) {
   return power(std::max(cos_a, 0.0), light.exponent);
 }
 
+// SPEC s.1's falloff "gltf": w_g(d) / max(d^2, 1e-4) with w_g = min(max(1 - (d/r)^4, 0), 1),
+// not squared; w_g = 1 without a range.
+double gltf_attenuation(double d, double r) {
+  const double f = 1 / std::max(d * d, 1e-4);
+  if (!std::isfinite(r)) return f;
+  const double q = (d / r) * (d / r);
+  return f * std::min(std::max(1 - q * q, 0.0), 1.0);
+}
+
+// A gltf spot's ramp c = cos_a s + o, with s = 1 / max(1e-3, cos(inner) - cos(outer)) and
+// o = -cos(outer) s; its factor is min(max(c, 0), 1)^2. *slope gets s.
+double gltf_ramp(const Light& light, V3 L, double* slope) {
+  const V3 D = normalize_or(v3(light.direction), V3{});
+  const double cos_outer = cos_cutoff(light.outer_cone_deg), cos_inner = cos_cutoff(light.inner_cone_deg);
+  const double s = 1 / std::max(1e-3, cos_inner - cos_outer);
+  if (slope) *slope = s;
+  return dot(-L, D) * s - cos_outer * s;
+}
+
 // Lambert's cosine law: max(n.L, 0).
 double lambert(V3 n, V3 L) { return std::max(dot(n, L), 0.0); }
 
@@ -338,6 +357,9 @@ struct Incidence {
   V3 L;
   double factor = 0;   // f_att times the spot factor
   double distance = 0; // d for point and spot lights, inf for directional
+  // A gltf spot on its ramp: d(factor) / d(cos_a) = f_att 2 c s, by which float's error in cos_a
+  // is magnified (reference_shade adds it to the term size); 0 elsewhere.
+  double cone_slope = 0;
 };
 
 Incidence incidence(const Light& light, V3 P, V3 n) {
@@ -353,6 +375,21 @@ Incidence incidence(const Light& light, V3 P, V3 n) {
   const V3 toward = v3(light.position) - P;
   in.distance = length(toward);
   in.L = normalize_or(toward, n);  // d = 0: L = n
+  if (light.falloff == Falloff::Gltf) {
+    in.factor = gltf_attenuation(in.distance, light.range);
+    if (light.type == LightType::Spot) {
+      double s = 0;
+      const double raw = gltf_ramp(light, in.L, &s);
+      const double c = std::min(std::max(raw, 0.0), 1.0);
+      // Within s 1e-6 of the ramp's ends (a cosine error of 1e-6) float may take either side:
+      // the slope is counted there too, at least 2 s (s 1e-6) at the foot, where the factor
+      // float gives is at most (s 1e-6)^2.
+      const double e = s * 1e-6;
+      if (raw > -e && raw < 1 + e) in.cone_slope = in.factor * 2 * s * std::max(std::min(raw, 1.0), e);
+      in.factor *= c * c;
+    }
+    return in;
+  }
   in.factor = attenuation(light.attenuation, in.distance) * range_window(in.distance, light.range);
   if (light.type == LightType::Spot) in.factor *= spot_factor(light, in.L);
   return in;
@@ -398,9 +435,10 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
   // L = n for a light at the point, V = n for an eye there. float32 positions with clshade's
   // hi + lo split of light and eye positions keep Q - P to ~2^-48 of |P|, hence 1e-10.
   const double near_point = 1e-10 * std::max(1.0, max_abs(P));
-  if (light.type != LightType::Directional && in.distance < near_point) return whole;
+  // (A gltf light's f_att reaches 1e4 there, the lecture's 1.)
+  if (light.type != LightType::Directional && in.distance < near_point) return whole * std::max(1.0, in.factor);
   if (eye_distance < near_point) return whole;
-  if (light.type == LightType::Spot && light.cutoff_deg != 180) {
+  if (light.type == LightType::Spot && light.falloff == Falloff::Lecture && light.cutoff_deg != 180) {
     const V3 D = normalize_or(v3(light.direction), V3{});
     const double cos_a = dot(-in.L, D);
     if (std::fabs(cos_a - cos_cutoff(light.cutoff_deg)) < margin) {
@@ -512,8 +550,13 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
       const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
       const V3 Ip = v3(light.intensity);
       I = I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
-      if (options.term_size)
+      if (options.term_size) {
         size = size + in.factor * (Ip * (kd * T + ks + (1.0 + halfway_sensitivity(m, n, in.L, V) / 8.0) * (ks * S)));
+        // A gltf spot's ramp: float's error in cos_a (a few 1e-7: unit vectors of float
+        // components, shade.cl's t = |L + D|^2 / 2) is multiplied by the ramp's slope f_att 2 c s,
+        // up to 2e3 f_att; the stated absolute coefficient (1e-6) of this size allows 1e-6 there.
+        size = size + in.cone_slope * (Ip * (kd * T + ks + ks * S));
+      }
     }
     px[0] = I.x, px[1] = I.y, px[2] = I.z;
     if (options.term_size) {

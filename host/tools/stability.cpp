@@ -34,11 +34,15 @@ PrecisionBound precision_bound(Precision p) {
   }
 }
 
+// Each light's intensity times its largest f_att: 1 under the lecture's falloff, 1e4 under glTF's
+// (1 / max(d^2, 1e-4)), whose light a pixel 0.01 from it takes at that strength.
 double specular_sum(const Scene& s) {
   double ks = 0, ip = 0;
   for (const Material& m : s.materials)
     for (double v : m.ks) ks = std::max(ks, v);
-  for (const Light& l : s.lights) ip += std::max({l.intensity[0], l.intensity[1], l.intensity[2]});
+  for (const Light& l : s.lights)
+    ip += std::max({l.intensity[0], l.intensity[1], l.intensity[2]}) *
+          (l.falloff == Falloff::Gltf && l.type != LightType::Directional ? 1e4 : 1.0);
   return ks * ip;
 }
 

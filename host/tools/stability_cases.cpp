@@ -9,6 +9,7 @@
 // takes more.
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -468,6 +469,67 @@ StabilityCase range_window() {
   return c;
 }
 
+// 12. The glTF falloff (SPEC s.1): a point light at d = 0 .. 1e-3 (f_att at its cap 1e4), across
+// the cap's edge d = 0.01 and out to its range, where w_g = 1 - q^2 cancels; a steep spot
+// (cos(inner) - cos(outer) below 1e-3: s = 1e3) across its ramp, and a wide one.
+StabilityCase gltf_falloff() {
+  Scene s = base_scene({0.3, 0.4, 5});
+  s.ambient = {0.01, 0.01, 0.01};
+  const Vec3 q{0.1, 0.2, 2};
+  const double r = 2.5;
+  Light a = point(q);
+  a.falloff = Falloff::Gltf;
+  a.range = r;
+  Light steep = point({0, 0, 2});
+  steep.type = LightType::Spot;
+  steep.falloff = Falloff::Gltf;
+  steep.direction = {0, 0, -1};
+  steep.outer_cone_deg = 30;
+  steep.inner_cone_deg = 29.99;
+  Light wide = steep;
+  wide.position = {3, 0, 2};
+  wide.outer_cone_deg = 60;
+  wide.inner_cone_deg = 10;
+  s.lights = {a, steep, wide};
+  s.materials = {material(SpecularModel::Phong, 20), material(SpecularModel::BlinnPhong, 20)};
+  Pixels px;
+  std::vector<double> coeff;
+  auto add = [&](Vec3 p, int m) {
+    px.add(p, {0, 0, 1}, m);
+    const auto& f = px.v.back().p;
+    const double dx = q[0] - f[0], dy = q[1] - f[1], dz = q[2] - f[2];
+    const double qq = (dx * dx + dy * dy + dz * dz) / (r * r);
+    // w_g = 1 - q^2: dw / w = 2 q^2 / (1 - q^2) dq / q, q's relative error at most 8 u.
+    coeff.push_back(qq < 1 ? 2 * qq * qq / (1 - qq * qq) * 8 * kU : 0);
+  };
+  for (int m = 0; m < 2; ++m) {
+    for (double x : {0.0, 1e-3 / r, 0.0099 / r, 0.01 / r, 0.0101 / r, 0.1, 0.5, 0.9, 0.999, 1 - 1e-5, 1.0, 1.01})
+      for (double beta : {0.1, 0.6}) {
+        const Vec3 dir{std::sin(beta), 0, -std::cos(beta)};
+        add({q[0] + x * r * dir[0], q[1], q[2] + x * r * dir[2]}, m);
+      }
+    // The steep ramp runs from 30 degrees in by 2e-3 radians (s = 1e3 from cos(outer)): floor
+    // points at those angles from the spot's axis; the wide one's from 5 to 65 degrees.
+    for (double deg = 29.8; deg <= 30.05; deg += 0.0125) {
+      const double t = std::tan(deg * std::numbers::pi / 180) * 2;
+      add({t, 0, 0}, m);
+    }
+    for (double deg = 5; deg <= 65; deg += 2.5) add({3 + 2 * std::tan(deg * std::numbers::pi / 180), 0.1, 0}, m);
+  }
+  StabilityCase c = make("12", 12, "the glTF falloff: d = 0 .. r (the 1e-4 floor on d^2, w_g near r), a steep spot "
+                                   "(s = 1e3) across its ramp, a wide one",
+                         "s = 1e3 in cos_a on the ramp; 2 q^2 / (1 - q^2) in q = (d / r)^2",
+                         "f_att = w_g / max(d^2, 1e-4) is 1 / (d d) in float (the record's c3 = 1 with the bound "
+                         "1e4): a few u. The window w_g = 1 - q^2 cancels near r: 2 q^2 / (1 - q^2) 8 u of each "
+                         "pixel's size on top of the stated bound, as case 11. The spot's ramp c = s (1 - cos(outer) "
+                         "- t), t = 1 - cos_a = |L + D|^2 / 2 to a few 1e-7, multiplies t's error by s; the "
+                         "reference adds f_att 2 c s to each pixel's size (its cone_slope), which the stated 1e-6 "
+                         "turns into an allowance of 1e-6 in cos_a.",
+                         s, px);
+  c.absolute_pixel = std::move(coeff);
+  return c;
+}
+
 }  // namespace
 
 std::vector<StabilityCase> stability_catalogue() {
@@ -486,6 +548,7 @@ std::vector<StabilityCase> stability_catalogue() {
   add_all(cook_torrance());
   add(denormals());
   add(range_window());
+  add(gltf_falloff());
   return out;
 }
 

@@ -47,7 +47,7 @@ TEST(Stability, CatalogueCoversTheIssuesCases) {
     EXPECT_NO_THROW(validate_gbuffer(c.gbuffer, c.scene, c.id)) << c.id;
   }
   // Case 10 is the variants and modes themselves (the tests below); every other is named.
-  EXPECT_EQ(numbers, (std::set<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 11}));
+  EXPECT_EQ(numbers, (std::set<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12}));
 }
 
 TEST(Stability, CataloguePrecise) {

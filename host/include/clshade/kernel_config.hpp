@@ -115,6 +115,9 @@ struct KernelConfig {
   bool point_lights = true, directional_lights = true, spot_lights = true;  // light types present
   bool constant_attenuation = false;  // every point and spot light has c2 = c3 = 0
   bool range = true;                  // some point or spot light has a range (SPEC s.1's window)
+  // Some point or spot light has falloff "gltf" (SPEC s.1), in every variant: without one the
+  // kernel is the lecture's alone.
+  bool gltf = false;
   bool one_material = false;          // the scene has one material: no per-lane gathers
   // Specialised (model, shininess) pairs: material k of the scene takes loop `case_of[k]`
   // (0: the run-time loop), case i >= 1 being cases[i - 1]. Phong and Blinn-Phong only.

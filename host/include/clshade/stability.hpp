@@ -53,7 +53,8 @@ std::vector<StabilityCase> stability_catalogue();
 std::vector<StabilityCase> random_stability_cases(std::uint64_t seed, int count);
 
 // A precision mode's bound (host/core/test_precision.cpp argues each): relative and absolute
-// coefficients, and per_light times L (sum of the lights' largest intensity times the largest ks).
+// coefficients, and per_light times L (sum of the lights' largest intensity, times their largest
+// f_att, times the largest ks).
 struct PrecisionBound {
   double relative, absolute, per_light;
   bool finite;  // does the mode promise finite results (docs/MODEL.md: precise and the pow modes)
