@@ -316,8 +316,12 @@ TEST(GltfLights, BlenderFile) {
           << what;
       EXPECT_EQ(l.falloff, Falloff::Gltf);
       for (size_t k = 0; k < 3; ++k) {
-        if (l.type != LightType::Directional) EXPECT_NEAR(l.position[k], (*w)["position"][k].get<double>(), 1e-5) << what;
-        if (l.type != LightType::Point) EXPECT_NEAR(l.direction[k], (*w)["direction"][k].get<double>(), 1e-6) << what;
+        if (l.type != LightType::Directional) {
+          EXPECT_NEAR(l.position[k], (*w)["position"][k].get<double>(), 1e-5) << what;
+        }
+        if (l.type != LightType::Point) {
+          EXPECT_NEAR(l.direction[k], (*w)["direction"][k].get<double>(), 1e-6) << what;
+        }
       }
       const double watts = (*w)["energy"];
       const double scale = l.type == LightType::Directional ? 683 * watts : watts / (4 * M_PI) * 683;
