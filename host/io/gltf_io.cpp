@@ -176,8 +176,8 @@ Mat local_matrix(const Gltf& g, const json& node, const std::string& key) {
   if (matrix != nullptr) {
     // glTF's matrix is column-major; its last row is (0, 0, 0, 1) for every transform glTF allows.
     const auto v = g.numbers<16>(*matrix, child_key(key, "matrix"));
-    for (int c = 0; c < 4; ++c)
-      for (int row = 0; row < 3; ++row) m[size_t(row)][size_t(c)] = v[size_t(c * 4 + row)];
+    for (size_t c = 0; c < 4; ++c)
+      for (size_t row = 0; row < 3; ++row) m[row][c] = v[c * 4 + row];
     return m;
   }
   std::array<double, 4> q{0, 0, 0, 1};
