@@ -88,6 +88,7 @@ endfunction()
 clshade_library(clshade clshade
   host/core/error.cpp
   host/core/scene.cpp
+  host/core/custom_models.cpp
   host/core/gbuffer.cpp
   host/core/camera.cpp
   host/core/image.cpp
@@ -135,10 +136,19 @@ clshade_library(clshade_tools tools
   host/tools/stability_cases.cpp
   host/tools/stability_random.cpp
   host/tools/formulations.cpp
-  host/tools/sequence_render.cpp)
+  host/tools/sequence_render.cpp
+  host/tools/model_test.cpp)
 target_link_libraries(clshade_tools PUBLIC clshade_io PRIVATE nlohmann_json::nlohmann_json)
 # stability_cases.cpp states the light sum's bound from kernels/layout.h's SUM_BLOCK.
 target_include_directories(clshade_tools PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
+
+# The model harness as GoogleTest assertions (clshade/testing.hpp), apart from the tools so
+# that they do not link GoogleTest; built where GoogleTest is found.
+find_package(GTest QUIET)
+if(GTest_FOUND)
+  clshade_library(clshade_testing testing host/testing/testing.cpp)
+  target_link_libraries(clshade_testing PUBLIC clshade_tools GTest::gtest)
+endif()
 
 add_executable(clshade-cli
   host/cli/main.cpp
@@ -146,7 +156,8 @@ add_executable(clshade-cli
   host/cli/cmd_render_seq.cpp
   host/cli/cmd_images.cpp
   host/cli/cmd_devices.cpp
-  host/cli/cmd_selftest.cpp)
+  host/cli/cmd_selftest.cpp
+  host/cli/cmd_model.cpp)
 set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
 target_link_libraries(clshade-cli PRIVATE clshade_tools nlohmann_json::nlohmann_json)
 if(BUILD_SHARED_LIBS)
@@ -201,6 +212,15 @@ if(CLSHADE_INSTALL)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/host/include/clshade ${CLSHADE_GENERATED_INCLUDE}/clshade
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(EXPORT clshadeTargets NAMESPACE clshade:: DESTINATION ${CLSHADE_CMAKE_DIR})
+  # clshade::testing in an export of its own: the package loads it (and GoogleTest) only for
+  # find_package(clshade COMPONENTS testing).
+  if(TARGET clshade_testing)
+    install(TARGETS clshade_testing EXPORT clshadeTestingTargets
+      ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(EXPORT clshadeTestingTargets NAMESPACE clshade:: DESTINATION ${CLSHADE_CMAKE_DIR})
+  endif()
   configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clshadeConfig.cmake.in
     ${PROJECT_BINARY_DIR}/clshadeConfig.cmake
     INSTALL_DESTINATION ${CLSHADE_CMAKE_DIR})

@@ -57,13 +57,17 @@ enum {
   M_CT_NORM = 16,     // Cook-Torrance: 1 / (pi m^2)
   M_F0 = 17,          // [3] Cook-Torrance: Fresnel reflectance at normal incidence
   M_CASE = 20,        // the light loop compiled for this material (0: shininess read at run time)
-  MAT_STRIDE = 24,
+  M_PARAMS = 24,      // [8] a custom model's parameters (missing ones 0)
+  MAT_STRIDE = 32,
 
   // --- Specular model ids (M_MODEL) ------------------------------------------------------------
   SPEC_NONE = 0,
   SPEC_PHONG = 1,
   SPEC_BLINN_PHONG = 2,
   SPEC_COOK_TORRANCE = 3,
+  // A custom model: SPEC_CUSTOM + k for the scene's k-th model (in name order), whatever its ks.
+  SPEC_CUSTOM = 4,
+  MAX_CUSTOM_MODELS = 8,
 
   // --- A texture: an int4 (width, height, offset of its first float4 texel, flags) ---------------
   TEX_LINEAR = 1,     // flag: bilinear filter (else nearest)
@@ -210,7 +214,7 @@ static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == 
 static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < LS_SLOPE && LS_SLOPE < SPOT_STRIDE,
               "a spot's record is a point's, then its cone");
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
-static_assert(M_F0 + 3 <= M_CASE && M_CASE < MAT_STRIDE, "material fields overlap");
+static_assert(M_F0 + 3 <= M_CASE && M_CASE < M_PARAMS && M_PARAMS + 8 <= MAT_STRIDE, "material fields overlap");
 static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_REACH_HI < COUNTER_STRIDE, "counter lines");
 static_assert(SUM_BLOCK >= 1, "a block of the light sum holds at least one light");
 static_assert(CULL_TILE == 16 && CULL_ROW_BOX >= 9, "a tile's rows are 16 lanes, its row marks 16 bits");

@@ -16,6 +16,7 @@
 #include "gbuffer.cl"
 #include "texture.cl"
 #include "brdf.cl"
+#include "model.cl"  // a user's shading models (N_CUSTOM)
 #include "output.cl"
 #include "entry.cl"  // SHADE_PARAMS, SHADE_KERNEL
 
@@ -97,6 +98,10 @@ typedef struct {
   floatN inv_m2, ct_norm;
   vec3N f0;
   bool any_phong, any_blinn, any_ct;  // does any lane use the model
+#if N_CUSTOM
+  vec3N kdT, ks;  // a custom model's inputs (kd T per lane, ks), and its material's parameters
+  float p[8];
+#endif
 } Surface;
 
 // Per-lane material parameter p: one broadcast load where the packet has one material (the
@@ -179,6 +184,27 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
   const floatN nD = v3_dot(sf->n, w->D);  // d n.L
   const intN front = nD > 0.0f;  // SPEC: no highlight from a light behind the surface
   const vec3N Ip = v3s(ir, ig, ib);
+#if N_CUSTOM && !FP64
+  // A custom model (model.cl) gives the light's whole colour from unit n, L, V. SPEC s.1: where
+  // n.L <= 0 or f_att is 0 the light adds exactly 0, whatever the model returns (a select, not
+  // a product with 0, which would keep a NaN).
+  if (MODEL >= SPEC_CUSTOM) {
+    ModelInput in;
+    in.n = sf->n;
+    in.L = v3_scale(w->D, w->inv);
+    in.V = sf->V;
+    in.nL = nD * w->inv;
+    in.nV = sf->nV;
+    in.kdT = sf->kdT;
+    in.ks = sf->ks;
+    for (int j = 0; j < 8; ++j) in.p[j] = sf->p[j];
+    const vec3N c = custom_model(MODEL - SPEC_CUSTOM, in);
+    const intN on = front & (scale != 0.0f);
+    const vec3N term = v3_scale(v3_mul(Ip, c), scale);
+    *diffuse = v3_add(*diffuse, v3_select(v3s(0.0f, 0.0f, 0.0f), term, on));
+    return;
+  }
+#endif
   *diffuse = v3_fma(Ip, fmax(nD, 0.0f) * (scale * w->inv), *diffuse);
   if (MODEL == SPEC_NONE) return;
 
@@ -377,6 +403,13 @@ inline ALWAYS_INLINE void shade_lights(const Surface* sf, vec3N P, const Lights*
 #endif
 }
 
+// The exact path's model: SPEC_MIXED (each lane's, read at run time), or the custom model itself.
+#if N_CUSTOM
+#define ROBUST_MODEL(M) ((M) >= SPEC_CUSTOM ? (M) : SPEC_MIXED)
+#else
+#define ROBUST_MODEL(M) SPEC_MIXED
+#endif
+
 // The lights with the fast light directions; a packet where some lane's light distance left
 // their range (a light at the point or 1e30 away: rare) is shaded again, exactly.
 inline ALWAYS_INLINE void shade_lights_checked(const Surface* sf, vec3N P, const Lights* lights, vec3N* diffuse,
@@ -385,7 +418,7 @@ inline ALWAYS_INLINE void shade_lights_checked(const Surface* sf, vec3N P, const
   shade_lights(sf, P, lights, diffuse, specular, MODEL, S, 0, &lo, &hi);
   if (ANY((lo < 0x1p-100f) | (hi > 0x1p100f))) {
     *diffuse = *specular = v3s(0.0f, 0.0f, 0.0f);
-    shade_lights(sf, P, lights, diffuse, specular, SPEC_MIXED, S_RUNTIME, 1, &lo, &hi);
+    shade_lights(sf, P, lights, diffuse, specular, ROBUST_MODEL(MODEL), S_RUNTIME, 1, &lo, &hi);
   }
 }
 
@@ -579,6 +612,9 @@ inline ALWAYS_INLINE int surface_material(Surface* sf, __global const float* mat
   sf->any_phong = model == SPEC_PHONG;
   sf->any_blinn = model == SPEC_BLINN_PHONG;
   sf->any_ct = model == SPEC_COOK_TORRANCE;
+#if N_CUSTOM
+  for (int j = 0; j < 8; ++j) sf->p[j] = mat_k[M_PARAMS + j];
+#endif
 #if HAS_COOK_TORRANCE
   sf->inv_m2 = (floatN)(mat_k[M_INV_M2]);
   sf->ct_norm = (floatN)(mat_k[M_CT_NORM]);
@@ -593,6 +629,21 @@ inline ALWAYS_INLINE int surface_material(Surface* sf, __global const float* mat
 inline ALWAYS_INLINE void shade_case(const Surface* sf, vec3N P, const Lights* lights, int kase, int model,
                                      vec3N* d, vec3N* sp) {
 #define LIGHTS(MODEL, S) shade_lights_checked(sf, P, lights, d, sp, MODEL, S)
+#if N_CUSTOM
+  // A custom model's case has its material's parameters as constants too (CASE<i>_P0 ..
+  // CASE<i>_P7, 0 for the other cases), which the inlined model folds like a constant shininess.
+#define CASE_LIGHTS(i)                                                                                  \
+  {                                                                                                     \
+    Surface sc = *sf;                                                                                   \
+    if (CASE##i##_MODEL >= SPEC_CUSTOM) {                                                               \
+      sc.p[0] = CASE##i##_P0, sc.p[1] = CASE##i##_P1, sc.p[2] = CASE##i##_P2, sc.p[3] = CASE##i##_P3;   \
+      sc.p[4] = CASE##i##_P4, sc.p[5] = CASE##i##_P5, sc.p[6] = CASE##i##_P6, sc.p[7] = CASE##i##_P7;   \
+    }                                                                                                   \
+    shade_lights_checked(&sc, P, lights, d, sp, CASE##i##_MODEL, CASE##i##_S);                          \
+  }
+#else
+#define CASE_LIGHTS(i) LIGHTS(CASE##i##_MODEL, CASE##i##_S)
+#endif
 #if !RUNTIME_LOOPS
   // Every lit material of the scene has a case (the host's RUNTIME_LOOPS=0; unlit lanes are
   // never shaded here): the run-time loops below are compiled out, and the clamp tells the
@@ -603,28 +654,28 @@ inline ALWAYS_INLINE void shade_case(const Surface* sf, vec3N P, const Lights* l
 #endif
   switch (kase) {
 #if N_CASES >= 1
-    case 1: LIGHTS(CASE1_MODEL, CASE1_S); break;
+    case 1: CASE_LIGHTS(1); break;
 #endif
 #if N_CASES >= 2
-    case 2: LIGHTS(CASE2_MODEL, CASE2_S); break;
+    case 2: CASE_LIGHTS(2); break;
 #endif
 #if N_CASES >= 3
-    case 3: LIGHTS(CASE3_MODEL, CASE3_S); break;
+    case 3: CASE_LIGHTS(3); break;
 #endif
 #if N_CASES >= 4
-    case 4: LIGHTS(CASE4_MODEL, CASE4_S); break;
+    case 4: CASE_LIGHTS(4); break;
 #endif
 #if N_CASES >= 5
-    case 5: LIGHTS(CASE5_MODEL, CASE5_S); break;
+    case 5: CASE_LIGHTS(5); break;
 #endif
 #if N_CASES >= 6
-    case 6: LIGHTS(CASE6_MODEL, CASE6_S); break;
+    case 6: CASE_LIGHTS(6); break;
 #endif
 #if N_CASES >= 7
-    case 7: LIGHTS(CASE7_MODEL, CASE7_S); break;
+    case 7: CASE_LIGHTS(7); break;
 #endif
 #if N_CASES >= 8
-    case 8: LIGHTS(CASE8_MODEL, CASE8_S); break;
+    case 8: CASE_LIGHTS(8); break;
 #endif
     default:
 #if RUNTIME_LOOPS
@@ -638,13 +689,47 @@ inline ALWAYS_INLINE void shade_case(const Surface* sf, vec3N P, const Lights* l
 #if HAS_COOK_TORRANCE
         case SPEC_COOK_TORRANCE: LIGHTS(SPEC_COOK_TORRANCE, S_RUNTIME); break;
 #endif
+#if N_CUSTOM >= 1
+        case SPEC_CUSTOM + 0: LIGHTS(SPEC_CUSTOM + 0, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 2
+        case SPEC_CUSTOM + 1: LIGHTS(SPEC_CUSTOM + 1, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 3
+        case SPEC_CUSTOM + 2: LIGHTS(SPEC_CUSTOM + 2, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 4
+        case SPEC_CUSTOM + 3: LIGHTS(SPEC_CUSTOM + 3, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 5
+        case SPEC_CUSTOM + 4: LIGHTS(SPEC_CUSTOM + 4, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 6
+        case SPEC_CUSTOM + 5: LIGHTS(SPEC_CUSTOM + 5, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 7
+        case SPEC_CUSTOM + 6: LIGHTS(SPEC_CUSTOM + 6, S_RUNTIME); break;
+#endif
+#if N_CUSTOM >= 8
+        case SPEC_CUSTOM + 7: LIGHTS(SPEC_CUSTOM + 7, S_RUNTIME); break;
+#endif
         default: LIGHTS(SPEC_NONE, S_RUNTIME); break;
       }
 #endif
       break;
   }
 #undef LIGHTS
+#undef CASE_LIGHTS
 }
+
+// A custom model's extra parameters of shade_by_material: T (for kd T) and the direct sum.
+#if N_CUSTOM
+#define CUSTOM_PARAMS , vec3N T, vec3N* direct
+#define CUSTOM_ARGS , T, &direct
+#else
+#define CUSTOM_PARAMS
+#define CUSTOM_ARGS
+#endif
 
 // The light sums at the `shaded` lanes, once per material of the packet (most packets have
 // one): lanes of material mk take the sums of mk's loop. idx holds m's lanes; `uniform`: they
@@ -652,7 +737,7 @@ inline ALWAYS_INLINE void shade_case(const Surface* sf, vec3N P, const Lights* l
 inline ALWAYS_INLINE void shade_by_material(vec3N N, vec3N P, float4 eye_hi, float4 eye_lo,
                                             __global const float* restrict materials, const int* idx, bool uniform,
                                             intN m, intN shaded, const Lights* lights, vec3N* diffuse,
-                                            vec3N* specular) {
+                                            vec3N* specular CUSTOM_PARAMS) {
   Surface sf;
   surface_geometry(&sf, N, P, eye_hi, eye_lo);
   intN todo = shaded;
@@ -666,8 +751,24 @@ inline ALWAYS_INLINE void shade_by_material(vec3N N, vec3N P, float4 eye_hi, flo
     }
     __global const float* mat_k = materials + mk * MAT_STRIDE;
     const int model = surface_material(&sf, mat_k);
+#if N_CUSTOM
+    if (model >= SPEC_CUSTOM) {
+      sf.kdT = v3_mul(v3s(mat_k[M_KD], mat_k[M_KD + 1], mat_k[M_KD + 2]), T);
+      sf.ks = v3s(mat_k[M_KS], mat_k[M_KS + 1], mat_k[M_KS + 2]);
+    }
+#endif
     vec3N d = v3s(0.0f, 0.0f, 0.0f), sp = v3s(0.0f, 0.0f, 0.0f);
     shade_case(&sf, P, lights, (int)(mat_k[M_CASE]), model, &d, &sp);
+#if N_CUSTOM
+    // A custom model's sum is the lights' whole colour: it goes to `direct`, not through kd T.
+    vec3N dd = v3s(0.0f, 0.0f, 0.0f);
+    if (model >= SPEC_CUSTOM) {
+      dd = d;
+      d = v3s(0.0f, 0.0f, 0.0f);
+    }
+    if (uniform) *direct = dd;
+    else *direct = v3_select(*direct, dd, m == mk);
+#endif
     if (uniform) {
       *diffuse = d;
       *specular = sp;
@@ -761,9 +862,16 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
     // Without lights (a frame may have none: the light count is not part of the variant) the
     // result is the ambient term alone, and n, V and the loops are skipped.
     vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
+#if N_CUSTOM
+    vec3N direct = v3s(0.0f, 0.0f, 0.0f);
+#endif
     if (lights.n_point + lights.n_directional + lights.n_spot > 0)
-      shade_by_material(g.N, g.P, eye_hi, eye_lo, materials, idx, uniform, g.m, shaded, &lights, &diffuse, &specular);
+      shade_by_material(g.N, g.P, eye_hi, eye_lo, materials, idx, uniform, g.m, shaded, &lights, &diffuse,
+                        &specular CUSTOM_ARGS);
     color = combine_terms(materials, idx, uniform, T, lit, diffuse, specular, ambient);
+#if N_CUSTOM
+    color = v3_add(color, direct);  // 0 at lanes of other materials and unlit lanes
+#endif
   }
   finish_packet(out, out_format, srgb_table, base, count, color, g.bg, background);
 }

@@ -23,6 +23,7 @@
 
 #include "layout.h"
 #include "packet.cl"
+#include "model.cl"  // a user's shading models (N_CUSTOM), in double here
 #include "output.cl"
 #include "entry.cl"  // SHADE_PARAMS, SHADE_KERNEL
 
@@ -270,7 +271,10 @@ inline d3 cook_torrance_d(d3 n, d3 L, d3 V, double m2, d3 f0) {
 typedef struct {
   d3 n, V, kdT, ks, f0;
   double s, m2;
-  int model;  // brdf.cl's SPEC_ ids: 0 none (also where ks = 0: renderer.cpp), 1, 2, 3
+  int model;  // brdf.cl's SPEC_ ids: 0 none (also where ks = 0: renderer.cpp), 1, 2, 3; custom from 4
+#if N_CUSTOM
+  double p[8];  // a custom model's parameters
+#endif
 } SurfaceD;
 
 // S_i for the material's model, before the n.L <= 0 cut (the caller applies it).
@@ -292,6 +296,24 @@ inline d3 specular_d(const SurfaceD* sf, d3 L) {
 inline d3 add_light_d(d3 I, const SurfaceD* sf, d3 L, double factor, d3 Ip) {
   if (factor == 0.0) return I;
   const double NdotL = d3_dot(sf->n, L);
+#if N_CUSTOM
+  // A custom model (model.cl), the same source as the float kernel's, compiled in double: the
+  // light's whole colour where n.L > 0, nothing elsewhere (SPEC s.1).
+  if (sf->model >= SPEC_CUSTOM) {
+    if (!(NdotL > 0.0)) return I;
+    ModelInput in;
+    in.n = make3(sf->n.x, sf->n.y, sf->n.z);
+    in.L = make3(L.x, L.y, L.z);
+    in.V = make3(sf->V.x, sf->V.y, sf->V.z);
+    in.nL = NdotL;
+    in.nV = d3_dot(sf->n, sf->V);
+    in.kdT = make3(sf->kdT.x, sf->kdT.y, sf->kdT.z);
+    in.ks = make3(sf->ks.x, sf->ks.y, sf->ks.z);
+    for (int j = 0; j < 8; ++j) in.p[j] = sf->p[j];
+    const real3 c = custom_model(sf->model - SPEC_CUSTOM, in);
+    return d3_add(I, d3_scale(factor, d3_mul(Ip, d3_make(c.x, c.y, c.z))));
+  }
+#endif
   const d3 S = NdotL > 0.0 ? specular_d(sf, L) : d3_make(0.0, 0.0, 0.0);  // no highlight from behind
   const d3 term = d3_add(d3_scale(dmax(NdotL, 0.0), sf->kdT), d3_mul(sf->ks, S));
   return d3_add(I, d3_scale(factor, d3_mul(Ip, term)));
@@ -373,6 +395,9 @@ inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PA
     sf.model = (int)m[M_MODEL];
     sf.m2 = 1.0 / (double)m[M_INV_M2];
     sf.f0 = d3_make(m[M_F0], m[M_F0 + 1], m[M_F0 + 2]);
+#if N_CUSTOM
+    for (int j = 0; j < 8; ++j) sf.p[j] = m[M_PARAMS + j];
+#endif
 
     d3 I = d3_mul(d3_mul(Ia, ka), T);
     for (int j = 0; j < n_point_all; ++j) {

@@ -130,5 +130,6 @@ int cmd_reference(int argc, char** argv);
 int cmd_compare(int argc, char** argv);
 int cmd_devices(int argc, char** argv);
 int cmd_selftest(int argc, char** argv);
+int cmd_test_model(int argc, char** argv);
 
 }  // namespace clshade::cli

@@ -139,6 +139,8 @@ const char* kTopHelp =
     "  devices                                       list the OpenCL devices\n"
     "  selftest [--device SPEC]                      the stability catalogue and random scenes against the\n"
     "                                                reference on a device (docs/NUMERICS.md)\n"
+    "  test-model SCENE.json                         test the scene's custom shading models against their\n"
+    "                                                double build (docs/CUSTOM-MODELS.md)\n"
     "\n"
     "Run 'clshade COMMAND --help' for a command's options; 'clshade --version' for the version.\n";
 
@@ -253,6 +255,26 @@ const std::map<std::string, std::string> kHelp = {
      "  --seed S            their seed (default: fresh, printed)\n"
      "  --table             print docs/NUMERICS.md's table in Markdown instead (every mode unless\n"
      "                      --precision), then the formulations' table\n"},
+    {"test-model",
+     "usage: clshade test-model SCENE.json [options]\n"
+     "\n"
+     "Tests the custom shading models of the scene's materials (docs/CUSTOM-MODELS.md): each model's\n"
+     "float kernel against the same source compiled in double (the fp64 kernel; the device needs\n"
+     "cl_khr_fp64), on the scene's frame, on random scenes with parameters drawn from the ranges the\n"
+     "model's file declares, and on the stiff geometries of the stability catalogue (grazing light,\n"
+     "L + V near 0, lights at the point and far away, normals of extreme length, positions 1e7 from\n"
+     "the origin, 10,000 lights), in both kernel variants of the precise mode. Each case prints its\n"
+     "worst error over its bound (2e-5 |ref| + 1e-6 size), the pixel, pass or FAIL; a non-finite\n"
+     "value fails. Exit status 1 when any case fails.\n"
+     "\n"
+     "options:\n"
+     "  --random N          random scenes (default 4)\n"
+     "  --seed S            their seed (default: fresh, printed)\n"
+     "  --variant V         specialised, general or both (default)\n"
+     "  --no-stiff          leave out the stiff geometries\n"
+     "  --no-scene          leave out the scene's own frame\n"
+     "  --device SPEC       OpenCL device (default: $CLSHADE_DEVICE, else PoCL's CPU device)\n"
+     "  --gbuffer G.exr     the frame to test instead of the scene's own (with --layer NAME)\n"},
     {"devices",
      "usage: clshade devices [--json]\n"
      "\n"
@@ -286,6 +308,7 @@ int main(int argc, char** argv) {
     if (command == "compare") return cmd_compare(argc - 2, argv + 2);
     if (command == "devices") return cmd_devices(argc - 2, argv + 2);
     if (command == "selftest") return cmd_selftest(argc - 2, argv + 2);
+    if (command == "test-model") return cmd_test_model(argc - 2, argv + 2);
     std::fprintf(stderr, "clshade: unknown command '%s' (see clshade --help)\n", command.c_str());
     return 2;
   } catch (const UsageError& e) {

@@ -9,6 +9,7 @@
 
 #include <unistd.h>
 
+#include "custom_models.hpp"
 #include "kernel_source.hpp"
 
 namespace clshade {
@@ -176,14 +177,18 @@ Context::Context(cl::Context context, cl::Device device, cl::CommandQueue queue,
   init_limits(options);
 }
 
-cl::Program Context::program(const std::string& options, double* build_ms, ProgramSource* source) {
+cl::Program Context::program(const std::string& options, double* build_ms, ProgramSource* source,
+                             const std::string& custom_models) {
   std::lock_guard<std::mutex> lock(cache_mutex_);
   if (build_ms) *build_ms = 0;
   if (source) *source = ProgramSource::Memory;
-  if (auto it = programs_.find(options); it != programs_.end()) return it->second;
+  // Options name the models by their hash; the memory key holds their text itself.
+  const std::string memory_key = custom_models.empty() ? options : options + "\n" + custom_models;
+  if (auto it = programs_.find(memory_key); it != programs_.end()) return it->second;
 
   const auto start = std::chrono::steady_clock::now();
-  const std::string_view src = detail::kernel_source();
+  const std::string composed = detail::with_custom_models(detail::kernel_source(), custom_models);
+  const std::string_view src = composed;
   // The disk cache's key: everything a binary depends on. The driver version covers a PoCL
   // upgrade; the source's hash covers a new clshade.
   std::string driver;
@@ -221,7 +226,7 @@ cl::Program Context::program(const std::string& options, double* build_ms, Progr
   if (source) *source = from_disk ? ProgramSource::Disk : ProgramSource::Built;
   if (build_ms)
     *build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  programs_.emplace(options, program);
+  programs_.emplace(memory_key, program);
   return program;
 }
 

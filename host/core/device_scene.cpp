@@ -147,6 +147,7 @@ void DeviceScene::set_frame_constants(const Scene& scene) {
   scene_.background = scene.background;
   scene_.source = scene.source;
   scene_.camera = scene.camera;
+  scene_.models = scene.models;  // the light cutoff reads their bounds
   for (int k = 0; k < 3; ++k) {
     split(scene.eye[size_t(k)], eye_hi_[k], eye_lo_[k]);
     ambient_[k] = to_float_clamped(scene.ambient[size_t(k)]);
@@ -221,7 +222,8 @@ void DeviceScene::upload_lights(const std::vector<Light>& lights, const Vec3& or
   if (&lights != &scene_.lights) scene_.lights = lights;
 }
 
-void DeviceScene::upload_materials(const std::vector<Material>& list, const std::vector<int>& case_of) {
+void DeviceScene::upload_materials(const std::vector<Material>& list, const std::vector<int>& case_of,
+                                   const std::vector<std::string>& custom_models) {
   settle(materials_, "clEnqueueWriteBuffer(materials)");
   std::vector<float>& materials = material_staging_;
   materials.clear();
@@ -235,7 +237,12 @@ void DeviceScene::upload_materials(const std::vector<Material>& list, const std:
       r[M_F0 + c] = float(m.f0[size_t(c)]);
     }
     r[M_S] = exponent_to_float(m.shininess);
-    r[M_MODEL] = float(kernel_model_id(m));
+    // A custom model's id is SPEC_CUSTOM + its place among the variant's models (name order).
+    int model = kernel_model_id(m);
+    if (m.specular == SpecularModel::Custom)
+      model = SPEC_CUSTOM + int(std::find(custom_models.begin(), custom_models.end(), m.model) - custom_models.begin());
+    r[M_MODEL] = float(model);
+    for (int j = 0; j < kMaxModelParams; ++j) r[M_PARAMS + j] = to_float_clamped(m.params[size_t(j)]);
     r[M_TEX0] = float(m.texture0);
     r[M_TEX1] = float(m.texture1);
     // The weight of the second slot: mix with two textures, 1 with texture1 alone, else 0.

@@ -34,7 +34,9 @@ class DeviceScene {
   // before the split.
   void upload_lights(const std::vector<Light>& lights, const Vec3& origin);
   // case_of[k]: the light loop compiled for material k (KernelConfig::case_of; 0: the run-time one).
-  void upload_materials(const std::vector<Material>& list, const std::vector<int>& case_of);
+  // custom_models: the variant's custom models in name order (KernelConfig::custom_models).
+  void upload_materials(const std::vector<Material>& list, const std::vector<int>& case_of,
+                        const std::vector<std::string>& custom_models);
   // Written only where what would be written differs from what is there, or with `force`.
   void upload_textures(const std::vector<Texture>& textures, bool force);
   // Waits for the writes from the staging memory (errors dropped: for destructors).

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
 #include "clshade/context.hpp"
 #include "clshade/error.hpp"
+#include "custom_models.hpp"
+#include "device_scene.hpp"
 
 namespace clshade {
 namespace layout {
@@ -45,7 +48,8 @@ int model_id(const Material& m) {
 }
 
 const char* model_name(int id) {
-  return id == SPEC_PHONG           ? "phong"
+  return id >= SPEC_CUSTOM          ? "custom"
+         : id == SPEC_PHONG         ? "phong"
          : id == SPEC_BLINN_PHONG   ? "blinn-phong"
          : id == SPEC_COOK_TORRANCE ? "cook-torrance"
                                     : "none";
@@ -60,6 +64,11 @@ constexpr int kCpuPacketsPerItem = 32;
 }  // namespace
 
 int kernel_model_id(const Material& m) { return model_id(m); }
+
+int kernel_model_id(const Scene& scene, const Material& m) {
+  if (m.specular != SpecularModel::Custom) return model_id(m);
+  return SPEC_CUSTOM + int(detail::custom_model_index(scene, m.model));
+}
 
 // The light loop's 1/sqrt: CLSHADE_RSQRT where set, else the divider (the fastest of the three
 // on the AMD EPYC of docs/PERFORMANCE.md, CLSHADE_RSQRT).
@@ -92,9 +101,20 @@ std::string KernelConfig::build_options() const {
     << (layout.position == GBufferLayout::Position::Depth ? 1 : layout.position == GBufferLayout::Position::DepthNDC ? 2 : 0)
     << " -DFP64=" << (precision == Precision::Fp64);
   if (gltf) o << " -DHAS_GLTF=1";  // absent otherwise: the options of a scene without gltf lights stay as they were
+  if (!custom_models.empty())
+    o << " -DN_CUSTOM=" << custom_models.size() << " -DCUSTOM_HASH=" << detail::custom_models_hash(custom_source);
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
+  // Custom cases' parameters as exact float constants (hexadecimal), every case's where a scene
+  // has custom models (shade.cl's CASE_LIGHTS reads them all).
+  if (!custom_models.empty())
+    for (size_t i = 0; i < cases.size(); ++i)
+      for (int j = 0; j < kMaxModelParams; ++j) {
+        char text[40];
+        std::snprintf(text, sizeof text, "%af", double(cases[i].params[size_t(j)]));
+        o << " -DCASE" << i + 1 << "_P" << j << "=" << text;
+      }
   return o.str();
 }
 
@@ -123,7 +143,9 @@ std::string KernelConfig::describe() const {
                                      : "divider (sqrt, division)")
     << "\n";
   o << "specular models    " << (phong ? "phong " : "") << (blinn_phong ? "blinn-phong " : "")
-    << (cook_torrance ? "cook-torrance " : "") << (phong || blinn_phong || cook_torrance ? "" : "none") << "\n";
+    << (cook_torrance ? "cook-torrance " : "");
+  for (const std::string& name : custom_models) o << "custom:" << name << " ";
+  o << (phong || blinn_phong || cook_torrance || !custom_models.empty() ? "" : "none") << "\n";
   o << "light types        " << (point_lights ? "point " : "") << (directional_lights ? "directional " : "")
     << (spot_lights ? "spot" : "") << (point_lights || directional_lights || spot_lights ? "" : "none") << "\n";
   o << "attenuation        " << (constant_attenuation ? "constant (c2 = c3 = 0)" : "per light") << "\n";
@@ -190,6 +212,14 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   c.gltf = std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) {
     return l.falloff == Falloff::Gltf && l.type != LightType::Directional;
   });
+  // The scene's custom models are in every variant: the general kernel has every built-in
+  // feature and the scene's own models.
+  for (const auto& entry : scene.models) c.custom_models.push_back(entry.first);
+  if (c.custom_models.size() > size_t(MAX_CUSTOM_MODELS))
+    throw InputError(scene.source, "models",
+                     "expected at most " + std::to_string(MAX_CUSTOM_MODELS) + " custom models, got " +
+                         std::to_string(c.custom_models.size()));
+  c.custom_source = detail::custom_models_text(scene);
   if (variant == Variant::General) return c;  // every feature, shininess at run time
 
   c.phong = c.blinn_phong = c.cook_torrance = false;
@@ -214,7 +244,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
   for (size_t k = 0; k < scene.materials.size(); ++k) {
     const Material& m = scene.materials[k];
     c.unlit |= !m.lit;
-    const int model = m.lit ? model_id(m) : int(SPEC_NONE);
+    const int model = m.lit ? kernel_model_id(scene, m) : int(SPEC_NONE);
     c.phong |= model == SPEC_PHONG;
     c.blinn_phong |= model == SPEC_BLINN_PHONG;
     c.cook_torrance |= model == SPEC_COOK_TORRANCE;
@@ -230,8 +260,14 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
     // An integer shininess up to the limit becomes a constant of its own loop (Phong and
     // Blinn-Phong; Cook-Torrance has no power). Materials sharing (model, shininess) share it.
     const double s = m.shininess;
-    if ((model == SPEC_PHONG || model == SPEC_BLINN_PHONG) && s == std::floor(s) && s >= 0 && s <= kMaxConstantShininess) {
-      const KernelConfig::ConstantCase cc{model, int(s)};
+    // A custom model's loop is a case of its own too (its shininess unused: 0), so that a scene
+    // of custom materials compiles no run-time loop.
+    const bool custom = model >= SPEC_CUSTOM;
+    if (custom || ((model == SPEC_PHONG || model == SPEC_BLINN_PHONG) && s == std::floor(s) && s >= 0 &&
+                   s <= kMaxConstantShininess)) {
+      KernelConfig::ConstantCase cc{model, custom ? 0 : int(s), {}};
+      if (custom)
+        for (size_t j = 0; j < cc.params.size(); ++j) cc.params[j] = detail::to_float_clamped(m.params[j]);  // as the record holds it
       auto it = std::find(c.cases.begin(), c.cases.end(), cc);
       if (it == c.cases.end() && int(c.cases.size()) < kMaxCases) it = c.cases.insert(c.cases.end(), cc);
       if (it != c.cases.end()) c.case_of[k] = int(it - c.cases.begin()) + 1;

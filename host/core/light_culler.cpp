@@ -80,6 +80,15 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
   for (const Material& m : scene.scene().materials) {
     if (!m.lit) continue;
     const double T = m.texture0 >= 0 || m.texture1 >= 0 ? double(scene.max_texel()) : 1.0;
+    if (m.specular == SpecularModel::Custom) {
+      // A custom model's declared bound B holds for kd, ks and texels within [0, 1]
+      // (docs/CUSTOM-MODELS.md); scaled by the largest of them above 1. No bound: unbounded.
+      const auto it = scene.scene().models.find(m.model);
+      const double B = it != scene.scene().models.end() && it->second.bound ? *it->second.bound : INFINITY;
+      for (size_t c = 0; c < 3; ++c)
+        response[c] = std::max(response[c], B * std::max({1.0, T, m.kd[c], m.ks[c], m.kd[c] * T}));
+      continue;
+    }
     for (size_t c = 0; c < 3; ++c) {
       const double spec = m.specular == SpecularModel::CookTorrance ? INFINITY
                           : m.specular == SpecularModel::None      ? 0.0

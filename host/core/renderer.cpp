@@ -126,7 +126,7 @@ Renderer::Renderer(Context& context, const Scene& scene, const KernelConfig& con
   p_->use_config(config);
   p_->scene.set_frame_constants(scene);  // first: the eye is the lights' origin where P comes from depth
   p_->scene.upload_lights(scene.lights, p_->origin());
-  p_->scene.upload_materials(scene.materials, p_->config().case_of);
+  p_->scene.upload_materials(scene.materials, p_->config().case_of, p_->config().custom_models);
   p_->scene.upload_textures(scene.textures, true);
   p_->culler.upload_planes(p_->scene);  // after the lights, materials and textures are in
 }
@@ -145,7 +145,7 @@ void Renderer::update(const Scene& scene) {
   p_->adopt_config(scene);
   p_->scene.set_frame_constants(scene);
   p_->scene.upload_lights(scene.lights, p_->origin());
-  p_->scene.upload_materials(scene.materials, p_->config().case_of);
+  p_->scene.upload_materials(scene.materials, p_->config().case_of, p_->config().custom_models);
   p_->scene.upload_textures(scene.textures, false);
   p_->culler.upload_planes(p_->scene);
 }
@@ -196,7 +196,8 @@ void Renderer::set_lights(const std::vector<Light>& lights) {
   p_->adopt_config(s);
   p_->scene.upload_lights(lights, p_->origin());
   // A rebuild that replaced a hand-made config may number the materials' loops otherwise.
-  if (p_->config().case_of != old_cases) p_->scene.upload_materials(p_->scene.scene().materials, p_->config().case_of);
+  if (p_->config().case_of != old_cases)
+    p_->scene.upload_materials(p_->scene.scene().materials, p_->config().case_of, p_->config().custom_models);
   p_->culler.upload_planes(p_->scene);
 }
 

@@ -5,8 +5,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "clshade/error.hpp"
 #include "clshade/scene.hpp"
@@ -131,6 +133,47 @@ void check_material(const FieldCheck& c, const Material& m, const std::string& k
   c.finite(child_key(key, "f0"), m.f0);
 }
 
+// SPEC s.1's custom model of a material: a model the scene has, numbers within the ranges its
+// file declares (docs/CUSTOM-MODELS.md), none beyond the declared ones.
+void check_model_of(const FieldCheck& c, const Material& m, const std::string& key,
+                    const std::map<std::string, CustomModel>& models) {
+  if (m.specular != SpecularModel::Custom) {
+    if (!m.model.empty())
+      c.fail(child_key(key, "model"), "applies to \"specular\": \"custom\" only, got \"" + m.model + "\"");
+    for (std::size_t j = 0; j < m.params.size(); ++j)
+      if (m.params[j] != 0)
+        c.fail(element_key(child_key(key, "params"), j), "applies to \"specular\": \"custom\" only");
+    return;
+  }
+  const auto it = models.find(m.model);
+  if (it == models.end()) {
+    std::string names;
+    for (const auto& entry : models) names += (names.empty() ? "\"" : ", \"") + entry.first + "\"";
+    c.fail(child_key(key, "model"), "expected the name of one of the scene's \"models\" (" +
+                                        (names.empty() ? std::string("it has none") : names) + "), got \"" + m.model +
+                                        "\"");
+  }
+  const std::vector<ModelParam>& declared = it->second.params;
+  for (std::size_t j = 0; j < m.params.size(); ++j) {
+    const std::string pk = element_key(child_key(key, "params"), j);
+    const double x = m.params[j];
+    c.finite(pk, x);
+    if (j >= declared.size()) {
+      if (x != 0)
+        c.fail(pk, "model \"" + m.model + "\" declares " + std::to_string(declared.size()) + " parameter" +
+                       (declared.size() == 1 ? "" : "s") + ", got a value for parameter " + std::to_string(j));
+      continue;
+    }
+    const ModelParam& p = declared[j];
+    if (!(x >= p.lo && x <= p.hi))
+      c.fail(pk, "expected " + p.name + " of model \"" + m.model + "\" in [" + format_number(p.lo) + ", " +
+                     format_number(p.hi) + "] (its file's //@param), got " + format_number(x) +
+                     " (a missing value is 0)");
+    if (p.integer && x != std::floor(x))
+      c.fail(pk, "expected an integer for " + p.name + " of model \"" + m.model + "\", got " + format_number(x));
+  }
+}
+
 void check_light(const FieldCheck& c, const Light& l, const std::string& key) {
   c.non_negative(child_key(key, "intensity"), l.intensity);
   if (l.type != LightType::Directional) {
@@ -235,6 +278,10 @@ void detail::check_fields(const Scene& s, const std::string& file) {
   if (s.materials.empty()) c.fail("materials", "expected at least one material");
   for (std::size_t i = 0; i < s.materials.size(); ++i)
     check_material(c, s.materials[i], element_key("materials", i), s.textures.size());
+  for (std::size_t i = 0; i < s.materials.size(); ++i)
+    check_model_of(c, s.materials[i], element_key("materials", i), s.models);
+  for (const auto& [name, model] : s.models)
+    if (model.source.empty()) c.fail("models." + name, "the model's source is empty (file " + model.path + ")");
   for (std::size_t i = 0; i < s.lights.size(); ++i) check_light(c, s.lights[i], element_key("lights", i));
   if (s.geometry && !s.gbuffer.empty()) c.fail("gbuffer", "a scene has \"geometry\" or \"gbuffer\", not both");
   if (s.geometry) check_geometry(c, *s.geometry, s.eye, s.materials.size());

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "clshade/error.hpp"
 #include "device_scene.hpp"
 #include "layout.hpp"
 
@@ -39,8 +40,31 @@ std::vector<std::string> models_kept(const KernelConfig& c) {
   if (c.phong) m.emplace_back("phong");
   if (c.blinn_phong) m.emplace_back("blinn-phong");
   if (c.cook_torrance) m.emplace_back("cook-torrance");
+  for (const std::string& name : c.custom_models) m.push_back("custom:" + name);
   m.emplace_back("none");
   return m;
+}
+
+// A build that failed in a user's model file (custom_models.cpp's #line names it) is that
+// file's error: an InputError naming the file and the line, with the compiler's message.
+void throw_model_error(const KernelConfig& config, const BuildError& e) {
+  static const std::string tag = "#line 1 \"";
+  for (std::size_t at = config.custom_source.find(tag); at != std::string::npos;
+       at = config.custom_source.find(tag, at + 1)) {
+    const std::size_t begin = at + tag.size(), end = config.custom_source.find("\"\n", begin);
+    if (end == std::string::npos) break;
+    const std::string file = config.custom_source.substr(begin, end - begin);
+    const std::size_t hit = e.log().find(file + ":");
+    if (hit == std::string::npos) continue;
+    std::size_t eol = e.log().find('\n', hit);
+    if (eol == std::string::npos) eol = e.log().size();
+    const std::string where = e.log().substr(hit + file.size() + 1, eol - hit - file.size() - 1);  // "12:5: error: ..."
+    const std::size_t colon = where.find(':');
+    const std::string line = where.substr(0, colon);
+    std::string message = colon == std::string::npos ? where : where.substr(colon + 1);
+    if (const std::size_t col = message.find(": "); col != std::string::npos && col < 6) message = message.substr(col + 2);
+    throw InputError(file, "line " + line, "the model does not compile: " + message);
+  }
 }
 
 }  // namespace
@@ -65,7 +89,13 @@ ShadingKernel::Built ShadingKernel::build(Context& context, const KernelConfig& 
   b.config = config;
   b.stats.build_options = config.build_options();
   Context::ProgramSource source = Context::ProgramSource::Built;
-  const cl::Program program = context.program(b.stats.build_options, &b.stats.build_ms, &source);
+  cl::Program program;
+  try {
+    program = context.program(b.stats.build_options, &b.stats.build_ms, &source, config.custom_source);
+  } catch (const BuildError& e) {
+    throw_model_error(config, e);
+    throw;
+  }
   b.stats.program_source = source == Context::ProgramSource::Built    ? "built"
                            : source == Context::ProgramSource::Memory ? "memory cache"
                                                                       : "disk cache";

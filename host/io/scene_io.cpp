@@ -57,7 +57,8 @@ constexpr Name<Falloff> kFalloffs[] = {{"lecture", Falloff::Lecture}, {"gltf", F
 constexpr Name<SpecularModel> kSpecularModels[] = {{"none", SpecularModel::None},
                                                    {"phong", SpecularModel::Phong},
                                                    {"blinn-phong", SpecularModel::BlinnPhong},
-                                                   {"cook-torrance", SpecularModel::CookTorrance}};
+                                                   {"cook-torrance", SpecularModel::CookTorrance},
+                                                   {"custom", SpecularModel::Custom}};
 constexpr Name<Filter> kFilters[] = {{"nearest", Filter::Nearest}, {"linear", Filter::Linear}};
 constexpr Name<Wrap> kWraps[] = {{"repeat", Wrap::Repeat}, {"clamp", Wrap::Clamp}, {"mirror", Wrap::Mirror}};
 constexpr Name<ColorSpace> kColorSpaces[] = {
@@ -90,7 +91,8 @@ Texture read_texture(const json& j, const std::string& file, const std::string& 
 
 Material read_material(const json& j, const std::string& file, const std::string& path) {
   ObjectReader r(j, file, path, "a material");
-  r.allow({"ka", "kd", "ks", "shininess", "specular", "texture0", "texture1", "mix", "lit", "roughness", "f0"});
+  r.allow({"ka", "kd", "ks", "shininess", "specular", "texture0", "texture1", "mix", "lit", "roughness", "f0",
+           "model", "params"});
   Material m;  // its initialisers are SPEC s.4's defaults
   m.ka = r.vec3("ka", m.ka);
   m.kd = r.vec3("kd", m.kd);
@@ -106,6 +108,21 @@ Material read_material(const json& j, const std::string& file, const std::string
   m.lit = r.boolean("lit", m.lit);
   m.roughness = r.number("roughness", m.roughness);
   m.f0 = r.vec3("f0", m.f0);
+  // SPEC s.1: a custom model's name and up to 8 numbers (missing ones 0); their ranges are the
+  // model file's, checked with the other fields.
+  if (r.has("model")) m.model = r.string("model");
+  if (r.has("params")) {
+    const json& p = r.at("params");
+    if (!p.is_array() || p.size() > std::size_t(kMaxModelParams))
+      r.fail("params", "expected an array of at most " + std::to_string(kMaxModelParams) + " numbers, got " + describe(p));
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      if (!p[j].is_number())
+        throw InputError(file, element_key(r.key("params"), j), "expected a number, got " + describe(p[j]));
+      m.params[j] = p[j].get<double>();
+    }
+  }
+  if (m.specular == SpecularModel::Custom && !r.has("model"))
+    r.fail("model", "missing: a material with \"specular\": \"custom\" names its model (a key of \"models\")");
   return m;
 }
 
@@ -221,10 +238,29 @@ std::vector<Light> read_gltf_lights(const json& j, const std::string& file, cons
   return load_gltf_lights(resolved, z_up);
 }
 
+// A custom model's file: found, of a sane size, its declarations read (parse_model_source).
+CustomModel read_model(const std::string& path, const std::string& file, const std::string& key,
+                       const std::string& base_dir) {
+  const std::string resolved = resolve(path, base_dir);
+  std::error_code ec;
+  if (!fs::is_regular_file(resolved, ec))
+    throw InputError(file, key, "model file \"" + path + "\" not found (looked for " + resolved + ")");
+  try {
+    detail::check_input_file(resolved, "model file", 1, 16 * detail::kMiB);
+  } catch (const InputError& e) {
+    throw InputError(file, key, e.what());
+  }
+  std::ifstream in(resolved, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw InputError(file, key, "cannot read model file " + resolved);
+  return parse_model_source(text.str(), resolved, path);
+}
+
 Scene read_scene(const json& root, const std::string& file, const std::string& base_dir) {
   ObjectReader r(root, file, "", "a scene");
   r.allow({"version", "eye", "ambient", "background", "textures", "materials", "lights", "gltf_lights", "geometry",
-           "gbuffer", "camera"});
+           "gbuffer", "camera", "models"});
   r.require("version", "\"version\": 1");
   if (r.integer("version", 0) != 1) r.fail("version", "expected 1 (the only version), got " + describe(r.at("version")));
 
@@ -234,6 +270,18 @@ Scene read_scene(const json& root, const std::string& file, const std::string& b
   s.ambient = r.vec3("ambient", s.ambient);
   s.background = r.vec3("background", s.background);
   s.textures = r.array<Texture>("textures", [&](const json& e, const std::string& p) { return read_texture(e, file, p); });
+  // SPEC s.1: the custom models, each a .cl file relative to the scene, read now: the materials'
+  // parameters are checked against the ranges the files declare.
+  if (r.has("models")) {
+    const json& models = r.at("models");
+    if (!models.is_object()) r.fail("models", "expected an object of model names and .cl file paths, got " + describe(models));
+    for (const auto& [name, value] : models.items()) {
+      const std::string key = "models." + name;
+      if (!value.is_string() || value.get<std::string>().empty())
+        throw InputError(file, key, "expected the path of the model's .cl file, got " + describe(value));
+      s.models[name] = read_model(value.get<std::string>(), file, key, base_dir);
+    }
+  }
   r.require("materials", "\"materials\" with at least one material");
   s.materials =
       r.array<Material>("materials", [&](const json& e, const std::string& p) { return read_material(e, file, p); });
@@ -305,6 +353,12 @@ ordered_json material_json(const Material& m) {
   j["lit"] = m.lit;
   j["roughness"] = m.roughness;
   j["f0"] = vec3_json(m.f0);
+  if (m.specular == SpecularModel::Custom) {
+    j["model"] = m.model;
+    ordered_json p = ordered_json::array();
+    for (double x : m.params) p.push_back(x);
+    j["params"] = p;
+  }
   return j;
 }
 
@@ -421,6 +475,12 @@ std::string scene_to_json(const Scene& scene) {
   if (scene.geometry) j["geometry"] = geometry_json(*scene.geometry);
   if (!scene.gbuffer.empty()) j["gbuffer"] = scene.gbuffer;
   if (scene.camera) j["camera"] = camera_json(*scene.camera);
+  // The model files as read (absolute), so that the scene saved elsewhere names the same files.
+  if (!scene.models.empty()) {
+    ordered_json models = ordered_json::object();
+    for (const auto& [name, model] : scene.models) models[name] = model.file.empty() ? model.path : model.file;
+    j["models"] = models;
+  }
   return j.dump(2) + "\n";
 }
 

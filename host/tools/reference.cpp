@@ -348,6 +348,8 @@ V3 specular(const Material& m, V3 n, V3 L, V3 V) {
     }
     case SpecularModel::CookTorrance:
       return cook_torrance(n, L, V, m);
+    case SpecularModel::Custom:
+      return {};  // the caller evaluates the model (its twin) instead
   }
   return {};
 }
@@ -425,12 +427,15 @@ double halfway_sensitivity(const Material& m, V3 n, V3 L, V3 V) {
 // discontinuity of the model within `margin` (see ReferenceOptions): 0 where it is not near one.
 // The caller flags the pixel only where the jump is not negligible against the pixel's value,
 // so a thousand lights with a faint highlight at their terminators flag nothing.
+// `custom`: a custom model's value for this light (infinite where no twin evaluates it: the
+// jump is then unknown, and a pixel near a discontinuity is always skipped).
 double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 V, V3 T, const Incidence& in,
-                          double eye_distance, double margin) {
+                          double eye_distance, double margin, double custom = 0) {
   const V3 Ip = v3(light.intensity);
   const double ip = max_abs(Ip);
-  const V3 S = m.specular == SpecularModel::None ? V3{} : specular(m, n, in.L, V);
-  const double spec = max_abs(v3(m.ks) * S);
+  const bool is_custom = m.specular == SpecularModel::Custom;
+  const V3 S = m.specular == SpecularModel::None || is_custom ? V3{} : specular(m, n, in.L, V);
+  const double spec = is_custom ? custom : max_abs(v3(m.ks) * S);
   const double whole = ip * (max_abs(v3(m.kd) * T) + spec);  // the light's term, unattenuated
   // L = n for a light at the point, V = n for an eye there. float32 positions with clshade's
   // hi + lo split of light and eye positions keep Q - P to ~2^-48 of |P|, hence 1e-10.
@@ -449,6 +454,7 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
   if (in.factor == 0) return 0;  // unlit by this light (outside its cone: checked above)
   double jump = 0;
   if (std::fabs(dot(n, in.L)) < margin) jump = std::max(jump, in.factor * ip * spec);  // S = 0 at n.L <= 0
+  if (is_custom) return jump;  // a custom model's own discontinuities are its own
   // H undefined at L + V = 0: S jumps to 0 there. Near it H is ill-conditioned, which is not a
   // jump but a larger error: halfway_sensitivity() adds it to the pixel's term size instead.
   if (m.specular == SpecularModel::BlinnPhong || m.specular == SpecularModel::CookTorrance) {
@@ -541,12 +547,43 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     V3 I = Ia * v3(m.ka) * T;
     V3 size = I;
     double jump = 0;
+    const ModelTwin* twin = nullptr;
+    if (m.specular == SpecularModel::Custom) {
+      if (options.twins)
+        if (auto it = options.twins->find(m.model); it != options.twins->end()) twin = &it->second;
+      if (!twin && !options.custom_sizes_only)
+        throw InputError(scene.source, "materials[" + std::to_string(mi) + "].model",
+                         "custom model \"" + m.model +
+                             "\" has no C++ twin here: its reference is its double build (clshade test-model, "
+                             "clshade render --precision fp64)");
+    }
+    bool custom_unknown = false;
     for (const Light& light : scene.lights) {
       const Incidence in = incidence(light, P, n);
-      if (options.near_discontinuity || options.jump)
-        jump += discontinuity_jump(light, m, P, n, V, T, in, eye_distance, options.margin);
-      if (in.factor == 0) continue;
       const double NdotL = dot(n, in.L);
+      V3 value{};  // a custom model's colour for this light
+      if (m.specular == SpecularModel::Custom && twin && NdotL > 0 && in.factor != 0) {
+        ModelInputs mi_in;
+        mi_in.n = {n.x, n.y, n.z}, mi_in.L = {in.L.x, in.L.y, in.L.z}, mi_in.V = {V.x, V.y, V.z};
+        mi_in.nL = NdotL, mi_in.nV = dot(n, V);
+        mi_in.kdT = {kd.x * T.x, kd.y * T.y, kd.z * T.z}, mi_in.ks = m.ks, mi_in.p = m.params;
+        const Vec3 c = (*twin)(mi_in);
+        value = V3{c[0], c[1], c[2]};
+      }
+      if (options.near_discontinuity || options.jump)
+        jump += discontinuity_jump(light, m, P, n, V, T, in, eye_distance, options.margin,
+                                   twin ? max_abs(v3(m.kd) * T) + max_abs(value) : INFINITY);
+      if (in.factor == 0) continue;
+      if (m.specular == SpecularModel::Custom) {
+        const V3 Ip = v3(light.intensity);
+        if (NdotL > 0) {
+          I = I + in.factor * (Ip * value);
+          custom_unknown |= twin == nullptr;
+        }
+        if (options.term_size)
+          size = size + in.factor * (Ip * (kd * T + ks + V3{std::fabs(value.x), std::fabs(value.y), std::fabs(value.z)}));
+        continue;
+      }
       const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
       const V3 Ip = v3(light.intensity);
       I = I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
@@ -567,6 +604,7 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     if (options.near_discontinuity && jump > 1e-6 * std::max(max_abs(I), 1e-300))
       (*options.near_discontinuity)[i] = 1;
     if (options.jump) (*options.jump)[i] = jump;
+    if (custom_unknown) px[0] = px[1] = px[2] = NAN;  // the model's value is its double build's
   }
   return out;
 }

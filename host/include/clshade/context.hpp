@@ -81,7 +81,10 @@ class Context {
   // is this context's), else the disk cache keyed by device, driver version, kernel source and
   // options, else built from source (and stored on disk). build_ms gets the time it took (0 for
   // a memory hit). Thread-safe.
-  cl::Program program(const std::string& options, double* build_ms = nullptr, ProgramSource* source = nullptr);
+  // `custom_models` (KernelConfig::custom_source) takes the place of model.cl's marker in the
+  // source; options carry its hash (CUSTOM_HASH), so the caches' keys tell models apart.
+  cl::Program program(const std::string& options, double* build_ms = nullptr, ProgramSource* source = nullptr,
+                      const std::string& custom_models = "");
 
   // Turns the on-disk program cache off (it is on unless CLSHADE_CACHE_DIR=off).
   void set_disk_cache(bool on) { disk_cache_ = on; }

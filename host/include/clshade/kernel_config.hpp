@@ -4,6 +4,7 @@
 // place (kernel_config.cpp). What is decided here is what a kernel variant depends on: a change
 // of the scene that alters none of it (light positions, intensities and count, the eye, colours)
 // needs no rebuild.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -122,8 +123,9 @@ struct KernelConfig {
   // Specialised (model, shininess) pairs: material k of the scene takes loop `case_of[k]`
   // (0: the run-time loop), case i >= 1 being cases[i - 1]. Phong and Blinn-Phong only.
   struct ConstantCase {
-    int model = 0;      // 1 Phong, 2 Blinn-Phong (kernels/layout.h's SPEC_ ids)
-    int shininess = 0;  // 0 .. kMaxConstantShininess
+    int model = 0;      // 1 Phong, 2 Blinn-Phong, SPEC_CUSTOM + k (kernels/layout.h's SPEC_ ids)
+    int shininess = 0;  // 0 .. kMaxConstantShininess (0 for a custom model)
+    std::array<float, kMaxModelParams> params{};  // a custom model's parameters, as the kernel reads them
     bool operator==(const ConstantCase&) const = default;
   };
   std::vector<ConstantCase> cases;
@@ -132,6 +134,13 @@ struct KernelConfig {
   // shininess that is no integer up to the limit, a ninth pair); where none does, those loops are
   // compiled out (-DRUNTIME_LOOPS=0). Unlit materials run no light loop.
   bool runtime_loops = true;
+  // The scene's custom shading models (docs/CUSTOM-MODELS.md), in name order: model k is the
+  // kernel's SPEC_CUSTOM + k in both variants. Their text (custom_source) takes model.cl's
+  // marker line in the program, and its hash is a build option (CUSTOM_HASH), so that an edit
+  // of a model rebuilds and two models never share a program. Empty: the kernel of a scene
+  // without custom models, its options and source unchanged.
+  std::vector<std::string> custom_models;
+  std::string custom_source;
 
   std::string build_options() const;  // "-DLANES=16 -DHAS_PHONG=1 ..."
   std::string describe() const;       // what was decided, one line per item, for --stats
@@ -148,5 +157,8 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
 // The specular model id the kernel shades material m with (kernels/brdf.cl's SPEC_ ids): 0 (none)
 // where ks = 0, whose specular term adds nothing.
 int kernel_model_id(const Material& m);
+// The same within its scene: a custom model's id is SPEC_CUSTOM + its index among scene.models
+// (name order), whatever ks (the model gives the light's whole colour).
+int kernel_model_id(const Scene& scene, const Material& m);
 
 }  // namespace clshade

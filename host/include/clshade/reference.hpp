@@ -2,6 +2,9 @@
 // The scalar reference: SPEC section 1 in double precision, written for clarity, sharing no code
 // with the kernels. Tests and benchmarks use it as the oracle.
 #include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "clshade/gbuffer.hpp"
@@ -10,7 +13,26 @@
 
 namespace clshade {
 
+// One light's inputs of a custom model (SPEC s.1, docs/CUSTOM-MODELS.md), in double: unit n, L
+// and V, n.L (> 0 where the model is called) and n.V, kd T, ks, the material's parameters.
+struct ModelInputs {
+  Vec3 n, L, V;
+  double nL = 0, nV = 0;
+  Vec3 kdT, ks;
+  std::array<double, kMaxModelParams> p{};
+};
+// A C++ double twin of a custom model: the light's colour per unit of f_att Ip, written apart
+// from the model's OpenCL source, as an independent reference.
+using ModelTwin = std::function<Vec3(const ModelInputs&)>;
+
 struct ReferenceOptions {
+  // Custom models this reference evaluates, by model name. A lit custom material whose model
+  // has no twin here is an InputError (its reference is the model's double build: the fp64
+  // kernel, clshade test-model), unless `custom_sizes_only`: then its pixels are NaN, and only
+  // their term sizes (below, without the model's value) and discontinuity flags are given.
+  const std::map<std::string, ModelTwin>* twins = nullptr;
+  bool custom_sizes_only = false;
+
   // When set, each pixel gets 1 where its value is discontinuous in its inputs within a small
   // margin (a light at the terminator with a specular term, a spot cone's edge, L + V near 0):
   // there float32 and double may legitimately pick different sides. Tests skip those pixels.

@@ -4,6 +4,7 @@
 // the kernels get a float copy, the reference uses it as it is.
 #include <array>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,7 +49,11 @@ inline bool has_cone(const Light& l) {
   return l.type == LightType::Spot && (l.falloff == Falloff::Gltf || l.cutoff_deg != 180);
 }
 
-enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance };
+// Custom: the user's own shading model (SPEC s.1), named by Material::model among Scene::models.
+enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance, Custom };
+
+// The most numbers a custom model's material gives it (SPEC s.1's `params`).
+constexpr int kMaxModelParams = 8;
 
 struct Material {
   Vec3 ka{1, 1, 1};
@@ -62,8 +67,35 @@ struct Material {
   bool lit = true;    // false: the output is T alone
   double roughness = 0.5;  // Cook-Torrance Beckmann m > 0
   Vec3 f0{0.04, 0.04, 0.04};  // Cook-Torrance Schlick reflectance at normal incidence
+  // specular Custom: the model's name (a key of Scene::models) and its numbers (missing ones 0).
+  std::string model;
+  std::array<double, kMaxModelParams> params{};
   bool operator==(const Material&) const = default;
 };
+
+// A parameter a custom model's file declares (docs/CUSTOM-MODELS.md: `//@param NAME LO HI [int]`):
+// a scene's value must lie in [lo, hi], and be an integer where `integer`.
+struct ModelParam {
+  std::string name;
+  double lo = 0, hi = 0;
+  bool integer = false;
+};
+
+// A user's shading model (SPEC s.1, docs/CUSTOM-MODELS.md): one OpenCL C function, compiled into
+// the float kernel and, from the same text, into the double (fp64) one.
+struct CustomModel {
+  std::string path;    // as the scene wrote it (for messages and for saving the scene)
+  std::string file;    // the file read (resolved), named by build errors through #line
+  std::string source;  // the file's text
+  std::vector<ModelParam> params;  // the declared parameters, in the order of Material::params
+  // `//@bound B`: the model returns at most B per unit of f_att Ip in every channel (the light
+  // cutoff's budget); unset: unbounded, lights without a range are not culled by the cutoff.
+  std::optional<double> bound;
+};
+
+// Reads a model's declarations from its source (`//@param`, `//@bound` lines); throws InputError
+// naming `file`, the line (as key "line N") and what was expected.
+CustomModel parse_model_source(const std::string& source, const std::string& file, const std::string& path);
 
 enum class Filter { Nearest, Linear };
 enum class Wrap { Repeat, Clamp, Mirror };
@@ -128,6 +160,8 @@ struct Scene {
   // only with `gbuffer`. Meanings and defaults as geometry.camera.
   std::optional<Camera> camera;
   std::string source;                // the file the scene came from (for messages); may be empty
+  // SPEC s.1: the custom shading models materials name, by name (the scene's "models").
+  std::map<std::string, CustomModel> models;
 };
 
 // SPEC s.4's "gltf_lights": the KHR_lights_punctual lights of a glTF 2.0 file (.gltf or .glb),
