@@ -31,6 +31,14 @@ clshade_test(test_slices ${PROJECT_SOURCE_DIR}/host/core/test_slices.cpp)
 clshade_test(test_precision ${PROJECT_SOURCE_DIR}/host/core/test_precision.cpp)
 clshade_test(test_degenerate ${PROJECT_SOURCE_DIR}/host/core/test_degenerate.cpp)
 clshade_test(test_stability ${PROJECT_SOURCE_DIR}/host/tools/test_stability.cpp)
+clshade_test(test_model ${PROJECT_SOURCE_DIR}/host/tools/test_model.cpp)
+target_link_libraries(test_model PRIVATE clshade::testing)
+# The example models pass their harness (docs/CUSTOM-MODELS.md): one random scene each, the
+# seed fresh and printed; the stiff cases share one specialised kernel per model.
+foreach(model oren_nayar ggx blinn_phong)
+  add_test(NAME model_${model}
+           COMMAND clshade-cli test-model ${PROJECT_SOURCE_DIR}/examples/models/${model}/scene.json --random 1)
+endforeach()
 
 # `clshade --version` prints the project's version (from the generated clshade/version.hpp).
 add_test(NAME cli_version COMMAND clshade-cli --version)

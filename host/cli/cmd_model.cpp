@@ -43,7 +43,9 @@ int cmd_test_model(int argc, char** argv) {
               a.positional[0].c_str(), context.info().platform.c_str(), context.info().name.c_str(),
               static_cast<unsigned long long>(o.seed), static_cast<unsigned long long>(o.seed));
   std::fflush(stdout);
-  const ModelTestReport r = test_model(context, scene, &g, o);
+  // Quiet on stderr while it builds (PoCL prints a failing build's diagnostics there itself):
+  // the cases go to stdout, an error is one line.
+  const ModelTestReport r = quietly([&] { return test_model(context, scene, &g, o); });
   std::size_t failed = 0;
   for (const ModelCaseResult& c : r.cases) failed += !c.pass;
   if (failed) {

@@ -120,7 +120,9 @@ int cmd_render(int argc, char** argv) {
   const Scene scene = quietly([&] { return load_scene(a.positional[0]); });
   const GBuffer g = gbuffer_for(scene, a);
   Context context(a.value("device").value_or(""));
-  Renderer renderer(context, scene, shade_config(scene, g, context, o));
+  // The build is quiet on stderr: PoCL prints a failing build's diagnostics there itself, and a
+  // custom model's compile error is one line (an InputError naming its file and line).
+  Renderer renderer = quietly([&] { return Renderer(context, scene, shade_config(scene, g, context, o)); });
   configure(renderer, o);
   FrameImages images;
   // With --repeat, one launch first that is not timed: PoCL compiles a kernel's work-group code
