@@ -185,14 +185,14 @@ TEST_F(Cli, TopLevelHelp) {
     const Result r = run({h});
     EXPECT_EQ(r.code, 0) << h;
     EXPECT_NE(r.out.find("usage:"), std::string::npos) << h << ": " << r.out;
-    for (const char* cmd : {"render", "render-seq", "gbuffer", "reference", "compare", "devices"})
+    for (const char* cmd : {"render", "render-seq", "gbuffer", "reference", "compare", "devices", "test-model"})
       EXPECT_NE(r.out.find(cmd), std::string::npos) << h << " does not mention " << cmd;
     EXPECT_TRUE(r.err.empty()) << r.err;
   }
 }
 
 TEST_F(Cli, CommandHelp) {
-  for (const std::string cmd : {"render", "render-seq", "gbuffer", "reference", "compare", "devices", "selftest"}) {
+  for (const std::string cmd : {"render", "render-seq", "gbuffer", "reference", "compare", "devices", "selftest", "test-model"}) {
     for (const std::string h : {"--help", "-h"}) {
       const Result r = run({cmd, h});
       EXPECT_EQ(r.code, 0) << cmd << " " << h << ": " << r.err;
