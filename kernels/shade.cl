@@ -186,8 +186,8 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
   const vec3N Ip = v3s(ir, ig, ib);
 #if N_CUSTOM && !FP64
   // A custom model (model.cl) gives the light's whole colour from unit n, L, V. SPEC s.1: where
-  // n.L <= 0 or f_att is 0 the light adds exactly 0, whatever the model returns (a select, not
-  // a product with 0, which would keep a NaN).
+  // n.L <= 0 or f_att is 0 the light adds exactly 0, whatever the model returns (a select of
+  // the model's value, not a product with 0, which would keep a NaN).
   if (MODEL >= SPEC_CUSTOM) {
     ModelInput in;
     in.n = sf->n;
@@ -198,10 +198,9 @@ inline ALWAYS_INLINE void add_light(const Surface* sf, const Toward* w, floatN s
     in.kdT = sf->kdT;
     in.ks = sf->ks;
     for (int j = 0; j < 8; ++j) in.p[j] = sf->p[j];
-    const vec3N c = custom_model(MODEL - SPEC_CUSTOM, in);
     const intN on = front & (scale != 0.0f);
-    const vec3N term = v3_scale(v3_mul(Ip, c), scale);
-    *diffuse = v3_add(*diffuse, v3_select(v3s(0.0f, 0.0f, 0.0f), term, on));
+    const vec3N c = v3_select(v3s(0.0f, 0.0f, 0.0f), custom_model(MODEL - SPEC_CUSTOM, in), on);
+    *diffuse = v3(fma(c.x, ir * scale, diffuse->x), fma(c.y, ig * scale, diffuse->y), fma(c.z, ib * scale, diffuse->z));
     return;
   }
 #endif

@@ -23,7 +23,7 @@ real3 model(ModelInput in) {
     if (e & 1) p = p * b;
     b = b * b;
   }
-  if (s & 1) p = p * (nW / sqrt(safe_w2));
+  if (s & 1) p = p * (nW * rsqrt(safe_w2));
   // max(n.H, 0)^s is 0 where n.H <= 0 (except 0^0 = 1), and S = 0 without a halfway vector.
   const real S = s == 0 ? choose(has_h, (real)(1), (real)(0)) : choose(has_h & (nW > (real)(0)), p, (real)(0));
   return add3(scale3(in.kdT, in.nL), scale3(in.ks, S));
