@@ -47,7 +47,8 @@ export CLSHADE_DEVICE=oclgrind
 # the variants set every HAS_* switch of kernel_config.cpp both ways where a scene can (HAS_GLTF
 # with the gltf scene, whose lights mix both falloffs), every precision mode, culling on and off
 # (and its statistics pass, --stats), the general variant, LANES 1 and 16, and the three output
-# formats (the pipeline: docs/ROBUSTNESS-CHECKS.md).
+# formats (the pipeline: docs/ROBUSTNESS-CHECKS.md), and custom shading models (N_CUSTOM) in
+# the float and the fp64 kernel.
 runs=(
   "point_phong_l16|CLSHADE_LANES=16|point_phong|"
   "point_phong_l1|CLSHADE_LANES=1|point_phong|"
@@ -70,6 +71,8 @@ runs=(
   "mixed_half_out|CLSHADE_LANES=16|mixed|--pixel-format half"
   "gltf_l16|CLSHADE_LANES=16|gltf|"
   "gltf_fp64|CLSHADE_LANES=16|gltf|--precision fp64"
+  "custom_models|CLSHADE_LANES=16|custom|"
+  "custom_models_fp64|CLSHADE_LANES=16|custom|--precision fp64"
 )
 
 failed=0
