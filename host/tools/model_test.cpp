@@ -198,10 +198,13 @@ ModelCaseResult nonfinite_reference(const Case& c, std::size_t pixel, int channe
 }
 
 void run_case(Context& context, const Case& c, const ModelTestOptions& o, ModelTestReport& report) {
-  auto emit = [&](ModelCaseResult r) {
-    if (o.log) std::fprintf(o.log, "%s\n", r.line().c_str()), std::fflush(o.log);
+  auto emit = [&](const ModelCaseResult& r) {
+    if (o.log) {
+      std::fprintf(o.log, "%s\n", r.line().c_str());
+      std::fflush(o.log);
+    }
     report.pass &= r.pass;
-    report.cases.push_back(std::move(r));
+    report.cases.push_back(r);
   };
   const GBuffer& g = c.gbuffer;
   const ImageD ref = to_double(shade(context, c.scene, g, Variant::General, Precision::Fp64));
