@@ -130,6 +130,7 @@ target_include_directories(clshade_io PRIVATE ${PROJECT_SOURCE_DIR}/host/core)
 clshade_library(clshade_tools tools
   host/tools/raycast.cpp
   host/tools/reference.cpp
+  host/tools/reference_texture.cpp
   host/tools/compare.cpp
   host/tools/judge.cpp
   host/tools/stability.cpp

@@ -241,6 +241,59 @@ std::string json_text_of(const std::string& path) {
 
 Vec3 map_axes(const Vec3& v, bool z_up) { return z_up ? Vec3{v[0], -v[2], v[1]} : v; }
 
+// The roots: the scene's nodes (scene, default 0), or every root node without scenes; each with
+// the key that names it.
+std::vector<std::pair<std::size_t, std::string>> root_nodes(const Gltf& g, const json& r, std::size_t n,
+                                                            const std::vector<bool>& is_child) {
+  std::vector<std::pair<std::size_t, std::string>> roots;
+  if (const json* scenes = g.member(r, "scenes")) {
+    g.array(*scenes, "scenes");
+    std::size_t s = 0;
+    if (const json* which = g.member(r, "scene")) s = g.index(*which, "scene", scenes->size(), "scenes");
+    else if (scenes->empty()) g.fail("scenes", "expected at least one scene (there is no \"scene\" 0)");
+    const std::string sk = element_key("scenes", s);
+    const json& scene = g.object((*scenes)[s], sk);
+    if (const json* list = g.member(scene, "nodes")) {
+      g.array(*list, child_key(sk, "nodes"));
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        const std::string key = element_key(child_key(sk, "nodes"), k);
+        roots.emplace_back(g.index((*list)[k], key, n, "nodes"), key);
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i)
+      if (!is_child[i]) roots.emplace_back(i, element_key("nodes", i));
+  }
+  return roots;
+}
+
+// The walk, without recursion (a chain of nodes may be deep): each node's world matrix into
+// `world`, and whether it is reached into `reached`; a node reached twice (a cycle or a shared
+// child) is an error.
+void walk_nodes(const Gltf& g, const std::vector<std::pair<std::size_t, std::string>>& roots,
+                const std::vector<Mat>& local, const std::vector<std::vector<std::size_t>>& children,
+                std::vector<Mat>& world, std::vector<bool>& reached) {
+  std::vector<std::pair<std::size_t, std::string>> stack;
+  for (const auto& [root_node, root_key] : roots) {
+    if (reached[root_node]) g.fail(root_key, "node " + std::to_string(root_node) + " is reached twice (a cycle or a shared child)");
+    reached[root_node] = true;
+    world[root_node] = local[root_node];
+    stack.emplace_back(root_node, root_key);
+    while (!stack.empty()) {
+      const std::size_t p = stack.back().first;
+      stack.pop_back();
+      for (std::size_t k = 0; k < children[p].size(); ++k) {
+        const std::size_t c = children[p][k];
+        const std::string key = element_key(element_key("nodes", p) + ".children", k);
+        if (reached[c]) g.fail(key, "node " + std::to_string(c) + " is reached twice (a cycle or a shared child)");
+        reached[c] = true;
+        world[c] = multiply(world[p], local[c]);
+        stack.emplace_back(c, key);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<Light> load_gltf_lights(const std::string& path, bool z_up) {
@@ -305,50 +358,10 @@ std::vector<Light> load_gltf_lights(const std::string& path, bool z_up) {
     }
   }
 
-  // The roots: the scene's nodes (scene, default 0), or every root node without scenes.
-  std::vector<std::pair<std::size_t, std::string>> roots;  // node and the key that names it
-  if (const json* scenes = g.member(r, "scenes")) {
-    g.array(*scenes, "scenes");
-    std::size_t s = 0;
-    if (const json* which = g.member(r, "scene")) s = g.index(*which, "scene", scenes->size(), "scenes");
-    else if (scenes->empty()) g.fail("scenes", "expected at least one scene (there is no \"scene\" 0)");
-    const std::string sk = element_key("scenes", s);
-    const json& scene = g.object((*scenes)[s], sk);
-    if (const json* list = g.member(scene, "nodes")) {
-      g.array(*list, child_key(sk, "nodes"));
-      for (std::size_t k = 0; k < list->size(); ++k) {
-        const std::string key = element_key(child_key(sk, "nodes"), k);
-        roots.emplace_back(g.index((*list)[k], key, n, "nodes"), key);
-      }
-    }
-  } else {
-    for (std::size_t i = 0; i < n; ++i)
-      if (!is_child[i]) roots.emplace_back(i, element_key("nodes", i));
-  }
-
-  // The walk, without recursion (a chain of nodes may be deep): each node's world matrix, and
-  // a node reached twice (a cycle or a shared child) is an error.
+  const auto roots = root_nodes(g, r, n, is_child);
   std::vector<Mat> world(n);
   std::vector<bool> reached(n, false);
-  std::vector<std::pair<std::size_t, std::string>> stack;
-  for (const auto& [root_node, root_key] : roots) {
-    if (reached[root_node]) g.fail(root_key, "node " + std::to_string(root_node) + " is reached twice (a cycle or a shared child)");
-    reached[root_node] = true;
-    world[root_node] = local[root_node];
-    stack.emplace_back(root_node, root_key);
-    while (!stack.empty()) {
-      const std::size_t p = stack.back().first;
-      stack.pop_back();
-      for (std::size_t k = 0; k < children[p].size(); ++k) {
-        const std::size_t c = children[p][k];
-        const std::string key = element_key(element_key("nodes", p) + ".children", k);
-        if (reached[c]) g.fail(key, "node " + std::to_string(c) + " is reached twice (a cycle or a shared child)");
-        reached[c] = true;
-        world[c] = multiply(world[p], local[c]);
-        stack.emplace_back(c, key);
-      }
-    }
-  }
+  walk_nodes(g, roots, local, children, world, reached);
 
   // The lights of the reached nodes, in ascending node index.
   std::vector<Light> out;

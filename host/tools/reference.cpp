@@ -22,9 +22,13 @@
 
 #include "clshade/camera.hpp"
 #include "clshade/error.hpp"
+#include "reference_texture.hpp"
 
 namespace clshade {
 namespace {
+
+using RGBA = std::array<double, 4>;
+using detail::texture_colour;
 
 // ---------------------------------------------------------------------------------------------
 // A tiny double vector, local to the reference.
@@ -68,134 +72,6 @@ double power(double x, double s) {
   if (s == 0) return 1;
   if (x == 0) return 0;
   return std::pow(x, s);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Section 3: textures.
-
-// The float32 wrap of SPEC s.3, each operation its own float expression (the project builds with
-// -ffp-contract=off, so nothing is fused): the nearest filter must pick exactly the texel the
-// kernels pick, including at texel edges.
-float wrap_coordinate_f(float u, Wrap wrap) {
-  if (!std::isfinite(u)) u = 0.0f;
-  switch (wrap) {
-    case Wrap::Repeat: {
-      const float fl = std::floor(u);
-      const float x = u - fl;
-      return x;
-    }
-    case Wrap::Clamp:
-      return std::min(std::max(u, 0.0f), 1.0f);
-    case Wrap::Mirror: {
-      const float half = u / 2.0f;
-      const float fl = std::floor(half);
-      const float twice = 2.0f * fl;
-      const float w = u - twice;
-      return w < 1.0f ? w : 2.0f - w;
-    }
-  }
-  return 0.0f;
-}
-
-// i = min(floor(x * W), W - 1), in float32 as written in SPEC s.3.
-int nearest_index_f(float x, int size) {
-  const float scaled = x * static_cast<float>(size);
-  const float fl = std::floor(scaled);
-  const float last = static_cast<float>(size - 1);
-  const float i = std::min(fl, last);
-  return std::max(0, static_cast<int>(i));  // x >= 0 always; the max only guards the cast
-}
-
-// The same wrap in double, for the bilinear filter (continuous at texel edges: no float needed).
-double wrap_coordinate_d(double u, Wrap wrap) {
-  if (!std::isfinite(u)) u = 0.0;
-  switch (wrap) {
-    case Wrap::Repeat:
-      return u - std::floor(u);
-    case Wrap::Clamp:
-      return std::min(std::max(u, 0.0), 1.0);
-    case Wrap::Mirror: {
-      const double w = u - 2.0 * std::floor(u / 2.0);
-      return w < 1.0 ? w : 2.0 - w;
-    }
-  }
-  return 0.0;
-}
-
-// A texel index of the bilinear footprint wrapped again by the same mode (SPEC s.3).
-long long wrap_index(long long i, long long size, Wrap wrap) {
-  switch (wrap) {
-    case Wrap::Repeat: {
-      const long long k = i % size;
-      return k < 0 ? k + size : k;
-    }
-    case Wrap::Clamp:
-      return std::min(std::max(i, 0LL), size - 1);
-    case Wrap::Mirror: {
-      const long long period = 2 * size;
-      long long k = i % period;
-      if (k < 0) k += period;
-      return k < size ? k : period - 1 - k;
-    }
-  }
-  return 0;
-}
-
-using RGBA = std::array<double, 4>;
-
-// Texel at column i and "j counted from v = 0": under flip_y, v = 0 is the image's bottom row.
-RGBA texel(const Texture& t, long long i, long long j) {
-  const long long row = t.flip_y ? (t.height - 1 - j) : j;
-  const std::size_t k = (std::size_t(row) * std::size_t(t.width) + std::size_t(i)) * 4;
-  return {t.texels[k], t.texels[k + 1], t.texels[k + 2], t.texels[k + 3]};
-}
-
-RGBA sample_nearest(const Texture& t, float u, float v) {
-  const int i = nearest_index_f(wrap_coordinate_f(u, t.wrap), t.width);
-  const int j = nearest_index_f(wrap_coordinate_f(v, t.wrap), t.height);
-  return texel(t, i, j);
-}
-
-RGBA sample_bilinear(const Texture& t, float u, float v) {
-  // OpenGL's texel centres at half-integers: t = x * W - 0.5.
-  const double tx = wrap_coordinate_d(u, t.wrap) * t.width - 0.5;
-  const double ty = wrap_coordinate_d(v, t.wrap) * t.height - 0.5;
-  const double fx = std::floor(tx), fy = std::floor(ty);
-  const double wx = tx - fx, wy = ty - fy;
-  const long long i0 = wrap_index((long long)fx, t.width, t.wrap);
-  const long long i1 = wrap_index((long long)fx + 1, t.width, t.wrap);
-  const long long j0 = wrap_index((long long)fy, t.height, t.wrap);
-  const long long j1 = wrap_index((long long)fy + 1, t.height, t.wrap);
-  const RGBA a = texel(t, i0, j0), b = texel(t, i1, j0), c = texel(t, i0, j1), d = texel(t, i1, j1);
-  RGBA out{};
-  for (int k = 0; k < 4; ++k) {
-    const double bottom = (1 - wx) * a[k] + wx * b[k];
-    const double top = (1 - wx) * c[k] + wx * d[k];
-    out[k] = (1 - wy) * bottom + wy * top;
-  }
-  return out;
-}
-
-const Texture& texture_at(const Scene& scene, int index) {
-  if (index < 0 || std::size_t(index) >= scene.textures.size())
-    throw InputError(scene.source, "texture", "material names texture " + std::to_string(index) +
-                                                  ", the scene has " + std::to_string(scene.textures.size()));
-  return scene.textures[std::size_t(index)];
-}
-
-// T of SPEC s.3: mix of two textures, one texture alone (texture1 alone is sampled at uv1), or 1.
-RGBA texture_colour(const Scene& scene, const Material& m, float u0, float v0, float u1, float v1) {
-  const bool has0 = m.texture0 >= 0, has1 = m.texture1 >= 0;
-  if (has0 && has1) {
-    const RGBA a = reference_sample(texture_at(scene, m.texture0), u0, v0);
-    const RGBA b = reference_sample(texture_at(scene, m.texture1), u1, v1);
-    RGBA out{};
-    for (int k = 0; k < 4; ++k) out[k] = (1 - m.mix) * a[k] + m.mix * b[k];
-    return out;
-  }
-  if (has0) return reference_sample(texture_at(scene, m.texture0), u0, v0);
-  if (has1) return reference_sample(texture_at(scene, m.texture1), u1, v1);
-  return {1, 1, 1, 1};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -467,12 +343,59 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
 
 }  // namespace
 
-std::array<double, 4> reference_sample(const Texture& texture, float u, float v) {
-  if (texture.width <= 0 || texture.height <= 0 ||
-      texture.texels.size() != std::size_t(texture.width) * std::size_t(texture.height) * 4)
-    throw InputError(texture.path, "texels", "expected width * height * 4 texel values");
-  return texture.filter == Filter::Nearest ? sample_nearest(texture, u, v) : sample_bilinear(texture, u, v);
+
+namespace {
+
+// One lit pixel's sum over the scene's lights (SPEC s.1), added to `sum.I` (which holds the
+// ambient term), with the size of its terms and the jump of the discontinuities near it.
+struct PixelSum {
+  V3 I, size;
+  double jump = 0;
+  bool custom_unknown = false;  // a custom model without a C++ twin: the value is its double build's
+};
+void add_lights(const Scene& scene, const Material& m, const ModelTwin* twin, V3 P, V3 n, V3 V, V3 T,
+                double eye_distance, const ReferenceOptions& options, PixelSum& sum) {
+  const V3 kd = v3(m.kd), ks = v3(m.ks);
+  for (const Light& light : scene.lights) {
+    const Incidence in = incidence(light, P, n);
+    const double NdotL = dot(n, in.L);
+    V3 value{};  // a custom model's colour for this light
+    if (m.specular == SpecularModel::Custom && twin && NdotL > 0 && in.factor != 0) {
+      ModelInputs mi_in;
+      mi_in.n = {n.x, n.y, n.z}, mi_in.L = {in.L.x, in.L.y, in.L.z}, mi_in.V = {V.x, V.y, V.z};
+      mi_in.nL = NdotL, mi_in.nV = dot(n, V);
+      mi_in.kdT = {kd.x * T.x, kd.y * T.y, kd.z * T.z}, mi_in.ks = m.ks, mi_in.p = m.params;
+      const Vec3 c = (*twin)(mi_in);
+      value = V3{c[0], c[1], c[2]};
+    }
+    if (options.near_discontinuity || options.jump)
+      sum.jump += discontinuity_jump(light, m, P, n, V, T, in, eye_distance, options.margin,
+                                 twin ? max_abs(v3(m.kd) * T) + max_abs(value) : INFINITY);
+    if (in.factor == 0) continue;
+    if (m.specular == SpecularModel::Custom) {
+      const V3 Ip = v3(light.intensity);
+      if (NdotL > 0) {
+        sum.I = sum.I + in.factor * (Ip * value);
+        sum.custom_unknown |= twin == nullptr;
+      }
+      if (options.term_size)
+        sum.size = sum.size + in.factor * (Ip * (kd * T + ks + V3{std::fabs(value.x), std::fabs(value.y), std::fabs(value.z)}));
+      continue;
+    }
+    const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
+    const V3 Ip = v3(light.intensity);
+    sum.I = sum.I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
+    if (options.term_size) {
+      sum.size = sum.size + in.factor * (Ip * (kd * T + ks + (1.0 + halfway_sensitivity(m, n, in.L, V) / 8.0) * (ks * S)));
+      // A gltf spot's ramp: float's error in cos_a (a few 1e-7: unit vectors of float
+      // components, shade.cl's t = |L + D|^2 / 2) is multiplied by the ramp's slope f_att 2 c s,
+      // up to 2e3 f_att; the stated absolute coefficient (1e-6) of this size allows 1e-6 there.
+      sum.size = sum.size + in.cone_slope * (Ip * (kd * T + ks + ks * S));
+    }
+  }
 }
+
+}  // namespace
 
 ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOptions& options) {
   const std::size_t count = g.pixels();
@@ -543,10 +466,7 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     const V3 n = normalize_or(N, N);  // N is non-zero and finite here
     const double eye_distance = length(E - P);
     const V3 V = normalize_or(E - P, n);  // eye at the point: V = n
-    const V3 kd = v3(m.kd), ks = v3(m.ks);
-    V3 I = Ia * v3(m.ka) * T;
-    V3 size = I;
-    double jump = 0;
+    const V3 ambient_term = Ia * v3(m.ka) * T;
     const ModelTwin* twin = nullptr;
     if (m.specular == SpecularModel::Custom) {
       if (options.twins)
@@ -557,44 +477,10 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
                              "\" has no C++ twin here: its reference is its double build (clshade test-model, "
                              "clshade render --precision fp64)");
     }
-    bool custom_unknown = false;
-    for (const Light& light : scene.lights) {
-      const Incidence in = incidence(light, P, n);
-      const double NdotL = dot(n, in.L);
-      V3 value{};  // a custom model's colour for this light
-      if (m.specular == SpecularModel::Custom && twin && NdotL > 0 && in.factor != 0) {
-        ModelInputs mi_in;
-        mi_in.n = {n.x, n.y, n.z}, mi_in.L = {in.L.x, in.L.y, in.L.z}, mi_in.V = {V.x, V.y, V.z};
-        mi_in.nL = NdotL, mi_in.nV = dot(n, V);
-        mi_in.kdT = {kd.x * T.x, kd.y * T.y, kd.z * T.z}, mi_in.ks = m.ks, mi_in.p = m.params;
-        const Vec3 c = (*twin)(mi_in);
-        value = V3{c[0], c[1], c[2]};
-      }
-      if (options.near_discontinuity || options.jump)
-        jump += discontinuity_jump(light, m, P, n, V, T, in, eye_distance, options.margin,
-                                   twin ? max_abs(v3(m.kd) * T) + max_abs(value) : INFINITY);
-      if (in.factor == 0) continue;
-      if (m.specular == SpecularModel::Custom) {
-        const V3 Ip = v3(light.intensity);
-        if (NdotL > 0) {
-          I = I + in.factor * (Ip * value);
-          custom_unknown |= twin == nullptr;
-        }
-        if (options.term_size)
-          size = size + in.factor * (Ip * (kd * T + ks + V3{std::fabs(value.x), std::fabs(value.y), std::fabs(value.z)}));
-        continue;
-      }
-      const V3 S = NdotL > 0 ? specular(m, n, in.L, V) : V3{};  // no highlight from behind
-      const V3 Ip = v3(light.intensity);
-      I = I + in.factor * (Ip * (lambert(n, in.L) * (kd * T) + ks * S));
-      if (options.term_size) {
-        size = size + in.factor * (Ip * (kd * T + ks + (1.0 + halfway_sensitivity(m, n, in.L, V) / 8.0) * (ks * S)));
-        // A gltf spot's ramp: float's error in cos_a (a few 1e-7: unit vectors of float
-        // components, shade.cl's t = |L + D|^2 / 2) is multiplied by the ramp's slope f_att 2 c s,
-        // up to 2e3 f_att; the stated absolute coefficient (1e-6) of this size allows 1e-6 there.
-        size = size + in.cone_slope * (Ip * (kd * T + ks + ks * S));
-      }
-    }
+    PixelSum sum{ambient_term, ambient_term};
+    add_lights(scene, m, twin, P, n, V, T, eye_distance, options, sum);
+    const V3 I = sum.I, size = sum.size;
+    const double jump = sum.jump;
     px[0] = I.x, px[1] = I.y, px[2] = I.z;
     if (options.term_size) {
       double* z = &(*options.term_size)[3 * i];
@@ -604,7 +490,7 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     if (options.near_discontinuity && jump > 1e-6 * std::max(max_abs(I), 1e-300))
       (*options.near_discontinuity)[i] = 1;
     if (options.jump) (*options.jump)[i] = jump;
-    if (custom_unknown) px[0] = px[1] = px[2] = NAN;  // the model's value is its double build's
+    if (sum.custom_unknown) px[0] = px[1] = px[2] = NAN;  // the model's value is its double build's
   }
   return out;
 }
