@@ -96,6 +96,21 @@ TEST(Precision, NamesRoundTrip) {
 // filter and wrap), in the general variant (one build per mode, whatever the scene) and once in
 // the specialised one (a build per mode and scene); the power approximations must also be used
 // (their images differ from the precise one), or the test would not test them.
+// Whether a Phong or Blinn-Phong highlight shows in the reference image: some pixel changes by
+// more than 1e-5 of its value (a hundred times float's resolution) when those materials lose
+// their ks. A random scene may light no highlight at all (seen: round 2 of
+// CLSHADE_TEST_SEED=4939972437246844289, whose one spot light reaches no pixel), and then no
+// power approximation can change the image.
+bool highlight_seen(const Scene& s, const GBuffer& g, const ImageD& ref) {
+  Scene dull = s;
+  for (Material& mat : dull.materials)
+    if (mat.specular == SpecularModel::Phong || mat.specular == SpecularModel::BlinnPhong) mat.ks = {0, 0, 0};
+  const ImageD without = reference_shade(dull, g);
+  for (std::size_t i = 0; i < ref.rgba.size(); ++i)
+    if (std::fabs(ref.rgba[i] - without.rgba[i]) > 1e-5 * std::fabs(ref.rgba[i])) return true;
+  return false;
+}
+
 TEST(Precision, EachModeWithinItsBound) {
   Random r("Precision");
   for (int round = 0; round < 5; ++round) {
@@ -148,7 +163,7 @@ TEST(Precision, EachModeWithinItsBound) {
         return mat.lit && kernel_model_id(mat) != 0 && mat.specular != SpecularModel::CookTorrance &&
                mat.shininess != 0 && mat.shininess != 1;
       });
-      if (m.precision == Precision::SchlickPow && specular_sum(s) > 0 && has_power) {
+      if (m.precision == Precision::SchlickPow && specular_sum(s) > 0 && has_power && highlight_seen(s, g, ref)) {
         EXPECT_NE(std::memcmp(k.rgba.data(), precise.rgba.data(), k.rgba.size() * sizeof(float)), 0) << what;
       }
     }
