@@ -217,8 +217,9 @@ void run_case(Context& context, const Case& c, const ModelTestOptions& o, ModelT
       }
   // Sizes and discontinuity flags from the host reference (the model's value left out), the
   // model's value added from the double build.
-  std::vector<std::uint8_t> near;
-  std::vector<double> sizes, jumps;
+  // Sized here as reference_shade() sizes them, so that the loop below reads what it wrote.
+  std::vector<std::uint8_t> near(g.pixels());
+  std::vector<double> sizes(3 * g.pixels()), jumps(g.pixels());
   ReferenceOptions ro;
   ro.custom_sizes_only = true;
   ro.near_discontinuity = &near;
