@@ -115,9 +115,12 @@ endforeach()
 
 # Minutes each on a 2-core machine (README): ctest -j2 starts the longest first, so that two
 # kernel compilations (one thread each in PoCL's LLVM) overlap instead of one waiting at the end.
-set_tests_properties(test_kernel PROPERTIES COST 600)
-set_tests_properties(test_stability PROPERTIES COST 330)
-set_tests_properties(test_precision test_degenerate test_frames test_cli test_output test_layouts test_gltf PROPERTIES COST 120)
+set_tests_properties(test_kernel PROPERTIES COST 700)
+set_tests_properties(test_frames PROPERTIES COST 600)
+set_tests_properties(test_stability PROPERTIES COST 380)
+set_tests_properties(test_cli PROPERTIES COST 160)
+set_tests_properties(test_precision test_degenerate test_output test_layouts test_gltf test_slices test_model
+                     PROPERTIES COST 100)
 
 # The Python module's tests (python/tests, pytest): the module built into build/python, the CLI
 # of this build for the comparisons with it.
