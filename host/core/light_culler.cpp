@@ -225,6 +225,19 @@ void LightCuller::grow_tile_buffers(std::size_t tiles, std::size_t blocks, int n
   }
 }
 
+namespace {
+// Whether an event of `wait` (may be null) has not completed yet.
+bool any_pending(const std::vector<cl::Event>* wait) {
+  if (wait == nullptr) return false;
+  for (const cl::Event& e : *wait) {
+    cl_int status = CL_COMPLETE;
+    check(e.getInfo(CL_EVENT_COMMAND_EXECUTION_STATUS, &status), "clGetEventInfo(CL_EVENT_COMMAND_EXECUTION_STATUS)");
+    if (status != CL_COMPLETE) return true;
+  }
+  return false;
+}
+}  // namespace
+
 LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot, const cl::Buffer& counters,
                                          const std::vector<cl::Event>* wait) {
   const cl::CommandQueue& q = context_.queue();
@@ -298,14 +311,21 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
         "clEnqueueNDRangeKernel(tile_offsets)");
   // The fill needs a buffer of the total's size before it runs: the total is read back here,
   // blocking, so that the lists are complete when the shading kernel after them in the queue
-  // runs and no frame is shaded twice.
-  check(q.enqueueReadBuffer(tile_heads_, CL_TRUE, tiles * CULL_HEAD_INTS * sizeof(cl_int), sizeof(cl_int), &total_),
-        "clEnqueueReadBuffer(tile list total)");
-  const size_t needed = size_t(std::max<cl_int>(total_, 0));
+  // runs and no frame is shaded twice. A frame that waits on an event not yet complete (a user
+  // event its caller sets after enqueue() returns) would block here until that event, which may
+  // never come: its lists get room for every light in every tile instead, where that fits the
+  // device, and no total is read.
+  const size_t limit = list_limit_bytes(context_.limits()) / sizeof(cl_int);
+  const size_t worst = tiles * size_t(CULL_LIST_INTS(size_t(n_point) + size_t(n_spot)));
+  size_t needed = worst;
+  if (!(worst <= limit && any_pending(wait))) {
+    check(q.enqueueReadBuffer(tile_heads_, CL_TRUE, tiles * CULL_HEAD_INTS * sizeof(cl_int), sizeof(cl_int), &total_),
+          "clEnqueueReadBuffer(tile list total)");
+    needed = size_t(std::max<cl_int>(total_, 0));
+  }
   if (tile_list_ints_ < needed || tile_lists_() == nullptr) {
     // At least kMinLights entries a tile, as the planes hold kMinLights lights at first: a
     // scene of a few lights lists them all in every tile without growing the buffer.
-    const size_t limit = list_limit_bytes(context_.limits()) / sizeof(cl_int);
     const size_t grown =
         std::max({needed, std::min(2 * tile_list_ints_, limit), std::min(tiles * CULL_LIST_INTS(kMinLights), limit)});
     tile_lists_ = cl::Buffer(context_.context(), CL_MEM_READ_WRITE, grown * sizeof(cl_int), nullptr, &err);
