@@ -255,9 +255,16 @@ inline Judgement expect_within_bound(const Scene& scene, const GBuffer& g, const
   // The skipped share must stay small for the check to mean something. Only pixels whose jump
   // could pass their bound are skipped (judge_image()). Each light puts a pixel that near one of
   // its discontinuities with a probability of about 1e-4 in these random scenes (measured: 24 of
-  // 253 pixels at 1000 lights, 19 of 1769 at 64, 8 of 307039 at 7; printed below): allowed are
-  // twice that per light, 0.2% and 3 pixels.
-  const double allowed = (0.002 + 2e-4 * double(scene.lights.size())) * double(g.pixels()) + 3;
+  // 253 pixels at 1000 lights, 19 of 1769 at 64, 8 of 307039 at 7; printed below), except a
+  // spot's cone edge: a narrow cone's band of `margin` in cos is a larger share of the pixels it
+  // lights (measured up to 4.3e-3: a 12.5 degree cone, 6 of 1403 pixels, CLSHADE_TEST_SEED=
+  // 17737411668120475709, Precision.RsqrtMethodsKeepTheBound). Allowed are about twice those:
+  // 2e-4 per light, 1e-2 per lecture spot with a cone, 0.2% and 3 pixels. A margin ten times too
+  // wide still fails (that seed's 17 skipped pixels become 143, against 123 allowed).
+  double per_pixel = 0.002;
+  for (const Light& l : scene.lights)
+    per_pixel += l.type == LightType::Spot && l.falloff == Falloff::Lecture && l.cutoff_deg != 180 ? 1e-2 : 2e-4;
+  const double allowed = per_pixel * double(g.pixels()) + 3;
   EXPECT_LE(double(a.skipped), allowed) << what << ": too many pixels near discontinuities";
   std::printf("[ agree    ] %s: max abs %.3g, max rel %.3g, worst error / bound %.3g, %zu of %zu pixels skipped\n",
               what.c_str(), a.max_abs, a.max_rel, a.worst_ratio, a.skipped, g.pixels());
