@@ -120,7 +120,7 @@ struct FrameImages {
 
 // "light culling      none (why)\n" for --stats where nothing was culled, else "".
 std::string culling_note(const FrameStats& s, const ShadeOptions& o);
-// The one stderr line for a kernel variant built (not taken from the disk cache).
+// The one stderr line for a kernel variant built (not taken from a program cache).
 void say_if_built(const FrameStats& s);
 
 int cmd_render(int argc, char** argv);

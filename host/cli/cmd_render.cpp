@@ -101,10 +101,10 @@ std::string culling_note(const FrameStats& s, const ShadeOptions& o) {
 
 void say_if_built(const FrameStats& s) {
   // A new variant costs seconds once (the build, then PoCL's first launch); say so, since a run
-  // that takes the program from the disk cache takes well under one. Said at the end, so that
+  // that takes the program from a cache (ours on disk, or the driver's) takes well under one. Said at the end, so that
   // a run that fails prints its one error line alone.
   if (s.kernel.program_source == "built")
-    std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the disk cache\n",
+    std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the program cache\n",
                  s.kernel.build_ms * 1e-3);
 }
 

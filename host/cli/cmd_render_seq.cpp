@@ -171,10 +171,10 @@ int cmd_render_seq(int argc, char** argv) {
   // As render says it, once, at the end (a failing run prints its one error line alone).
   const std::size_t built = frames ? frames->kernels_built() : 0;
   if (built == 1)
-    std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the disk cache\n",
+    std::fprintf(stderr, "clshade: built a new kernel variant in %.1f s; later runs take it from the program cache\n",
                  frames->build_ms() * 1e-3);
   else if (built > 1)
-    std::fprintf(stderr, "clshade: built %zu new kernel variants in %.1f s; later runs take them from the disk cache\n",
+    std::fprintf(stderr, "clshade: built %zu new kernel variants in %.1f s; later runs take them from the program cache\n",
                  built, frames->build_ms() * 1e-3);
   return 0;
 }

@@ -51,7 +51,7 @@ std::string slurp(const fs::path& p) {
 
 size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
 
-// Nothing on stderr but, where the kernel variant was not in the disk cache, the one line that
+// Nothing on stderr but, where the kernel variant was not in a program cache, the one line that
 // says it was built.
 bool quiet_but_for_a_build(const std::string& err) {
   return err.empty() || (err.rfind("clshade: built a new kernel variant in ", 0) == 0 && lines(err) == 1);
@@ -308,7 +308,7 @@ TEST_F(Cli, RenderWithoutStatsPrintsNothing) {
   // Nothing but, where the variant was not cached, the one line that says it was built.
   EXPECT_TRUE(quiet_but_for_a_build(r.err)) << r.err;
   EXPECT_EQ(clshade::read_image(path("quiet.jpg")).width, 640);
-  // A second process takes the variant from the disk cache: no line.
+  // A second process takes the variant from a cache (ours, or the driver's): no line.
   const Result again = run({"render", kLecture, "--output=" + path("quiet2.jpg")});
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_TRUE(again.err.empty()) << again.err;

@@ -167,6 +167,7 @@ Context::Context(const std::string& spec_arg, const ContextOptions& options) {
   queue_ = cl::CommandQueue(context_, device_, CL_QUEUE_PROFILING_ENABLE, &err);
   check(err, "clCreateCommandQueue");
   init_limits(options);
+  disk_binaries_ = !detail::driver_caches_builds(info_.platform);
 }
 
 Context::Context(cl::Context context, cl::Device device, cl::CommandQueue queue, const ContextOptions& options)
@@ -175,6 +176,7 @@ Context::Context(cl::Context context, cl::Device device, cl::CommandQueue queue,
   check(device_.getInfo(CL_DEVICE_PLATFORM, &pid), "clGetDeviceInfo(CL_DEVICE_PLATFORM)");
   info_ = describe(cl::Platform(pid, true), device_);
   init_limits(options);
+  disk_binaries_ = !detail::driver_caches_builds(info_.platform);
 }
 
 cl::Program Context::program(const std::string& options, double* build_ms, ProgramSource* source,
@@ -199,9 +201,11 @@ cl::Program Context::program(const std::string& options, double* build_ms, Progr
   cl_int err = CL_SUCCESS;
   cl::Program program;
   bool from_disk = false;
-  if (auto binary = detail::load_cached_binary(dir, key)) {
+  const std::optional<std::vector<unsigned char>> entry = detail::load_cached_binary(dir, key);
+  const bool seen = entry && entry->empty();  // a marker: the driver's own cache holds this program
+  if (entry && !seen) {
     std::vector<cl_int> status;
-    cl::Program p(context_, std::vector<cl::Device>{device_}, cl::Program::Binaries{*binary}, &status, &err);
+    cl::Program p(context_, std::vector<cl::Device>{device_}, cl::Program::Binaries{*entry}, &status, &err);
     // A binary the driver refuses (stale, corrupt) is rebuilt from source and replaced.
     if (err == CL_SUCCESS && p.build(std::vector<cl::Device>{device_}, options.c_str()) == CL_SUCCESS) {
       program = p;
@@ -217,13 +221,16 @@ cl::Program Context::program(const std::string& options, double* build_ms, Progr
       program.getBuildInfo(device_, CL_PROGRAM_BUILD_LOG, &log);
       throw BuildError(err, options, log);
     }
-    if (!dir.empty()) {
+    if (!dir.empty() && !disk_binaries_ && !seen) {
+      detail::store_cached_binary(dir, key, {});
+    } else if (!dir.empty() && disk_binaries_) {
       std::vector<std::vector<unsigned char>> binaries;
       if (program.getInfo(CL_PROGRAM_BINARIES, &binaries) == CL_SUCCESS && binaries.size() == 1)
         detail::store_cached_binary(dir, key, binaries[0]);
     }
   }
-  if (source) *source = from_disk ? ProgramSource::Disk : ProgramSource::Built;
+  if (source)
+    *source = from_disk ? ProgramSource::Disk : seen && !disk_binaries_ ? ProgramSource::Driver : ProgramSource::Built;
   if (build_ms)
     *build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   programs_.emplace(memory_key, program);

@@ -53,6 +53,12 @@ std::string program_cache_dir() {
   return "";
 }
 
+bool driver_caches_builds(const std::string& platform) {
+  if (platform.find("Portable Computing Language") == std::string::npos) return false;
+  const char* cache = std::getenv("POCL_KERNEL_CACHE");
+  return !(cache && std::strcmp(cache, "0") == 0);
+}
+
 // Entry: magic, key length, key, binary length, binary checksum, binary.
 std::optional<std::vector<unsigned char>> load_cached_binary(const std::string& dir, const std::string& key) {
   if (dir.empty()) return std::nullopt;
@@ -71,14 +77,13 @@ std::optional<std::vector<unsigned char>> load_cached_binary(const std::string& 
       key_len != key.size())
     return std::nullopt;
   at += key_len;
-  if (!get_u64(data, at, bin_len) || !get_u64(data, at, sum) || bin_len != data.size() - at || bin_len == 0)
-    return std::nullopt;
+  if (!get_u64(data, at, bin_len) || !get_u64(data, at, sum) || bin_len != data.size() - at) return std::nullopt;
   if (fnv1a(data.data() + at, bin_len) != sum) return std::nullopt;
   return std::vector<unsigned char>(data.begin() + std::ptrdiff_t(at), data.end());
 }
 
 void store_cached_binary(const std::string& dir, const std::string& key, const std::vector<unsigned char>& binary) {
-  if (dir.empty() || binary.empty()) return;
+  if (dir.empty()) return;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   std::string data(kMagic, sizeof kMagic);

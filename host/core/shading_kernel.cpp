@@ -98,6 +98,7 @@ ShadingKernel::Built ShadingKernel::build(Context& context, const KernelConfig& 
   }
   b.stats.program_source = source == Context::ProgramSource::Built    ? "built"
                            : source == Context::ProgramSource::Memory ? "memory cache"
+                           : source == Context::ProgramSource::Driver ? "driver cache"
                                                                       : "disk cache";
   cl_int err = CL_SUCCESS;
   b.kernel = cl::Kernel(program, "shade", &err);

@@ -1,6 +1,7 @@
 // The program caches: in memory per context, on disk per device, driver, kernel source and
-// options (CLSHADE_CACHE_DIR). A corrupt or truncated entry is rebuilt, never trusted, and the
-// image from a cached binary is the image from a fresh build, bit for bit.
+// options (CLSHADE_CACHE_DIR), holding binaries, or markers where the driver caches its builds
+// (PoCL). A corrupt or truncated entry is rebuilt, never trusted, and the image from a cached
+// binary is the image from a fresh build, bit for bit.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -54,6 +55,7 @@ TEST(ProgramCache, DiskEntryIsReusedAndGivesTheSameImage) {
   const GBuffer g = random_gbuffer(r, 40, 7, 2);
   FrameStats first, again, second;
   Context a;
+  a.set_disk_cache_binaries(true);
   const Image img1 = shade_with(a, s, g, &first);
   EXPECT_EQ(first.kernel.program_source, "built");
   ASSERT_EQ(dir.entries().size(), 1u);
@@ -61,6 +63,7 @@ TEST(ProgramCache, DiskEntryIsReusedAndGivesTheSameImage) {
   EXPECT_EQ(again.kernel.program_source, "memory cache");
   EXPECT_EQ(again.kernel.build_ms, 0);
   Context b;  // a new context (as a new process would have): the disk cache
+  b.set_disk_cache_binaries(true);
   const Image img2 = shade_with(b, s, g, &second);
   EXPECT_EQ(second.kernel.program_source, "disk cache");
   ASSERT_EQ(img1.rgba.size(), img2.rgba.size());
@@ -80,6 +83,7 @@ TEST(ProgramCache, CorruptOrTruncatedEntryIsRebuilt) {
   const GBuffer g = random_gbuffer(r, 40, 7, 2);
   FrameStats st;
   Context a;
+  a.set_disk_cache_binaries(true);
   const Image want = shade_with(a, s, g, &st);
   ASSERT_EQ(dir.entries().size(), 1u);
   const fs::path entry = dir.entries()[0];
@@ -95,14 +99,50 @@ TEST(ProgramCache, CorruptOrTruncatedEntryIsRebuilt) {
       std::ofstream(entry, std::ios::binary | std::ios::trunc) << "not a clshade entry";
     }
     Context c;
+    c.set_disk_cache_binaries(true);
     const Image got = shade_with(c, s, g, &st);
     EXPECT_EQ(st.kernel.program_source, "built") << "damage " << damage;
     for (size_t i = 0; i < want.rgba.size(); ++i) ASSERT_EQ(want.rgba[i], got.rgba[i]) << "damage " << damage;
     EXPECT_EQ(fs::file_size(entry), size) << "the rebuilt entry replaces the damaged one";
     Context d;
+    d.set_disk_cache_binaries(true);
     shade_with(d, s, g, &st);
     EXPECT_EQ(st.kernel.program_source, "disk cache") << "damage " << damage;
   }
+}
+
+// PoCL caches its own builds: there an entry is a marker (no binary; asking PoCL for one would
+// compile every kernel of the program once more), and a new context builds from source through
+// PoCL's cache and says so. POCL_KERNEL_CACHE=0 turns PoCL's cache off and ours holds binaries.
+TEST(ProgramCache, MarkerWhereTheDriverCachesItsBuilds) {
+  Context probe;
+  if (probe.info().platform.find("Portable Computing Language") == std::string::npos)
+    GTEST_SKIP() << "not PoCL: " << probe.info().platform;
+  CacheDir dir;
+  const Scene s = cache_scene();
+  Random r("ProgramCacheG");
+  const GBuffer g = random_gbuffer(r, 40, 7, 2);
+  FrameStats first, second;
+  Context a;
+  const Image img1 = shade_with(a, s, g, &first);
+  EXPECT_EQ(first.kernel.program_source, "built");
+  ASSERT_EQ(dir.entries().size(), 1u);
+  EXPECT_LT(fs::file_size(dir.entries()[0]), 4096u) << "a marker holds the key and no binary";
+  Context b;
+  const Image img2 = shade_with(b, s, g, &second);
+  EXPECT_EQ(second.kernel.program_source, "driver cache");
+  ASSERT_EQ(img1.rgba.size(), img2.rgba.size());
+  for (size_t i = 0; i < img1.rgba.size(); ++i) ASSERT_EQ(img1.rgba[i], img2.rgba[i]) << "value " << i;
+  // POCL_KERNEL_CACHE=0 (read here when a context is made) makes ours hold the binary: the
+  // marker is replaced by an entry with it.
+  ::setenv("POCL_KERNEL_CACHE", "0", 1);
+  Context c;
+  FrameStats third;
+  shade_with(c, s, g, &third);
+  ::unsetenv("POCL_KERNEL_CACHE");
+  EXPECT_EQ(third.kernel.program_source, "built");
+  ASSERT_EQ(dir.entries().size(), 1u);
+  EXPECT_GT(fs::file_size(dir.entries()[0]), 4096u) << "the binary replaces the marker";
 }
 
 TEST(ProgramCache, OffMeansNoFiles) {

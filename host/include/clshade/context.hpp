@@ -73,14 +73,17 @@ class Context {
   // The device's limits with the options applied (an option above the device's is ignored).
   const DeviceLimits& limits() const { return limits_; }
 
-  // Where program() found a program: built from source now, this context's memory cache, or the
-  // on-disk cache of program binaries (CLSHADE_CACHE_DIR, else the user's cache folder).
-  enum class ProgramSource { Built, Memory, Disk };
+  // Where program() found a program: built from source now, this context's memory cache, the
+  // on-disk cache of program binaries (CLSHADE_CACHE_DIR, else the user's cache folder), or built
+  // from source through the driver's own cache, where our disk cache says it was built before
+  // (PoCL's kernel cache; a build of well under a second unless that cache was cleared).
+  enum class ProgramSource { Built, Memory, Disk, Driver };
 
   // The clshade program built with `options`, from the memory cache keyed by options (the device
   // is this context's), else the disk cache keyed by device, driver version, kernel source and
-  // options, else built from source (and stored on disk). build_ms gets the time it took (0 for
-  // a memory hit). Thread-safe.
+  // options, else built from source (and stored on disk: the binary, or where the driver caches
+  // its own builds and binaries are not asked for, a marker). build_ms gets the time it took (0
+  // for a memory hit). Thread-safe.
   // `custom_models` (KernelConfig::custom_source) takes the place of model.cl's marker in the
   // source; options carry its hash (CUSTOM_HASH), so the caches' keys tell models apart.
   cl::Program program(const std::string& options, double* build_ms = nullptr, ProgramSource* source = nullptr,
@@ -88,6 +91,10 @@ class Context {
 
   // Turns the on-disk program cache off (it is on unless CLSHADE_CACHE_DIR=off).
   void set_disk_cache(bool on) { disk_cache_ = on; }
+  // Whether the disk cache holds binaries; by default it does unless the driver caches its own
+  // builds (PoCL with its kernel cache on), where an entry is a marker and the driver's cache
+  // holds the program.
+  void set_disk_cache_binaries(bool on) { disk_binaries_ = on; }
 
  private:
   void init_limits(const ContextOptions& options);
@@ -100,6 +107,7 @@ class Context {
   std::mutex cache_mutex_;
   std::map<std::string, cl::Program> programs_;
   bool disk_cache_ = true;
+  bool disk_binaries_ = true;  // set from the driver in the constructors
 };
 
 }  // namespace clshade

@@ -76,7 +76,7 @@ struct KernelStats {
   // with ks = 0 does.
   std::vector<std::string> models;
   double build_ms = 0;         // getting the program when the renderer was made or last rebuilt (0: from memory)
-  std::string program_source;  // "built", "memory cache" or "disk cache"
+  std::string program_source;  // "built", "memory cache", "disk cache" or "driver cache"
   // The first launch of the kernel in use: PoCL compiles a kernel's work-group function at its
   // first launch (and caches that itself), so this is part of the cost of a new variant. Wall
   // time from enqueueing to the counters' read-back when shade() made that launch; from the
