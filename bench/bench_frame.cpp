@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "clshade/clshade.hpp"
+#include "cull_frames.hpp"
 #include "omp_shade.hpp"
 #include "sample_rows.hpp"
 
@@ -34,6 +36,7 @@ namespace {
 
 using namespace clshade;
 using clshade::bench::every_kth_row;
+namespace cull = clshade::bench::cull;
 
 constexpr int kWidth = 1920, kHeight = 1080;
 constexpr int kLightCounts[] = {0, 1, 16, 128, 1024};
@@ -258,6 +261,106 @@ void BM_Culling(benchmark::State& state, int n_lights, bool on) {
     state.counters["lists_ms"] = st.frame.cull.ms;
     g_tile_lights[n_lights] = st.frame.cull.tile_lights_mean;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Light culling's frames (cull_frames.hpp, shared with bench_cull): 960x540, three cameras
+// (horizon, above, edge), 4,096 lights of range 1.5 and 16,384 of range 0.75. Each frame's
+// culling-off case runs first (one timed frame after a warm-up: 10-30 s at 16,384 lights), then
+// its culled case (5 after a warm-up), which reports its speed-up over that off frame, the
+// lights it shades per surface pixel against those that reach it and the packet floor (both
+// counted on the host in double, outside timing), the list kernels' share, and whether its image
+// equals the off frame's byte for byte.
+
+struct CullFrameResult {
+  double off_ms = 0;  // 0: the off case did not run
+  Image off_image;
+  bool culled = false;  // the culled case ran
+  double ms = 0, cull_ms = 0, shade_ms = 0, shaded = 0, reach = 0, packet_floor = 0;
+  std::size_t tile_max = 0, list_bytes = 0;
+  int same = -1;  // the culled image against the off one: 1 equal, 0 not, -1 no off frame
+};
+std::map<std::pair<std::string, int>, CullFrameResult> g_cull_frames;  // (frame, lights)
+
+const std::vector<cull::Frame>& cull_frames() {
+  static const std::vector<cull::Frame> f = cull::frames();
+  return f;
+}
+
+const GBuffer& cull_gbuffer(std::size_t frame) {
+  static std::map<std::size_t, GBuffer> cache;
+  auto it = cache.find(frame);
+  if (it == cache.end()) it = cache.emplace(frame, raycast(cull_frames()[frame].scene)).first;
+  return it->second;
+}
+
+void BM_CullFrame(benchmark::State& state, std::size_t frame, cull::Count count, bool on) {
+  const cull::Frame& f = cull_frames()[frame];
+  Scene scene = f.scene;
+  scene.lights = cull::lights(f, count.lights, count.range);
+  const GBuffer& g = cull_gbuffer(frame);
+  Renderer renderer(context(), scene, kernel_config(scene, context()));
+  renderer.set_culling(on);
+  Image image;
+  renderer.shade(g, image);  // warm-up (PoCL builds the work-group code at the first launch)
+  std::vector<double> total, lists, shade;
+  for (auto _ : state) {
+    renderer.shade(g, image);
+    const FrameStats& st = renderer.stats();
+    total.push_back(st.frame.device_ms);  // culled: from the first list kernel to the shading's end
+    lists.push_back(st.frame.cull.ms);
+    shade.push_back(st.frame.shade_ms);
+    state.SetIterationTime(total.back() * 1e-3);
+  }
+  CullFrameResult& r = g_cull_frames[{f.name, count.lights}];
+  state.counters["ms"] = median(total);
+  if (!on) {
+    r.off_ms = median(total);
+    r.off_image = std::move(image);
+    state.SetLabel("culling off");
+    return;
+  }
+  const FrameStats& st = renderer.stats();
+  const cull::Reach reach = cull::reaching_per_pixel(g, scene.lights, count.range);
+  r.culled = true;
+  r.ms = median(total);
+  r.cull_ms = median(lists);
+  r.shade_ms = median(shade);
+  r.shaded = st.frame.cull.pixel_lights_mean;
+  r.reach = reach.pixel;
+  r.packet_floor = reach.packet;
+  r.tile_max = st.frame.cull.tile_lights_max;
+  r.list_bytes = st.frame.cull.list_bytes;
+  if (r.off_ms > 0) {
+    r.same = image.rgba.size() == r.off_image.rgba.size() &&
+             std::memcmp(image.rgba.data(), r.off_image.rgba.data(), image.rgba.size() * sizeof(float)) == 0;
+    r.off_image = Image();
+    state.counters["speedup"] = r.off_ms / r.ms;
+    state.counters["same_image"] = r.same;
+  }
+  state.counters["pixel_lights_mean"] = r.shaded;
+  state.counters["reach_per_pixel"] = r.reach;
+  state.counters["shaded_over_reach"] = r.shaded / r.reach;
+  state.counters["packet_floor"] = r.packet_floor;
+  state.counters["cull_ms"] = r.cull_ms;
+  state.counters["cull_share"] = r.cull_ms / (r.cull_ms + r.shade_ms);
+  state.counters["tile_lights_max"] = double(r.tile_max);
+  state.counters["list_bytes"] = double(r.list_bytes);
+  state.SetLabel(r.same == 0 ? "culled: IMAGE DIFFERS from culling off" : "culled");
+}
+
+void register_cull_frames(bool quick) {
+  for (std::size_t k = 0; k < cull_frames().size(); ++k)
+    for (const cull::Count& c : cull::kCounts) {
+      if (quick && c.lights > 4096) continue;
+      for (bool on : {false, true}) {
+        if (quick && !on) continue;
+        auto* b = benchmark::RegisterBenchmark(
+            ("Culling/" + cull_frames()[k].name + "/" + std::to_string(c.lights) + (on ? "/culled" : "/off")).c_str(),
+            BM_CullFrame, k, c, on);
+        b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(quick || !on ? 1 : 5);
+      }
+    }
 }
 
 // --culling-accuracy: the accuracy check of the culled frame against the double
@@ -748,6 +851,45 @@ void print_summary(double bg_share, const std::string& load_before) {
   }
 }
 
+// The culling frames' table; returns how many culled images differed from their off frames.
+int print_cull_frames(const std::string& load_before) {
+  if (g_cull_frames.empty()) return 0;
+  std::printf("\n## bench_frame culling frames\n\n");
+  std::printf("- CPU: %s (%u cores online); device %s\n", cpu_model().c_str(), std::thread::hardware_concurrency(),
+              context().info().name.c_str());
+  std::printf("- Load average (1, 5, 15 min) before the run: %s, after: %s\n", load_before.c_str(),
+              load_average().c_str());
+  std::printf(
+      "- %dx%d, ray-cast (bench/cull_frames.hpp); culled: median of the timed frames, culling off: one frame; "
+      "reach and packet floor: lights per surface pixel whose range reaches it, and reaching some pixel of its "
+      "16-pixel packet (host, double); cull share: cull ms / (cull ms + shade ms)\n\n",
+      cull::kWidth, cull::kHeight);
+  std::printf(
+      "| frame | lights, range | reach per pixel | packet floor | shaded per pixel | shaded / reach | tile lights max "
+      "| list bytes | culled ms | cull ms | cull share | culling off ms | speed-up | same image |\n"
+      "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+  int differ = 0;
+  for (const cull::Frame& f : cull_frames())
+    for (const cull::Count& c : cull::kCounts) {
+      const auto it = g_cull_frames.find({f.name, c.lights});
+      if (it == g_cull_frames.end()) continue;
+      const CullFrameResult& r = it->second;
+      const std::string off = r.off_ms > 0 ? fmt("%.0f", r.off_ms) : "n/a";
+      if (!r.culled) {
+        std::printf("| %s | %d, %.2f | | | | | | | | | | %s | | |\n", f.name.c_str(), c.lights, c.range, off.c_str());
+        continue;
+      }
+      differ += r.same == 0;
+      std::printf("| %s | %d, %.2f | %.1f | %.1f (%.2fx) | %.1f | %.2f | %zu | %zu | %.1f | %.1f | %.2f | %s | %s | %s |\n",
+                  f.name.c_str(), c.lights, c.range, r.reach, r.packet_floor, r.packet_floor / r.reach, r.shaded,
+                  r.shaded / r.reach, r.tile_max, r.list_bytes, r.ms, r.cull_ms, r.cull_ms / (r.cull_ms + r.shade_ms),
+                  off.c_str(), r.off_ms > 0 ? fmt("%.1fx", r.off_ms / r.ms).c_str() : "n/a",
+                  r.same < 0 ? "n/a" : r.same ? "yes" : "NO");
+    }
+  std::printf("\n");
+  return differ;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -793,10 +935,11 @@ int main(int argc, char** argv) {
       const double pl = double(c.width) * c.height * std::max(c.lights, 1);
       b->Iterations(g_quick ? 1 : pl > 5e8 ? 2 : pl > 5e7 ? 3 : 7);
     }
+    if (g_quick) register_cull_frames(true);  // CI: the culled frames at 4,096 lights, one frame each
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     if (!g_sweep.empty()) print_sweep();
-    return 0;
+    return print_cull_frames(load_before) ? 1 : 0;
   }
   // The many-light cases first: each is a few long iterations, the most exposed to another
   // process taking a core for a while; the short cases have many iterations and a median.
@@ -819,9 +962,10 @@ int main(int argc, char** argv) {
       b->UseManualTime()->Unit(benchmark::kMillisecond);
       if (n >= 1024) b->Iterations(on ? 5 : 2);
     }
+  register_cull_frames(false);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   if (!g_ms.empty() || g_copy_gbs > 0 || g_fma_gflops > 0 || !g_cull_ms[0].empty() || !g_cull_ms[1].empty())
     print_summary(bg, load_before);  // not for --benchmark_list_tests
-  return 0;
+  return print_cull_frames(load_before) ? 1 : 0;  // a culled image that differs from culling off fails the run
 }
