@@ -8,14 +8,16 @@ spread above it) it renders each mode with `clshade render --precision MODE --re
 renders the double reference once with `clshade reference`, and compares with
 `clshade compare --json` (SPEC s.2's figures). A light-count sweep times each mode from 0 to 1024
 lights, and the machine's ceilings (bench_frame's copy and FMA kernels) are measured in the same
-run. It writes, into --out:
+run. A culled series times the same geometry with ranged point lights just above the ground, from
+16 to 16,384 lights, with culling on and with `--culling off`. It writes, into --out:
   report.json        every figure
   report.md          the tables
   error_vs_time.png  max relative error against kernel time, one panel per scene, one point per
                      mode, the Pareto front joined
   heatmap.png        the per-pixel relative error of the least accurate mode on the 128-light scene
-  time_vs_lights.png kernel time against light count per mode, with the bandwidth and
-                     arithmetic floors drawn from the measured ceilings
+  time_vs_lights.png kernel time against light count per mode, the culled series and its
+                     unculled run, with the bandwidth and arithmetic floors drawn from the
+                     measured ceilings
 With --docs, the plots are also copied to docs/report/ and the tables written into
 docs/BENCHMARKS.md between its report markers. --quick: fewer repeats and light counts (CI).
 Needs Debian's python3-matplotlib.
@@ -88,6 +90,33 @@ def scene_with_lights(n, seed=20261215):
     s["lights"] = [{"type": "point",
                     "position": [rng.uniform(-4, 4), rng.uniform(0.2, 3.5), rng.uniform(-4, 4)],
                     "intensity": [ip, ip, ip], "attenuation": [1, 0.3, 0.3]} for _ in range(n)]
+    return s
+
+
+# The culled series' light counts (--culling off runs the same scenes; CULL_REPEAT: fewer timed
+# frames where a frame with culling off takes seconds).
+CULL_COUNTS = [16, 64, 256, 1024, 4096, 16384]
+CULL_COUNTS_QUICK = [16, 256]
+
+
+def cull_range(n):
+    """The culled series' range: 1 up to 4,096 lights (about 2% of the lights reach a ground
+    pixel), then shrinking with 1 / sqrt(n) as bench_frame's culling frames shrink theirs (half
+    the range for four times the lights): 0.75 at 16,384 (under 1% reach a pixel)."""
+    return min(1.0, 0.75 * (16384.0 / n) ** 0.5)
+
+
+def scene_with_ranged_lights(n, seed=20261221):
+    """The lecture geometry with n ranged point lights just above its ground (y = -1): x and z
+    in [-5, 5], 0.05 to 1.2 above it, as bench_frame's culling frames place theirs; attenuation
+    [1, 0.2, 0.05], intensities 1 / sqrt(n), range cull_range(n)."""
+    s = lecture()
+    rng = random.Random(seed)
+    ip = 1.0 / max(1.0, n ** 0.5)
+    r = cull_range(n)
+    s["lights"] = [{"type": "point",
+                    "position": [rng.uniform(-5, 5), rng.uniform(-0.95, 0.2), rng.uniform(-5, 5)],
+                    "intensity": [ip, ip, ip], "attenuation": [1, 0.2, 0.05], "range": r} for _ in range(n)]
     return s
 
 
@@ -167,7 +196,7 @@ def main():
         scenes = scenes[:2]
 
     report = {"cpu": cpu_model(), "date": time.strftime("%Y-%m-%d"), "repeat": repeat, "scenes": [],
-              "sweep": [], "ceilings": None}
+              "sweep": [], "culled": [], "ceilings": None, "load_before": os.getloadavg()}
     t0 = time.time()
     modes = MODES
     skipped = fp64_skipped(cli, write_scene(out, scenes[0][0], scenes[0][1]), out)
@@ -203,7 +232,21 @@ def main():
             r = render(cli, path, os.path.join(out, "images", "sweep.exr"), options, repeat)
             report["sweep"].append({"lights": n, "mode": mode, "kernel_ms": r["times"]["device_ms"],
                                     "pixels": r["stats"]["frame"]["pixels"]})
+    for n in CULL_COUNTS_QUICK if args.quick else CULL_COUNTS:
+        path = write_scene(out, "culled-%d" % n, scene_with_ranged_lights(n))
+        for culling in ("on", "off"):
+            # With culling off a frame at 4,096 lights and more takes seconds: 3 timed frames.
+            rep = repeat if culling == "on" or n < 4096 else 3
+            print("report: culled %5d lights, culling %-3s (%.0f s)" % (n, culling, time.time() - t0),
+                  file=sys.stderr, flush=True)
+            r = render(cli, path, os.path.join(out, "images", "culled.exr"), ["--culling", culling], rep)
+            cull = r["stats"]["frame"]["cull"]
+            report["culled"].append({"lights": n, "range": cull_range(n), "culling": culling, "repeat": rep,
+                                     "kernel_ms": r["times"]["device_ms"], "cull_ms": r["times"].get("cull_ms", 0),
+                                     "pixels": r["stats"]["frame"]["pixels"], "pixel_lights": cull["pixel_lights"],
+                                     "pixel_lights_mean": cull["pixel_lights_mean"], "culled": cull["culled"]})
     report["ceilings"] = ceilings(build, out)
+    report["load_after"] = os.getloadavg()
 
     with open(os.path.join(out, "report.json"), "w") as f:
         json.dump(report, f, indent=1)
@@ -270,7 +313,40 @@ def tables(report):
                          "ceiling) and the arithmetic floor (%d lane-operations per pixel-light, two per FMA slot: "
                          "the FMA ceiling's flops in operations per second; the cores issue adds, logic and "
                          "selects beside the FMAs)." % (BYTES_PER_PIXEL, OPS_PER_PIXEL_LIGHT))
+    if report.get("culled"):
+        on = {r["lights"]: r for r in report["culled"] if r["culling"] == "on"}
+        off = {r["lights"]: r for r in report["culled"] if r["culling"] == "off"}
+        lines.append("\n**Culled against culling off** (640x480, the lecture geometry with ranged point lights "
+                     "0.05 to 1.2 above its ground, x and z in [-5, 5]; range 1 up to 4,096 lights, then "
+                     "0.75 * sqrt(16384 / n); `clshade render --culling on|off`, the median of %d frames, of 3 "
+                     "with culling off from 4,096 lights; culled ms includes the list kernels)\n" % report["repeat"])
+        lines.append("| lights | range | shaded per pixel | culled ms | cull ms | culling off ms | speed-up "
+                     "| floor of the shaded lights |")
+        lines.append("| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+        for n in sorted(on):
+            a, b = on[n], off.get(n)
+            fl = culled_floor(report, a)
+            lines.append("| %d | %.2f | %.1f (%.1f%%) | %.2f | %.2f | %s | %s | %s |" % (
+                n, a["range"], a["pixel_lights_mean"], 100.0 * a["pixel_lights_mean"] / n, a["kernel_ms"],
+                a["cull_ms"], "%.1f" % b["kernel_ms"] if b else "", "%.1fx" % (b["kernel_ms"] / a["kernel_ms"])
+                if b else "", "%.2f" % fl if fl is not None else ""))
+        lines.append("\nShaded per pixel: the lights a surface pixel's tile list gives it (`pixel_lights_mean`). The "
+                     "floor of the shaded lights is the larger of the bandwidth floor and the arithmetic floor of "
+                     "the pixel-lights the culled frame shades.")
+    if report.get("load_before"):
+        lines.append("\nLoad average (1, 5, 15 min) before the run: %s, after: %s (2 cores shared with other work)."
+                     % (" ".join("%.1f" % x for x in report["load_before"]),
+                        " ".join("%.1f" % x for x in report.get("load_after", []))))
     return "\n".join(lines) + "\n"
+
+
+def culled_floor(report, r):
+    """The floor of a culled frame: the bandwidth floor or the arithmetic floor of the
+    pixel-lights it shades (CullStats::pixel_lights), whichever is larger; None without ceilings."""
+    if not report["ceilings"] or not report["sweep"]:
+        return None
+    floor_bytes, per_light = floors(report)
+    return max(floor_bytes, per_light * r["pixel_lights"] / report["sweep"][0]["pixels"])
 
 
 def plots(report, out):
@@ -320,8 +396,19 @@ def plots(report, out):
         for mode in sorted({r["mode"] for r in report["sweep"]}):
             rows = sorted((r["lights"], r["kernel_ms"]) for r in report["sweep"] if r["mode"] == mode)
             ax.plot([max(n, 0.5) for n, _ in rows], [t for _, t in rows], "o-", ms=3, label=mode)
+        culled = report.get("culled", [])
+        for culling, style, label in (("on", "s-", "precise, culled (ranged lights)"),
+                                      ("off", "s--", "precise, --culling off (ranged lights)")):
+            rows = sorted((r["lights"], r["kernel_ms"]) for r in culled if r["culling"] == culling)
+            if rows:
+                ax.plot([n for n, _ in rows], [t for _, t in rows], style, color="black", ms=4, lw=1.4, label=label)
+        counts = sorted(set(counts) | {r["lights"] for r in culled})
         c = report["ceilings"]
         if c:
+            rows = sorted((r["lights"], culled_floor(report, r)) for r in culled if r["culling"] == "on")
+            if rows:
+                ax.plot([n for n, _ in rows], [f for _, f in rows], "-.", color="grey",
+                        label="floor of the culled frame's shaded lights")
             floor_bytes, per_light = floors(report)
             xs = [max(n, 0.5) for n in counts]
             ax.plot(xs, [floor_bytes] * len(xs), "k:", label="bandwidth floor (%.0f GB/s)" % c["copy_GB_per_s"])
@@ -332,7 +419,7 @@ def plots(report, out):
         ax.set_xlabel("lights (0 drawn at 0.5)")
         ax.set_ylabel("kernel ms, 640x480")
         ax.set_title(report["cpu"], fontsize=9)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper left")
         ax.grid(True, which="both", lw=0.3)
         fig.tight_layout()
         fig.savefig(os.path.join(out, "time_vs_lights.png"), dpi=110)
