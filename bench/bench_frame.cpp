@@ -11,6 +11,10 @@
 // Times: clshade's from OpenCL profiling events (FrameResult::device_ms), the peer's from the
 // wall clock around its parallel loop, the ceilings' from profiling events; each the median of
 // the iterations, after one warm-up. Run: ./build/bench/bench_frame --benchmark_min_time=0.5
+//
+// Culling/FRAME/N/{off,culled}: light culling's frames of bench/cull_frames.hpp (960x540, three
+// cameras, 4,096 and 16,384 ranged lights), culled against culling off in one run, with a table
+// at the end (--benchmark_filter=Culling; the 1080p frame's older Culling/on|off/lights:N too).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -802,38 +806,40 @@ void print_summary(double bg_share, const std::string& load_before) {
       "GFLOP/s (CPU share %s)\n",
       g_copy_gbs > 0 ? fmt("%.1f", g_copy_gbs).c_str() : "n/a", share_of("copy").c_str(),
       g_fma_gflops > 0 ? fmt("%.1f", g_fma_gflops).c_str() : "n/a", share_of("fma").c_str());
-  std::printf(
-      "\nns per pixel-light (kernel time / (pixels * lights)); ratios are OpenMP time / clshade time "
-      "(> 1: clshade is faster). CPU share: this process's CPU time over wall time * cores while the "
-      "run's loop ran; well below 1: other processes took cores and that time is inflated.\n\n");
-  std::printf(
-      "| lights | specialised | general | OpenMP | OpenMP/specialised | OpenMP/general "
-      "| OpenMP vs general: max rel, max abs | CPU share s/g/o |\n");
-  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  for (int n : {1, 16, 128, 1024}) {
-    const double scale = 1e6 / pixel_lights(n);
-    std::printf("| %d | %s | %s | %s | %s | %s | %s | %s |\n", n, cell("specialised", n, scale, "%.3f").c_str(),
-                cell("general", n, scale, "%.3f").c_str(), cell("openmp", n, scale, "%.3f").c_str(),
-                ratio("openmp", "specialised", n).c_str(), ratio("openmp", "general", n).c_str(),
-                g_max_rel.count(n) ? (fmt("%.1e", g_max_rel[n]) + ", " + fmt("%.1e", g_max_abs[n])).c_str() : "n/a",
-                shares(n).c_str());
-  }
-  const double bytes = double(kWidth) * kHeight * kBytesPerPixel;
-  const double floor_ms = g_copy_gbs > 0 ? bytes / (g_copy_gbs * 1e9) * 1e3 : 0;
-  std::printf(
-      "\nNo lights (N = 0): the frame is texturing and memory traffic, %.0f B per pixel (%.1f MB); "
-      "bandwidth floor at the copy ceiling: %s ms. Share = floor / time:\n\n",
-      kBytesPerPixel, bytes / 1e6, floor_ms > 0 ? fmt("%.2f", floor_ms).c_str() : "n/a");
-  std::printf(
-      "| N = 0 | ms | share of the bandwidth floor | OpenMP vs general max rel | CPU share |\n"
-      "|---|---:|---:|---:|---:|\n");
-  for (const char* impl : {"specialised", "general", "openmp"}) {
-    std::string share = "n/a";
-    if (floor_ms > 0 && g_ms.count(impl) && g_ms[impl].count(0)) share = fmt("%.0f%%", 100 * floor_ms / g_ms[impl][0]);
-    const bool has_share = g_cpu_share.count(impl) && g_cpu_share[impl].count(0);
-    std::printf("| %s | %s | %s | %s | %s |\n", impl, cell(impl, 0, 1, "%.2f").c_str(), share.c_str(),
-                std::string(impl) == "openmp" && g_max_rel.count(0) ? fmt("%.2e", g_max_rel[0]).c_str() : "",
-                has_share ? fmt("%.2f", g_cpu_share[impl][0]).c_str() : "n/a");
+  if (!g_ms.empty()) {  // the frame's cases ran (not a --benchmark_filter=Culling run)
+    std::printf(
+        "\nns per pixel-light (kernel time / (pixels * lights)); ratios are OpenMP time / clshade time "
+        "(> 1: clshade is faster). CPU share: this process's CPU time over wall time * cores while the "
+        "run's loop ran; well below 1: other processes took cores and that time is inflated.\n\n");
+    std::printf(
+        "| lights | specialised | general | OpenMP | OpenMP/specialised | OpenMP/general "
+        "| OpenMP vs general: max rel, max abs | CPU share s/g/o |\n");
+    std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (int n : {1, 16, 128, 1024}) {
+      const double scale = 1e6 / pixel_lights(n);
+      std::printf("| %d | %s | %s | %s | %s | %s | %s | %s |\n", n, cell("specialised", n, scale, "%.3f").c_str(),
+                  cell("general", n, scale, "%.3f").c_str(), cell("openmp", n, scale, "%.3f").c_str(),
+                  ratio("openmp", "specialised", n).c_str(), ratio("openmp", "general", n).c_str(),
+                  g_max_rel.count(n) ? (fmt("%.1e", g_max_rel[n]) + ", " + fmt("%.1e", g_max_abs[n])).c_str() : "n/a",
+                  shares(n).c_str());
+    }
+    const double bytes = double(kWidth) * kHeight * kBytesPerPixel;
+    const double floor_ms = g_copy_gbs > 0 ? bytes / (g_copy_gbs * 1e9) * 1e3 : 0;
+    std::printf(
+        "\nNo lights (N = 0): the frame is texturing and memory traffic, %.0f B per pixel (%.1f MB); "
+        "bandwidth floor at the copy ceiling: %s ms. Share = floor / time:\n\n",
+        kBytesPerPixel, bytes / 1e6, floor_ms > 0 ? fmt("%.2f", floor_ms).c_str() : "n/a");
+    std::printf(
+        "| N = 0 | ms | share of the bandwidth floor | OpenMP vs general max rel | CPU share |\n"
+        "|---|---:|---:|---:|---:|\n");
+    for (const char* impl : {"specialised", "general", "openmp"}) {
+      std::string share = "n/a";
+      if (floor_ms > 0 && g_ms.count(impl) && g_ms[impl].count(0)) share = fmt("%.0f%%", 100 * floor_ms / g_ms[impl][0]);
+      const bool has_share = g_cpu_share.count(impl) && g_cpu_share[impl].count(0);
+      std::printf("| %s | %s | %s | %s | %s |\n", impl, cell(impl, 0, 1, "%.2f").c_str(), share.c_str(),
+                  std::string(impl) == "openmp" && g_max_rel.count(0) ? fmt("%.2e", g_max_rel[0]).c_str() : "",
+                  has_share ? fmt("%.2f", g_cpu_share[impl][0]).c_str() : "n/a");
+    }
   }
   std::printf("\n");
   if (!g_cull_ms[0].empty() || !g_cull_ms[1].empty()) {
