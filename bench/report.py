@@ -100,9 +100,9 @@ CULL_COUNTS_QUICK = [16, 256]
 
 
 def cull_range(n):
-    """The culled series' range: 1 up to 4,096 lights (about 2% of the lights reach a ground
-    pixel), then shrinking with 1 / sqrt(n) as bench_frame's culling frames shrink theirs (half
-    the range for four times the lights): 0.75 at 16,384 (under 1% reach a pixel)."""
+    """The culled series' range: 1 up to 4,096 lights (the culled frame shades 1-2% of the
+    lights per surface pixel), then shrinking with 1 / sqrt(n) as bench_frame's culling frames
+    shrink theirs (half the range for four times the lights): 0.75 at 16,384 lights."""
     return min(1.0, 0.75 * (16384.0 / n) ** 0.5)
 
 
@@ -397,17 +397,17 @@ def plots(report, out):
             rows = sorted((r["lights"], r["kernel_ms"]) for r in report["sweep"] if r["mode"] == mode)
             ax.plot([max(n, 0.5) for n, _ in rows], [t for _, t in rows], "o-", ms=3, label=mode)
         culled = report.get("culled", [])
-        for culling, style, label in (("on", "s-", "precise, culled (ranged lights)"),
-                                      ("off", "s--", "precise, --culling off (ranged lights)")):
+        for culling, style, colour, label in (("on", "s-", "black", "precise, culled (ranged lights)"),
+                                              ("off", "s--", "grey", "precise, --culling off (ranged lights)")):
             rows = sorted((r["lights"], r["kernel_ms"]) for r in culled if r["culling"] == culling)
             if rows:
-                ax.plot([n for n, _ in rows], [t for _, t in rows], style, color="black", ms=4, lw=1.4, label=label)
+                ax.plot([n for n, _ in rows], [t for _, t in rows], style, color=colour, ms=4, lw=1.4, label=label)
         counts = sorted(set(counts) | {r["lights"] for r in culled})
         c = report["ceilings"]
         if c:
             rows = sorted((r["lights"], culled_floor(report, r)) for r in culled if r["culling"] == "on")
             if rows:
-                ax.plot([n for n, _ in rows], [f for _, f in rows], "-.", color="grey",
+                ax.plot([n for n, _ in rows], [f for _, f in rows], "k-.",
                         label="floor of the culled frame's shaded lights")
             floor_bytes, per_light = floors(report)
             xs = [max(n, 0.5) for n in counts]
