@@ -90,12 +90,7 @@ const std::vector<Light>& all_lights() {
 }
 
 Material material(SpecularModel model, double shininess, int tex0, int tex1, Vec3 kd, Vec3 ks) {
-  Material m;
-  m.ka = {1, 1, 1};
-  m.kd = kd;
-  m.ks = ks;
-  m.shininess = shininess;
-  m.specular = model;
+  Material m = cull::material(model, shininess, kd, ks);
   m.texture0 = tex0;
   m.texture1 = tex1;
   m.mix = 0.5;
