@@ -78,6 +78,7 @@ inline DeviceGBuffer upload_gbuffer(const GBuffer& g) {
   d.nx = buffer(g.nx), d.ny = buffer(g.ny), d.nz = buffer(g.nz);
   d.u0 = buffer(g.u0), d.v0 = buffer(g.v0);
   if (g.has_uv1()) d.u1 = buffer(g.u1), d.v1 = buffer(g.v1);  // else null: uv1 = uv0, as empty planes mean
+  if (g.has_tangents()) d.tx = buffer(g.tx), d.ty = buffer(g.ty), d.tz = buffer(g.tz), d.tw = buffer(g.tw);
   d.material = buffer(g.material);
   return d;
 }

@@ -32,7 +32,13 @@ void GBuffer::resize(int w, int h) {
   // positions_from_depth() puts it there.
   u1.clear();
   v1.clear();
+  for (std::vector<float>* plane : {&tx, &ty, &tz, &tw}) plane->clear();
   depth.clear();
+}
+
+void GBuffer::add_tangents() {
+  for (std::vector<float>* plane : {&tx, &ty, &tz}) plane->assign(pixels(), 0.0f);
+  tw.assign(pixels(), 1.0f);
 }
 
 void GBuffer::add_uv1() {
@@ -77,7 +83,8 @@ float half_to_float(std::uint16_t h) {
 
 GBuffer rounded_to_half(const GBuffer& g) {
   GBuffer r = g;
-  for (std::vector<float>* p : {&r.px, &r.py, &r.pz, &r.nx, &r.ny, &r.nz, &r.u0, &r.v0, &r.u1, &r.v1})
+  for (std::vector<float>* p :
+       {&r.px, &r.py, &r.pz, &r.nx, &r.ny, &r.nz, &r.u0, &r.v0, &r.u1, &r.v1, &r.tx, &r.ty, &r.tz, &r.tw})
     for (float& v : *p) v = half_to_float(float_to_half(v));
   return r;
 }

@@ -120,7 +120,42 @@ void check_texture(const FieldCheck& c, const Texture& t, const std::string& key
     c.fail(child_key(key, "path"), "expected a non-empty path (or texels filled in code)");
 }
 
-void check_material(const FieldCheck& c, const Material& m, const std::string& key, std::size_t textures) {
+// SPEC s.3: normal and bump maps read raw values, so their texture's colour space must be raw or
+// linear. Here the one a scene states; a file texture without one is checked once its format is
+// known (scene_io.cpp, check_map_color_space). Texels given in code are linear as they stand.
+void check_map_texture(const FieldCheck& c, const std::vector<Texture>& textures, int t, const std::string& key) {
+  c.index(child_key(key, "texture"), t, textures.size(), "texture");
+  const Texture& tex = textures[std::size_t(t)];
+  if (tex.color_space == ColorSpace::SRGB)
+    c.fail(element_key("textures", std::size_t(t)) + ".color_space",
+           "expected \"raw\" or \"linear\": the texture is " + key +
+               "'s, which reads raw values (SPEC s.3), got \"srgb\"");
+}
+
+void check_roles(const FieldCheck& c, const Material& m, const std::string& key, const std::vector<Texture>& textures) {
+  if (m.light_map.texture != -1) {
+    const std::string lm = child_key(key, "light_map");
+    c.index(child_key(lm, "texture"), m.light_map.texture, textures.size(), "texture");
+    if (m.light_map.uv != 0 && m.light_map.uv != 1)
+      c.fail(child_key(lm, "uv"), "expected 0 or 1 (the uv set), got " + std::to_string(m.light_map.uv));
+    c.at_least(child_key(lm, "strength"), m.light_map.strength, 0);
+  }
+  if (m.normal_map.texture != -1 && m.bump_map.texture != -1)
+    c.fail(child_key(key, "bump_map"), "a material has at most one of \"normal_map\" and \"bump_map\"");
+  if (m.normal_map.texture != -1) {
+    const std::string nm = child_key(key, "normal_map");
+    check_map_texture(c, textures, m.normal_map.texture, nm);
+    c.finite(child_key(nm, "scale"), m.normal_map.scale);
+  }
+  if (m.bump_map.texture != -1) {
+    const std::string bm = child_key(key, "bump_map");
+    check_map_texture(c, textures, m.bump_map.texture, bm);
+    c.finite(child_key(bm, "scale"), m.bump_map.scale);
+  }
+}
+
+void check_material(const FieldCheck& c, const Material& m, const std::string& key, const std::vector<Texture>& all) {
+  const std::size_t textures = all.size();
   // Non-negative: the error bound sums the terms' magnitudes (docs/DECISIONS.md).
   c.non_negative(child_key(key, "ka"), m.ka);
   c.non_negative(child_key(key, "kd"), m.kd);
@@ -131,6 +166,7 @@ void check_material(const FieldCheck& c, const Material& m, const std::string& k
   c.in_range(child_key(key, "mix"), m.mix, 0, 1);
   c.above(child_key(key, "roughness"), m.roughness, 0);
   c.finite(child_key(key, "f0"), m.f0);
+  check_roles(c, m, key, all);
 }
 
 // SPEC s.1's custom model of a material: a model the scene has, numbers within the ranges its
@@ -277,7 +313,7 @@ void detail::check_fields(const Scene& s, const std::string& file) {
   for (std::size_t i = 0; i < s.textures.size(); ++i) check_texture(c, s.textures[i], element_key("textures", i));
   if (s.materials.empty()) c.fail("materials", "expected at least one material");
   for (std::size_t i = 0; i < s.materials.size(); ++i)
-    check_material(c, s.materials[i], element_key("materials", i), s.textures.size());
+    check_material(c, s.materials[i], element_key("materials", i), s.textures);
   for (std::size_t i = 0; i < s.materials.size(); ++i)
     check_model_of(c, s.materials[i], element_key("materials", i), s.models);
   for (const auto& [name, model] : s.models)
@@ -297,6 +333,10 @@ void detail::check_fields(const Scene& s, const std::string& file) {
 void validate_scene(const Scene& scene) {
   detail::check_fields(scene, scene.source);
   check_texels(scene, scene.source);
+}
+
+bool scene_needs_tangents(const Scene& scene) {
+  return std::any_of(scene.materials.begin(), scene.materials.end(), [](const Material& m) { return m.needs_tangent(); });
 }
 
 double srgb_to_linear(double encoded) {

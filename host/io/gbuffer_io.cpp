@@ -21,12 +21,12 @@ namespace clshade {
 
 namespace {
 
-// The planes in file channel order, with the names write_gbuffer gives them: ten float planes,
-// the material index, and SPEC s.5's depth.
-constexpr int kSlots = 12;  // P.X P.Y P.Z N.X N.Y N.Z uv0.U uv0.V uv1.U uv1.V mat Z
-const char* const kSlotNames[kSlots] = {"P.X",   "P.Y",   "P.Z",   "N.X", "N.Y", "N.Z",
-                                         "uv0.U", "uv0.V", "uv1.U", "uv1.V", "mat", "Z"};
-enum Slot { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, MAT, DEPTH };
+// The planes in file channel order, with the names write_gbuffer gives them: fourteen float
+// planes, the material index, and SPEC s.5's depth.
+constexpr int kSlots = 16;  // P.X P.Y P.Z N.X N.Y N.Z uv0.U uv0.V uv1.U uv1.V T.X T.Y T.Z T.W mat Z
+const char* const kSlotNames[kSlots] = {"P.X",   "P.Y",   "P.Z", "N.X", "N.Y", "N.Z", "uv0.U", "uv0.V",
+                                         "uv1.U", "uv1.V", "T.X", "T.Y", "T.Z", "T.W", "mat",   "Z"};
+enum Slot { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, TX, TY, TZ, TW, MAT, DEPTH };
 
 // The largest G-buffer read: each side, and the pixel count.
 constexpr int kMaxSide = 65536;
@@ -38,11 +38,12 @@ constexpr std::size_t kMaxPixels = std::size_t(1) << 30;
 struct Group {
   int first, count;
 };
-constexpr Group kGroups[] = {{PX, 3}, {NX, 3}, {U0, 2}, {U1, 2}, {MAT, 1}, {DEPTH, 1}};
+constexpr Group kGroups[] = {{PX, 3}, {NX, 3}, {U0, 2}, {U1, 2}, {TX, 3}, {TW, 1}, {MAT, 1}, {DEPTH, 1}};
 
 std::vector<float>* slot_plane(GBuffer& g, int slot) {
   if (slot == DEPTH) return &g.depth;
-  std::vector<float>* planes[10] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+  std::vector<float>* planes[14] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0,
+                                    &g.u1, &g.v1, &g.tx, &g.ty, &g.tz, &g.tw};
   return planes[slot];
 }
 const std::vector<float>* slot_plane(const GBuffer& g, int slot) {
@@ -87,6 +88,8 @@ std::pair<int, int> classify(const ChannelName& c) {
       {{"N", "X"}, {NX, 0}},         {{"N", "Y"}, {NY, 0}},        {{"N", "Z"}, {NZ, 0}},
       {{"uv0", "U"}, {U0, 0}},       {{"uv0", "V"}, {V0, 0}},      {{"uv1", "U"}, {U1, 0}},
       {{"uv1", "V"}, {V1, 0}},       {{"mat", ""}, {MAT, 0}},      {{"Z", ""}, {DEPTH, 0}},
+      {{"T", "X"}, {TX, 0}},         {{"T", "Y"}, {TY, 0}},        {{"T", "Z"}, {TZ, 0}},
+      {{"T", "W"}, {TW, 0}},
       {{"Position", "X"}, {PX, 1}},  {{"Position", "Y"}, {PY, 1}}, {{"Position", "Z"}, {PZ, 1}},
       {{"Normal", "X"}, {NX, 1}},    {{"Normal", "Y"}, {NY, 1}},   {{"Normal", "Z"}, {NZ, 1}},
       {{"UV", "U"}, {U0, 1}},        {{"UV", "V"}, {V0, 1}},       {{"IndexMA", "X"}, {MAT, 1}},
@@ -99,7 +102,7 @@ std::pair<int, int> classify(const ChannelName& c) {
 // The channels one layer provides: file channel index per slot (-1: absent), with the names
 // they had, for messages.
 struct LayerChannels {
-  int channel[kSlots] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
+  int channel[kSlots] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
   int priority[kSlots] = {};
   std::string name[kSlots];
   bool blender = false;  // has Blender pass names: name missing channels the Blender way
@@ -139,9 +142,10 @@ std::string join(const std::set<std::string>& names) {
 // The name a missing channel is reported under: its group's present sibling with the missing
 // component ("ViewLayer.001.Normal.X" -> "...Normal.Y"), else the layer's own naming style.
 std::string expected_name(const std::string& layer, const LayerChannels& lc, int slot) {
-  static const char* const blender[kSlots] = {"Position.X", "Position.Y", "Position.Z", "Normal.X",
-                                               "Normal.Y",   "Normal.Z",   "UV.U",       "UV.V",
-                                               "uv1.U",      "uv1.V",      "IndexMA.X",  "Depth.Z"};
+  static const char* const blender[kSlots] = {"Position.X", "Position.Y", "Position.Z", "Normal.X", "Normal.Y",
+                                               "Normal.Z",   "UV.U",       "UV.V",       "uv1.U",    "uv1.V",
+                                               "T.X",        "T.Y",        "T.Z",        "T.W",      "IndexMA.X",
+                                               "Depth.Z"};
   for (const Group& gr : kGroups) {
     if (slot < gr.first || slot >= gr.first + gr.count || gr.count == 1) continue;
     for (int s = gr.first; s < gr.first + gr.count; ++s) {
@@ -222,7 +226,8 @@ void check_planes(const GBuffer& g, const std::string& name) {
   const bool depth_only = g.px.empty() && g.py.empty() && g.pz.empty() && g.depth.size() == n && n > 0;
   for (int s = 0; s < MAT; ++s) {
     if (s <= PZ && depth_only) continue;
-    if (s >= U1 && !g.has_uv1()) continue;  // both empty: uv1 = uv0
+    if ((s == U1 || s == V1) && !g.has_uv1()) continue;  // both empty: uv1 = uv0
+    if (s >= TX && !g.has_tangents()) continue;          // all four empty: no tangent
     if (slot_plane(g, s)->size() != n)
       throw InputError(name, kSlotNames[s],
                        "plane has " + std::to_string(slot_plane(g, s)->size()) + " values; expected " +
@@ -304,6 +309,20 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
                        "missing channel (its pair " + lc.name[missing == s ? s + 1 : s] + " is present)");
     }
   }
+  // SPEC s.5: the tangent is T.X T.Y T.Z together (T.W alone, without them, means nothing and is
+  // left unread); some but not all of the three is an error naming the first missing one.
+  if (lc.has_group(kGroups[4])) {
+    for (int s = TX; s <= TZ; ++s)
+      if (lc.channel[s] < 0) {
+        std::string present;
+        for (int t = TX; t <= TZ; ++t)
+          if (lc.channel[t] >= 0) present += (present.empty() ? "" : ", ") + lc.name[t];
+        throw InputError(path, expected_name(chosen, lc, s),
+                         "missing channel (the tangent is T.X T.Y T.Z together; the file has " + present + ")");
+      }
+  } else {
+    lc.channel[TW] = -1;
+  }
 
   // Read only the span of channels we use, as float whatever the file stores (half or float), in
   // bands of rows (image_rows.hpp): the planes grow with what the file really holds.
@@ -346,6 +365,8 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   for (int s = PX; s <= V1; ++s)
     if (lc.channel[s] < 0 && !(from_depth && s <= PZ) && !(uv1_absent && s >= U1))
       slot_plane(g, s)->assign(total, 0.0f);
+  // The tangent's T.W absent: +1 (SPEC s.5).
+  if (lc.channel[TX] >= 0 && lc.channel[TW] < 0) g.tw.assign(total, 1.0f);
   g.material.assign(total, 0);
   if (lc.channel[MAT] >= 0) fill_material(g, mat, path, lc.name[MAT]);
   return g;
@@ -362,6 +383,7 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
     if (s <= PZ && g.px.empty()) continue;
     if (s == DEPTH && g.depth.empty()) continue;
     if ((s == U1 || s == V1) && !g.has_uv1()) continue;  // uv1 = uv0: the reader's default again
+    if (s >= TX && s <= TW && !g.has_tangents()) continue;  // no tangent
     slots.push_back(s);
   }
   const std::size_t nch = slots.size();
@@ -383,6 +405,15 @@ void write_gbuffer(const GBuffer& g, const std::string& path) {
 
 void validate_gbuffer(const GBuffer& g, const Scene& scene, const std::string& name) {
   check_planes(g, name);
+  if (!g.has_tangents() && scene_needs_tangents(scene)) {
+    std::size_t k = 0;
+    while (!scene.materials[k].needs_tangent()) ++k;
+    const Material& m = scene.materials[k];
+    throw InputError(name, "T.X",
+                     "missing channel: the scene's materials[" + std::to_string(k) + "] has a " +
+                         (m.normal_map.texture >= 0 ? "normal_map" : "bump_map") +
+                         ", which needs the tangent channels T.X T.Y T.Z (SPEC s.5)");
+  }
   if (needs_positions(g) && !scene.camera)
     throw InputError(scene.source.empty() ? name : scene.source, "camera",
                      "missing: the G-buffer " + name +

@@ -89,10 +89,49 @@ Texture read_texture(const json& j, const std::string& file, const std::string& 
   return t;
 }
 
+// A role's texture index (SPEC s.3): required, and >= 0 (its range is check_fields()'s).
+int role_texture(const ObjectReader& r) {
+  r.require("texture", "a \"texture\" (an index into \"textures\")");
+  const int t = r.integer("texture", -1);
+  if (t < 0) r.fail("texture", "expected a texture index >= 0, got " + describe(r.at("texture")));
+  return t;
+}
+
+constexpr Name<bool> kGreens[] = {{"+y", false}, {"-y", true}};
+
+LightMap read_light_map(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "a light map");
+  r.allow({"texture", "uv", "strength"});
+  LightMap lm;
+  lm.texture = role_texture(r);
+  lm.uv = r.integer("uv", lm.uv);
+  lm.strength = r.number("strength", lm.strength);
+  return lm;
+}
+
+NormalMap read_normal_map(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "a normal map");
+  r.allow({"texture", "scale", "green"});
+  NormalMap nm;
+  nm.texture = role_texture(r);
+  nm.scale = r.number("scale", nm.scale);
+  nm.green_down = r.choice("green", kGreens, nm.green_down);
+  return nm;
+}
+
+BumpMap read_bump_map(const json& j, const std::string& file, const std::string& path) {
+  ObjectReader r(j, file, path, "a bump map");
+  r.allow({"texture", "scale"});
+  BumpMap bm;
+  bm.texture = role_texture(r);
+  bm.scale = r.number("scale", bm.scale);
+  return bm;
+}
+
 Material read_material(const json& j, const std::string& file, const std::string& path) {
   ObjectReader r(j, file, path, "a material");
   r.allow({"ka", "kd", "ks", "shininess", "specular", "texture0", "texture1", "mix", "lit", "roughness", "f0",
-           "model", "params"});
+           "model", "params", "light_map", "normal_map", "bump_map"});
   Material m;  // its initialisers are SPEC s.4's defaults
   m.ka = r.vec3("ka", m.ka);
   m.kd = r.vec3("kd", m.kd);
@@ -314,12 +353,25 @@ void load_textures_of(Scene& s, const std::string& file, const std::string& base
       throw InputError(file, element_key("textures", i) + ".path",
                        "texture file \"" + s.textures[i].path + "\" not found (looked for " + resolved.back() + ")");
   }
+  std::vector<ColorSpace> spaces(s.textures.size(), ColorSpace::Linear);
   for (std::size_t i = 0; i < s.textures.size(); ++i) {
     try {
-      load_texture(s.textures[i], resolved[i]);
+      load_texture(s.textures[i], resolved[i], &spaces[i]);
     } catch (const InputError& e) {
       throw InputError(file, element_key("textures", i) + ".path", "cannot read texture: " + std::string(e.what()));
     }
+  }
+  // SPEC s.3: a normal or bump map's colour space as resolved, the file format's default
+  // included, is raw or linear (a stated "srgb" is check_fields()'s error already).
+  for (std::size_t k = 0; k < s.materials.size(); ++k) {
+    const Material& m = s.materials[k];
+    const std::pair<int, const char*> maps[] = {{m.normal_map.texture, "normal_map"}, {m.bump_map.texture, "bump_map"}};
+    for (const auto& [t, role] : maps)
+      if (t >= 0 && spaces[std::size_t(t)] == ColorSpace::SRGB)
+        throw InputError(file, element_key("textures", std::size_t(t)) + ".color_space",
+                         "expected \"raw\" or \"linear\": the texture is " + element_key("materials", k) + "." +
+                             role + "'s, which reads raw values (SPEC s.3), and its integer format defaults to "
+                             "\"srgb\" (set \"color_space\": \"raw\")");
   }
 }
 

@@ -371,6 +371,61 @@ TEST_F(FilesTest, MissingRequiredChannelIsNamed) {
   expect_input_error([&] { read_gbuffer(path("nothing.exr")); }, {path("nothing.exr")});
 }
 
+// SPEC s.5's tangent: T.X T.Y T.Z together, T.W absent +1; some but not all of the three is an
+// error naming the missing one; a scene with a normal or bump map needs T.X.
+TEST_F(FilesTest, TangentChannels) {
+  Channels c = standard_channels();
+  c.add("T.X", plane_of(kN, [](int i) { return float(i) + 0.5f; }));
+  c.add("T.Y", plane_of(kN, [](int) { return -2.0f; }));
+  c.add("T.Z", plane_of(kN, [](int i) { return float(i % 5); }));
+  write_exr(path("t.exr"), kW, kH, c.names, c.planes);
+  GBuffer g = read_gbuffer(path("t.exr"));
+  ASSERT_TRUE(g.has_tangents());
+  ASSERT_EQ(g.tw.size(), g.pixels());
+  for (std::size_t i = 0; i < g.pixels(); ++i) {
+    EXPECT_EQ(g.tx[i], float(i) + 0.5f);
+    EXPECT_EQ(g.ty[i], -2.0f);
+    EXPECT_EQ(g.tz[i], float(i % 5));
+    EXPECT_EQ(g.tw[i], 1.0f) << "T.W absent: +1";
+  }
+  Channels w = c;
+  w.add("T.W", plane_of(kN, [](int i) { return i % 2 ? -1.0f : 1.0f; }));
+  write_exr(path("tw.exr"), kW, kH, w.names, w.planes, OIIO::TypeDesc::HALF);
+  g = read_gbuffer(path("tw.exr"));
+  for (std::size_t i = 0; i < g.pixels(); ++i) EXPECT_EQ(g.tw[i], i % 2 ? -1.0f : 1.0f);
+  // Written back and read again: the same planes.
+  write_gbuffer(g, path("back.exr"));
+  const GBuffer back = read_gbuffer(path("back.exr"));
+  EXPECT_EQ(back.tx, g.tx);
+  EXPECT_EQ(back.tw, g.tw);
+  // Some but not all of T.X T.Y T.Z: the missing one named.
+  for (const char* missing : {"T.X", "T.Y", "T.Z"}) {
+    Channels d = without(c, {missing});
+    write_exr(path("m.exr"), kW, kH, d.names, d.planes);
+    expect_input_error([&] { read_gbuffer(path("m.exr")); }, {missing, path("m.exr")});
+  }
+  // No tangent: none read (T.W alone means nothing), and a normal-mapped scene names T.X.
+  Channels none = without(w, {"T.X", "T.Y", "T.Z"});
+  write_exr(path("n.exr"), kW, kH, none.names, none.planes);
+  g = read_gbuffer(path("n.exr"));
+  EXPECT_FALSE(g.has_tangents());
+  Scene s;
+  s.materials.resize(3);
+  Texture t;
+  t.path = "code";
+  t.width = t.height = 1;
+  t.texels = {0.5, 0.5, 1, 1};
+  t.color_space = ColorSpace::Raw;
+  s.textures.push_back(t);
+  s.materials[2].normal_map.texture = 0;
+  expect_input_error([&] { validate_gbuffer(g, s, path("n.exr")); }, {"T.X", "materials[2]", "normal_map"});
+  s.materials[2].normal_map.texture = -1;
+  s.materials[1].bump_map.texture = 0;
+  s.materials[1].lit = false;  // SPEC: lit or not
+  expect_input_error([&] { validate_gbuffer(g, s, path("n.exr")); }, {"T.X", "bump_map"});
+  EXPECT_NO_THROW(validate_gbuffer(read_gbuffer(path("t.exr")), s, path("t.exr")));
+}
+
 Channels blender_layer(const std::string& layer, float offset) {
   Channels c;
   auto add = [&](const std::string& pass, float base) {

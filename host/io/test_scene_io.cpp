@@ -92,6 +92,14 @@ void expect_same(const Material& a, const Material& b, const std::string& where)
   EXPECT_EQ(a.lit, b.lit);
   EXPECT_EQ(a.roughness, b.roughness);
   EXPECT_EQ(a.f0, b.f0);
+  EXPECT_EQ(a.light_map.texture, b.light_map.texture);
+  EXPECT_EQ(a.light_map.uv, b.light_map.uv);
+  EXPECT_EQ(a.light_map.strength, b.light_map.strength);
+  EXPECT_EQ(a.normal_map.texture, b.normal_map.texture);
+  EXPECT_EQ(a.normal_map.scale, b.normal_map.scale);
+  EXPECT_EQ(a.normal_map.green_down, b.normal_map.green_down);
+  EXPECT_EQ(a.bump_map.texture, b.bump_map.texture);
+  EXPECT_EQ(a.bump_map.scale, b.bump_map.scale);
 }
 
 // Fields that do not apply to a light's type are not in the file, so they are not compared.
@@ -1011,4 +1019,135 @@ TEST(TextureLoad, ErrorsNameTheFile) {
   }
   Texture t;
   EXPECT_THROW(load_texture(t, dir.file("absent.png")), InputError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// SPEC s.3's texture roles: light_map, normal_map, bump_map.
+
+namespace {
+
+json roles_json() {
+  return json::parse(R"({
+    "version": 1, "eye": [0, 0, 5],
+    "textures": [{"path": "a.png", "color_space": "raw"}, {"path": "b.exr"}, {"path": "c.png"}],
+    "materials": [{"light_map": {"texture": 2}},
+                  {"normal_map": {"texture": 0, "scale": 0.5, "green": "-y"}, "light_map": {"texture": 1, "uv": 0, "strength": 4}},
+                  {"bump_map": {"texture": 1, "scale": -30}}],
+    "gbuffer": "g.exr"})");
+}
+
+}  // namespace
+
+TEST(SceneRoles, KeysAndDefaults) {
+  const Scene s = parse_scene(roles_json().dump(), "roles.json", "", false);
+  ASSERT_EQ(s.materials.size(), 3u);
+  const Material &a = s.materials[0], &b = s.materials[1], &c = s.materials[2];
+  EXPECT_EQ(a.light_map.texture, 2);
+  EXPECT_EQ(a.light_map.uv, 1);  // SPEC s.3's defaults
+  EXPECT_EQ(a.light_map.strength, 1);
+  EXPECT_EQ(a.normal_map.texture, -1);
+  EXPECT_EQ(a.bump_map.texture, -1);
+  EXPECT_FALSE(a.needs_tangent());
+  EXPECT_EQ(b.normal_map.texture, 0);
+  EXPECT_EQ(b.normal_map.scale, 0.5);
+  EXPECT_TRUE(b.normal_map.green_down);
+  EXPECT_EQ(b.light_map.uv, 0);
+  EXPECT_EQ(b.light_map.strength, 4);
+  EXPECT_TRUE(b.needs_tangent());
+  EXPECT_EQ(c.bump_map.texture, 1);
+  EXPECT_EQ(c.bump_map.scale, -30);
+  EXPECT_TRUE(scene_needs_tangents(s));
+  json j = json::parse(R"({"version": 1, "eye": [0, 0, 5], "textures": [{"path": "a.png", "color_space": "linear"}],
+                           "materials": [{"normal_map": {"texture": 0}}], "gbuffer": "g.exr"})");
+  const Scene d = parse_scene(j.dump(), "d.json", "", false);
+  EXPECT_EQ(d.materials[0].normal_map.scale, 1);
+  EXPECT_FALSE(d.materials[0].normal_map.green_down);  // "+y"
+}
+
+TEST(SceneRoles, RoundTripThroughJson) {
+  const Scene s = parse_scene(roles_json().dump(), "roles.json", "", false);
+  const Scene back = parse_scene(scene_to_json(s), "back.json", "", false);
+  for (std::size_t k = 0; k < s.materials.size(); ++k)
+    expect_same(s.materials[k], back.materials[k], "materials[" + std::to_string(k) + "]");
+}
+
+TEST(SceneRoles, ErrorsNameTheirKey) {
+  const json b = roles_json();
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"]["uv"] = 2; }, "materials[0].light_map.uv",
+                       "expected 0 or 1");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"]["uv"] = 0.5; }, "materials[0].light_map.uv",
+                       "expected an integer");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"]["strength"] = -1; },
+                       "materials[0].light_map.strength", ">= 0");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"]["texture"] = 3; },
+                       "materials[0].light_map.texture", "texture index in [0, 3)");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"]["texture"] = -1; },
+                       "materials[0].light_map.texture", "expected a texture index >= 0");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"].erase("texture"); },
+                       "materials[0].light_map.texture", "missing");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"]["scale"] = 1; },
+                       "materials[0].light_map.scale", "not a key of a light map");
+  expect_edit_rejected(b, [](json& j) { j["materials"][0]["light_map"] = 2; }, "materials[0].light_map",
+                       "expected a light map");
+  expect_edit_rejected(b, [](json& j) { j["materials"][1]["normal_map"]["green"] = "y"; },
+                       "materials[1].normal_map.green", "\"+y\", \"-y\"");
+  expect_edit_rejected(b, [](json& j) { j["materials"][1]["normal_map"]["scale"] = "big"; },
+                       "materials[1].normal_map.scale", "expected a number");
+  expect_edit_rejected(b, [](json& j) { j["materials"][1]["normal_map"]["uv"] = 0; }, "materials[1].normal_map.uv",
+                       "not a key of a normal map");
+  expect_edit_rejected(b, [](json& j) { j["materials"][2]["bump_map"]["green"] = "+y"; },
+                       "materials[2].bump_map.green", "not a key of a bump map");
+  expect_edit_rejected(b, [](json& j) { j["materials"][2]["normal_map"] = {{"texture", 0}}; },
+                       "materials[2].bump_map", "at most one of");
+  // An explicit srgb on a normal or bump map's texture: its color_space key.
+  expect_edit_rejected(b, [](json& j) { j["textures"][0]["color_space"] = "srgb"; }, "textures[0].color_space",
+                       "materials[1].normal_map");
+  expect_edit_rejected(b, [](json& j) { j["textures"][1]["color_space"] = "srgb"; }, "textures[1].color_space",
+                       "materials[2].bump_map");
+  // A light map may be sRGB (colour, not raw values).
+  json ok = b;
+  ok["textures"][2]["color_space"] = "srgb";
+  EXPECT_NO_THROW(parse_scene(ok.dump(), "ok.json", "", false));
+}
+
+TEST(SceneRoles, NonFiniteScalesAreRefusedInCode) {
+  Scene s = parse_scene(roles_json().dump(), "roles.json", "", false);
+  s.source = "code";
+  s.materials[1].normal_map.scale = NAN;
+  try {
+    validate_scene(s);
+    ADD_FAILURE() << "a NaN scale accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "materials[1].normal_map.scale") << e.what();
+  }
+  s.materials[1].normal_map.scale = 1;
+  s.materials[2].bump_map.scale = INFINITY;
+  try {
+    validate_scene(s);
+    ADD_FAILURE() << "an infinite scale accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "materials[2].bump_map.scale") << e.what();
+  }
+}
+
+// SPEC s.3: "as resolved (the default included)": an 8-bit PNG without a color_space is sRGB,
+// which a normal map may not be; with "raw" it may, and a float EXR is linear by default.
+TEST(SceneRoles, ResolvedColourSpaceOfAMap) {
+  TempDir dir;
+  write_image<std::uint8_t>(dir.file("n.png"), 2, 2, 3, OIIO::TypeDesc::UINT8, std::vector<std::uint8_t>(12, 128));
+  write_image<float>(dir.file("h.exr"), 2, 2, 3, OIIO::TypeDesc::FLOAT, std::vector<float>(12, 0.5f));
+  const std::string scene = dir.file("s.json");
+  write_text(scene, R"({"version": 1, "eye": [0, 0, 5], "textures": [{"path": "h.exr"}, {"path": "n.png"}],
+                        "materials": [{"bump_map": {"texture": 0}}, {"normal_map": {"texture": 1}}], "gbuffer": "g.exr"})");
+  try {
+    load_scene(scene);
+    ADD_FAILURE() << "an sRGB normal map accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "textures[1].color_space") << e.what();
+    EXPECT_NE(std::string(e.what()).find("materials[1].normal_map"), std::string::npos) << e.what();
+  }
+  write_text(scene, R"({"version": 1, "eye": [0, 0, 5], "textures": [{"path": "h.exr"}, {"path": "n.png", "color_space": "raw"}],
+                        "materials": [{"bump_map": {"texture": 0}}, {"normal_map": {"texture": 1}}], "gbuffer": "g.exr"})");
+  const Scene s = load_scene(scene);
+  EXPECT_NEAR(s.textures[1].texels[0], 128.0 / 255.0, 1e-15);  // raw: not decoded
 }

@@ -75,7 +75,9 @@ void expand_to_rgba(const std::vector<double>& values, int nc, std::size_t pixel
 
 }  // namespace
 
-void load_texture(Texture& texture, const std::string& resolved_path) {
+void load_texture(Texture& texture, const std::string& resolved_path) { load_texture(texture, resolved_path, nullptr); }
+
+void load_texture(Texture& texture, const std::string& resolved_path, ColorSpace* resolved) {
   // PNG, TIFF and TGA store alpha unassociated, and OIIO would premultiply it on reading; SPEC
   // carries alpha alongside the colour (as WebGL does without UNPACK_PREMULTIPLY_ALPHA_WEBGL).
   // No image format's header fits in 8 bytes; 4 GiB is a 16k x 16k RGBA texture of 16-bit
@@ -104,6 +106,7 @@ void load_texture(Texture& texture, const std::string& resolved_path) {
   // SPEC s.3: integer formats are sRGB-encoded unless the scene says otherwise; floats are linear.
   const ColorSpace space =
       texture.color_space.value_or(spec.format.is_floating_point() ? ColorSpace::Linear : ColorSpace::SRGB);
+  if (resolved) *resolved = space;
 
   // In bands of rows (image_rows.hpp): the texels grow with what the file really holds.
   std::vector<double> rgba, values;

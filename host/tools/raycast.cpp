@@ -16,6 +16,10 @@
 //  - A box with zero extent on an axis gives that axis's UV coordinate 0 (not 0 / 0).
 //  - A camera whose target equals its eye, or whose up is parallel to the view direction, and a
 //    non-positive width, height or field of view are input errors.
+//  - The tangent (SPEC s.4, s.5) is the unit direction of increasing u, with T.W the sign that
+//    makes B' = T.W (n x T) point along increasing v: the sphere's (q.z, 0, -q.x) normalised
+//    (zero at the poles, where u has no direction; T.W = +1 there), the plane's T (B = n x T:
+//    T.W = +1), the box face's u axis (T.W = -1 on the faces where n x T points along -v).
 #include "clshade/raycast.hpp"
 
 #include <algorithm>
@@ -55,6 +59,8 @@ struct Ray {
 struct Surface {
   V3 p, n;
   double u = 0, v = 0;
+  V3 t;          // unit direction of increasing u (zero where it has none)
+  double w = 1;  // the bitangent's sign
 };
 
 // The pinhole camera is camera.hpp's, shared with positions_from_depth and the reference: the
@@ -92,6 +98,10 @@ Surface sphere_surface(const Object& s, V3 p) {
   out.n = normalize(p - v3(s.center));  // outward, whatever side the eye is on
   out.u = 0.5 + std::atan2(q.x, q.z) / (2 * kPi);
   out.v = 0.5 + std::asin(std::clamp(q.y, -1.0, 1.0)) / kPi;
+  // d/dtheta of (sin theta, ., cos theta): u grows along (z, 0, -x); n x T then has the y
+  // component x^2 + z^2 >= 0, along increasing v.
+  const V3 t{q.z, 0, -q.x};
+  if (length(t) > 0) out.t = normalize(t);
   return out;
 }
 
@@ -123,7 +133,7 @@ Surface plane_surface(const Object& pl, V3 p) {
   const V3 T = plane_tangent(n, v3(pl.u_axis));
   const V3 B = cross(n, T);
   const V3 rel = p - v3(pl.point);
-  return {p, n, dot(rel, T), dot(rel, B)};
+  return {p, n, dot(rel, T), dot(rel, B), T, 1};
 }
 
 // Slab test: the entry distance if above zero, else the exit distance (the eye inside the box).
@@ -170,6 +180,10 @@ Surface box_surface(const Object& b, V3 p) {
   };
   out.u = coord(kUV[axis][0]);
   out.v = coord(kUV[axis][1]);
+  double t[3] = {0, 0, 0};
+  t[kUV[axis][0]] = 1;
+  out.t = {t[0], t[1], t[2]};
+  out.w = cross(out.n, out.t)[kUV[axis][1]] > 0 ? 1 : -1;
   return out;
 }
 
@@ -213,6 +227,7 @@ GBuffer raycast(const Scene& scene) {
 
   GBuffer g;
   g.resize(geo.width, geo.height);  // zero planes: a missed pixel is background, material 0
+  g.add_tangents();
   for (int y = 0; y < geo.height; ++y) {
     for (int x = 0; x < geo.width; ++x) {
       const Ray ray{eye, v3(camera.ray(x, y))};
@@ -229,6 +244,8 @@ GBuffer raycast(const Scene& scene) {
       g.nx[i] = float(s.n.x), g.ny[i] = float(s.n.y), g.nz[i] = float(s.n.z);
       g.u0[i] = float(s.u);  // u1, v1 stay empty: uv1 = uv0 (SPEC s.4)
       g.v0[i] = float(s.v);
+      g.tx[i] = float(s.t.x), g.ty[i] = float(s.t.y), g.tz[i] = float(s.t.z);
+      g.tw[i] = float(s.w);
       g.material[i] = nearest->material;
     }
   }

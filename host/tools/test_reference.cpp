@@ -1064,3 +1064,60 @@ TEST(Judge, NonFiniteAndWrongAlphaFail) {
   EXPECT_NE(j.describe(r, k).find("alpha wrong 1"), std::string::npos) << j.describe(r, k);
   EXPECT_THROW(judge_image(r, Image(2, 1)), Error);
 }
+
+// SPEC s.4's tangent: the unit direction of increasing u, T.W the sign that makes
+// B' = T.W (n x T) point along increasing v. Checked by the ray-caster's own neighbours: where two
+// adjacent pixels lie on one face, u grows along T and v along B' (their differences' signs
+// agree with the position difference projected on T and B'), away from the uv seams.
+TEST(Raycast, TangentsPointAlongIncreasingUAndV) {
+  Scene s = geometry_scene({2.5, 1.7, 4}, {0, 0, 0},
+                           {sphere({-1.2, 0.3, 0}, 1, 0), plane({0, -1, 0}, {0, 1, 0.1}, {1, 0, 0.4}, 1),
+                            Object{}});
+  s.geometry->objects[2].material = 2;
+  s.geometry->objects[2].type = ObjectType::Box;
+  s.geometry->objects[2].min = {0.4, -0.8, -0.5};
+  s.geometry->objects[2].max = {1.6, 0.6, 0.9};
+  s.geometry->width = 96;
+  s.geometry->height = 72;
+  const GBuffer g = raycast(s);
+  ASSERT_TRUE(g.has_tangents());
+  int checked_u = 0, checked_v = 0, negative_w = 0;
+  for (int y = 0; y + 1 < g.height; ++y)
+    for (int x = 0; x + 1 < g.width; ++x) {
+      const std::size_t i = std::size_t(y) * std::size_t(g.width) + std::size_t(x);
+      if (is_background(g, i)) continue;
+      const double T[3] = {g.tx[i], g.ty[i], g.tz[i]}, n[3] = {g.nx[i], g.ny[i], g.nz[i]};
+      const double tl = std::sqrt(T[0] * T[0] + T[1] * T[1] + T[2] * T[2]);
+      if (tl == 0) continue;  // a sphere's pole
+      EXPECT_NEAR(tl, 1, 1e-6);
+      EXPECT_NEAR(T[0] * n[0] + T[1] * n[1] + T[2] * n[2], 0, 1e-6);
+      EXPECT_TRUE(g.tw[i] == 1.0f || g.tw[i] == -1.0f);
+      negative_w += g.tw[i] < 0;
+      const double B[3] = {g.tw[i] * (n[1] * T[2] - n[2] * T[1]), g.tw[i] * (n[2] * T[0] - n[0] * T[2]),
+                           g.tw[i] * (n[0] * T[1] - n[1] * T[0])};
+      for (std::size_t j : {i + 1, i + std::size_t(g.width)}) {
+        if (is_background(g, j) || g.material[j] != g.material[i]) continue;
+        const double nd = n[0] * g.nx[j] + n[1] * g.ny[j] + n[2] * g.nz[j];
+        if (nd < 0.9) continue;  // another face of the box
+        const double dp[3] = {double(g.px[j]) - g.px[i], double(g.py[j]) - g.py[i], double(g.pz[j]) - g.pz[i]};
+        const double du = double(g.u0[j]) - g.u0[i], dv = double(g.v0[j]) - g.v0[i];
+        const double along_t = dp[0] * T[0] + dp[1] * T[1] + dp[2] * T[2];
+        const double along_b = dp[0] * B[0] + dp[1] * B[1] + dp[2] * B[2];
+        const double dl = std::sqrt(dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]);
+        if (std::fabs(du) < 0.25 && std::fabs(along_t) > 0.3 * dl && std::fabs(du) > 1e-5) {
+          EXPECT_GT(du * along_t, 0) << "pixel (" << x << ", " << y << ") material " << g.material[i];
+          ++checked_u;
+        }
+        if (std::fabs(dv) < 0.25 && std::fabs(along_b) > 0.3 * dl && std::fabs(dv) > 1e-5) {
+          EXPECT_GT(dv * along_b, 0) << "pixel (" << x << ", " << y << ") material " << g.material[i] << " T.W "
+                                     << g.tw[i];
+          ++checked_v;
+        }
+      }
+    }
+  EXPECT_GT(checked_u, 500);
+  EXPECT_GT(checked_v, 500);
+  EXPECT_GT(negative_w, 20);  // some box faces have T.W = -1
+  std::printf("[ tangents ] %d u and %d v differences checked, %d pixels with T.W = -1\n", checked_u, checked_v,
+              negative_w);
+}

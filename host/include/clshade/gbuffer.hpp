@@ -8,6 +8,10 @@
 //
 // uv1 (SPEC s.5: absent, the same as uv0): empty u1 and v1 planes mean uv1 = uv0 wherever a
 // G-buffer is read (renderer, reference, writer); add_uv1() gives them planes of their own.
+//
+// The tangent (SPEC s.5: absent, no tangent): empty tx, ty, tz, tw planes. add_tangents() gives
+// all four (tw = +1, the bitangent's sign); a scene whose materials use a normal or bump map
+// needs them (validate_gbuffer names T.X otherwise).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -25,19 +29,26 @@ struct GBuffer {
   std::vector<float> nx, ny, nz;  // world-space normal; zero: no surface here
   std::vector<float> u0, v0;      // uv0
   std::vector<float> u1, v1;      // uv1; both empty: uv1 = uv0
+  // World-space tangent along increasing u of uv0, and the bitangent's sign (T.W < 0: -1, else +1);
+  // all four empty: no tangent.
+  std::vector<float> tx, ty, tz, tw;
   std::vector<int32_t> material;  // material index
   // Distance from the eye along the camera's forward axis (SPEC s.5); empty: absent.
   std::vector<float> depth;
 
   GBuffer() = default;
   GBuffer(int w, int h) { resize(w, h); }
-  // Zero-filled position, normal, uv0 and material planes; u1, v1 and `depth` emptied (absent:
-  // uv1 is uv0).
+  // Zero-filled position, normal, uv0 and material planes; u1, v1, the tangent and `depth`
+  // emptied (absent: uv1 is uv0, no tangent).
   void resize(int w, int h);
   // Zero-filled u1 and v1 planes of width * height values, for a caller that writes its own uv1.
   void add_uv1();
   // True when u1 and v1 hold planes of their own; false when they are empty (uv1 = uv0).
   bool has_uv1() const { return !u1.empty() || !v1.empty(); }
+  // Zero tx, ty, tz and tw = +1 planes of width * height values, for a caller that writes tangents.
+  void add_tangents();
+  // True when the tangent planes are there (any of them: the checks want all four).
+  bool has_tangents() const { return !tx.empty() || !ty.empty() || !tz.empty() || !tw.empty(); }
   std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
 };
 
@@ -83,19 +94,22 @@ void positions_from_depth(const Scene& scene, GBuffer& g);
 // when the file has several; channels without a layer prefix belong to every layer, the layer's
 // own channel of the same meaning winning. A file with a depth channel (`Z`, `<layer>.Depth.Z`)
 // and no P gives `depth` and empty px, py, pz; with both, P is read and depth is not. A file
-// without uv1 (no uv1.U) gives empty u1 and v1. Throws InputError naming the file and the
-// channel.
+// without uv1 (no uv1.U) gives empty u1 and v1; one without T.X T.Y T.Z no tangent planes (with
+// them but no T.W, tw = +1; with some but not all of the three, an error naming the missing one).
+// Throws InputError naming the file and the channel.
 GBuffer read_gbuffer(const std::string& path, const std::string& layer = "");
 
 // Writes the G-buffer as a float EXR with the channel names of SPEC s.5 (whole or not at all):
 // P.X P.Y P.Z when there are positions, Z when there is depth (at least one of them), uv1.U
-// uv1.V when u1 and v1 are not empty (without them a reader takes uv1 = uv0 again).
+// uv1.V when u1 and v1 are not empty (without them a reader takes uv1 = uv0 again), T.X T.Y T.Z
+// T.W when the tangent planes are there.
 void write_gbuffer(const GBuffer& gbuffer, const std::string& path);
 
 // Checks that the planes have width * height values (px, py, pz may be empty when `depth` is
-// there, if the scene has a camera to rebuild them; u1 and v1 may both be empty) and that every
-// surface pixel's material index names a material of the scene; `name` is used in messages.
-// Throws InputError.
+// there, if the scene has a camera to rebuild them; u1 and v1 may both be empty; the tangent
+// planes all four or none, and present where the scene needs them: scene_needs_tangents(), key
+// T.X) and that every surface pixel's material index names a material of the scene; `name` is
+// used in messages. Throws InputError.
 void validate_gbuffer(const GBuffer& gbuffer, const Scene& scene, const std::string& name);
 
 // True when the G-buffer gives depth and no positions yet: positions_from_depth() is due.

@@ -55,6 +55,30 @@ enum class SpecularModel { None, Phong, BlinnPhong, CookTorrance, Custom };
 // The most numbers a custom model's material gives it (SPEC s.1's `params`).
 constexpr int kMaxModelParams = 8;
 
+// A texture's further roles (SPEC s.3), each absent where `texture` is -1.
+// The light map: LM = strength * texel colour at uv set `uv`, added to the ambient light.
+struct LightMap {
+  int texture = -1;
+  int uv = 1;             // 0 or 1
+  double strength = 1;    // finite, >= 0
+  bool operator==(const LightMap&) const = default;
+};
+// A tangent-space normal map at uv0: t = 2 c - 1, t.x and t.y times `scale`, t.y negated where
+// `green_down` ("green": "-y", DirectX's convention); n = normalize(t.x T' + t.y B' + t.z n0).
+struct NormalMap {
+  int texture = -1;
+  double scale = 1;       // finite
+  bool green_down = false;
+  bool operator==(const NormalMap&) const = default;
+};
+// A height field at uv0 (the texel's first channel): n = normalize(n0 - scale (h_u T' + h_v B')),
+// with the derivatives of its bilinear interpolant whatever the texture's filter.
+struct BumpMap {
+  int texture = -1;
+  double scale = 1;       // finite; negative inverts the bumps
+  bool operator==(const BumpMap&) const = default;
+};
+
 struct Material {
   Vec3 ka{1, 1, 1};
   Vec3 kd{1, 1, 1};
@@ -70,6 +94,14 @@ struct Material {
   // specular Custom: the model's name (a key of Scene::models) and its numbers (missing ones 0).
   std::string model;
   std::array<double, kMaxModelParams> params{};
+  // SPEC s.3's roles; at most one of normal_map and bump_map. An unlit material applies none.
+  LightMap light_map;
+  NormalMap normal_map;
+  BumpMap bump_map;
+  bool has_light_map() const { return light_map.texture >= 0; }
+  // Whether the material perturbs its normal (a normal or bump map): it needs the G-buffer's
+  // tangent (SPEC s.5).
+  bool needs_tangent() const { return normal_map.texture >= 0 || bump_map.texture >= 0; }
   bool operator==(const Material&) const = default;
 };
 
@@ -190,6 +222,13 @@ void save_scene(const Scene& scene, const std::string& path);
 // Reads an image with OpenImageIO and decodes it to linear RGBA as SPEC s.3 says; the texture's
 // color_space (or, if unset, the file's format) decides the decoding.
 void load_texture(Texture& texture, const std::string& resolved_path);
+// The same, and *resolved is the colour space the texels were decoded with (the texture's, or
+// the file format's default).
+void load_texture(Texture& texture, const std::string& resolved_path, ColorSpace* resolved);
+
+// Whether some material of the scene, lit or not (SPEC s.3), uses a normal or bump map, so that
+// its G-buffer must hold the tangent channels (SPEC s.5).
+bool scene_needs_tangents(const Scene& scene);
 
 // sRGB electro-optical transfer function (IEC 61966-2-1), and its inverse.
 double srgb_to_linear(double encoded);
