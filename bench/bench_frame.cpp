@@ -11,6 +11,7 @@
 // Times: clshade's from OpenCL profiling events (FrameResult::device_ms), the peer's from the
 // wall clock around its parallel loop, the ceilings' from profiling events; each the median of
 // the iterations, after one warm-up. Run: ./build/bench/bench_frame --benchmark_min_time=0.5
+// (--roles: the frame with each texture role against it without, alternated; --quick shortens)
 //
 // Culling/FRAME/N/{off,culled}: light culling's frames of bench/cull_frames.hpp (960x540, three
 // cameras, 4,096 and 16,384 ranged lights), culled against culling off in one run, with a table
@@ -893,14 +894,83 @@ int print_cull_frames(const std::string& load_before) {
 
 }  // namespace
 
+// ---------------------------------------------------------------------------------------------
+// --roles: the frame with each of SPEC s.3's texture roles against the same frame without it,
+// the two renderers' frames alternated (A B A B ...) so that a change of the machine's load
+// touches both alike; the median of each.
+
+// The frame scene with `role` on its materials: "light_map" (the floor, a baked stone texture
+// at uv1), "normal_map" and "bump_map" (every material, a code texture of raw values), "all".
+Scene roles_scene(const std::string& role, int n_lights) {
+  Scene s = frame_scene(n_lights);
+  const int n = 128;
+  Texture normal, height;
+  for (Texture* t : {&normal, &height}) {
+    t->path = "code";
+    t->width = t->height = n;
+    t->color_space = ColorSpace::Raw;
+    t->filter = Filter::Linear;
+    t->texels.resize(std::size_t(n) * n * 4);
+  }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double a = std::sin(i * 0.3) * std::cos(j * 0.2);
+      double* c = &normal.texels[(std::size_t(j) * n + std::size_t(i)) * 4];
+      c[0] = 0.5 + 0.3 * a, c[1] = 0.5 - 0.2 * a, c[2] = 0.9, c[3] = 1;
+      double* h = &height.texels[(std::size_t(j) * n + std::size_t(i)) * 4];
+      h[0] = h[1] = h[2] = 0.5 + 0.5 * a, h[3] = 1;
+    }
+  const int normal_index = int(s.textures.size()), height_index = normal_index + 1;
+  s.textures.push_back(normal);
+  s.textures.push_back(height);
+  const bool all = role == "all";
+  for (std::size_t k = 0; k < s.materials.size(); ++k) {
+    Material& m = s.materials[k];
+    if ((role == "light_map" || all) && k == 3) m.light_map = {0, 1, 0.5};
+    if (role == "normal_map" || (all && k < 2)) m.normal_map = {normal_index, 1, false};
+    if (role == "bump_map" || (all && k >= 2)) m.bump_map = {height_index, 0.01};
+  }
+  return s;
+}
+
+int roles_table() {
+  const GBuffer& g = frame_gbuffer();  // the ray-caster's, with its tangents
+  const int frames = g_quick ? 5 : 21;
+  std::printf("\n## bench_frame --roles\n\n- CPU: %s; frame %dx%d; %d frames of each, alternated with the frame "
+              "without the role; median device ms\n\n",
+              cpu_model().c_str(), kWidth, kHeight, frames);
+  std::printf("| role | lights | without (ms) | with (ms) | with / without |\n| --- | ---: | ---: | ---: | ---: |\n");
+  for (int lights : {0, 16})
+    for (const char* role : {"light_map", "normal_map", "bump_map", "all"}) {
+      const Scene base = roles_scene("none", lights), with = roles_scene(role, lights);
+      Renderer a(context(), base, kernel_config(base, context()));
+      Renderer b(context(), with, kernel_config(with, context()));
+      Image ia, ib;
+      a.shade(g, ia);  // warm-up (first launches)
+      b.shade(g, ib);
+      std::vector<double> ta, tb;
+      for (int f = 0; f < frames; ++f) {
+        a.shade(g, ia);
+        ta.push_back(a.stats().frame.device_ms);
+        b.shade(g, ib);
+        tb.push_back(b.stats().frame.device_ms);
+      }
+      const double ma = median(ta), mb = median(tb);
+      std::printf("| %s | %d | %.2f | %.2f | %.3f |\n", role, lights, ma, mb, mb / ma);
+    }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   // Our own flags, taken out before Google Benchmark reads the rest.
-  bool sweep = false;
+  bool sweep = false, roles = false;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--culling-accuracy") return culling_accuracy();
-    if (arg == "--sweep") {
+    if (arg == "--roles") {
+      roles = true;
+    } else if (arg == "--sweep") {
       sweep = true;
     } else if (arg == "--quick") {
       sweep = g_quick = true;
@@ -909,6 +979,7 @@ int main(int argc, char** argv) {
     }
   }
   argc = kept;
+  if (roles) return roles_table();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
 

@@ -57,8 +57,18 @@ enum {
   M_CT_NORM = 16,     // Cook-Torrance: 1 / (pi m^2)
   M_F0 = 17,          // [3] Cook-Torrance: Fresnel reflectance at normal incidence
   M_CASE = 20,        // the light loop compiled for this material (0: shininess read at run time)
+  // SPEC s.3's roles (-1: none; an unlit material's are written as none).
+  M_LM_TEX = 21,      // light map: texture index
+  M_LM_UV = 22,       // light map: its uv set, 0 or 1
+  M_LM_STRENGTH = 23, // light map: strength
   M_PARAMS = 24,      // [8] a custom model's parameters (missing ones 0)
-  MAT_STRIDE = 32,
+  M_NM_TEX = 32,      // normal or bump map: texture index
+  M_NM_KIND = 33,     // ROLE_NORMAL or ROLE_BUMP
+  M_NM_SCALE = 34,    // the map's scale
+  M_NM_GREEN = 35,    // normal map: +1 for "+y", -1 for "-y"
+  MAT_STRIDE = 40,
+  ROLE_NORMAL = 1,
+  ROLE_BUMP = 2,
 
   // --- Specular model ids (M_MODEL) ------------------------------------------------------------
   SPEC_NONE = 0,
@@ -168,7 +178,9 @@ enum {
   P(const int, culled) S() P(__global const int* restrict, tile_heads) S()                                          \
   P(__global const int* restrict, tile_lists) S()                                                                   \
   P(const int, out_format) S() P(__global const float* restrict, srgb_table) S() P(const float16, recon_hi) S()     \
-  P(const float16, recon_lo) S() P(const int, row0) S() P(const int, frame_height)
+  P(const float16, recon_lo) S() P(const int, row0) S() P(const int, frame_height) S()                           \
+  P(__global const gplane* restrict, tx) S() P(__global const gplane* restrict, ty) S()                             \
+  P(__global const gplane* restrict, tz) S() P(__global const gplane* restrict, tw)
 // tile_bounds: each tile's box of surface positions.
 #define BOUNDS_ARG_LIST(P, S)                                                                                         \
   P(const int, width) S() P(const int, height) S() P(__global const gplane* restrict, px) S()                       \
@@ -214,7 +226,9 @@ static_assert(LP_POS_LO == LP_POS_HI + 3 && LP_IP == LP_POS_LO + 3 && LP_ATT == 
 static_assert(LS_DIR >= POINT_STRIDE && LS_EXPONENT < LS_SLOPE && LS_SLOPE < SPOT_STRIDE,
               "a spot's record is a point's, then its cone");
 static_assert(LD_IP == LD_L + 3 && LD_IP + 3 <= DIRECTIONAL_STRIDE, "directional light fields overlap");
-static_assert(M_F0 + 3 <= M_CASE && M_CASE < M_PARAMS && M_PARAMS + 8 <= MAT_STRIDE, "material fields overlap");
+static_assert(M_F0 + 3 <= M_CASE && M_CASE < M_LM_TEX && M_LM_STRENGTH < M_PARAMS && M_PARAMS + 8 <= M_NM_TEX &&
+                  M_NM_GREEN < MAT_STRIDE,
+              "material fields overlap");
 static_assert((COUNTER_LINES & (COUNTER_LINES - 1)) == 0 && C_REACH_HI < COUNTER_STRIDE, "counter lines");
 static_assert(SUM_BLOCK >= 1, "a block of the light sum holds at least one light");
 static_assert(CULL_TILE == 16 && CULL_ROW_BOX >= 9, "a tile's rows are 16 lanes, its row marks 16 bits");

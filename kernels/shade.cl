@@ -15,6 +15,7 @@
 #include "numerics.cl"
 #include "gbuffer.cl"
 #include "texture.cl"
+#include "roles.cl"  // light, normal and bump maps: compiled only where the scene has them
 #include "brdf.cl"
 #include "model.cl"  // a user's shading models (N_CUSTOM)
 #include "output.cl"
@@ -858,6 +859,10 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
   const intN shaded = lit & (g.bg == 0);
   vec3N color = T;  // a packet without a lit surface lane
   if (ANY(shaded)) {
+#if HAS_TANGENT_MAPS
+    // SPEC s.3: the bumped normal is the n of every rule of s.1 (lanes without a map keep N).
+    g.N = mapped_normal(g.N, materials, idx, uniform, u0, v0, tx, ty, tz, tw, packet, n_pixels, tex_info, texels);
+#endif
     // Without lights (a frame may have none: the light count is not part of the variant) the
     // result is the ambient term alone, and n, V and the loops are skipped.
     vec3N diffuse = v3s(0.0f, 0.0f, 0.0f), specular = v3s(0.0f, 0.0f, 0.0f);
@@ -870,6 +875,16 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
     color = combine_terms(materials, idx, uniform, T, lit, diffuse, specular, ambient);
 #if N_CUSTOM
     color = v3_add(color, direct);  // 0 at lanes of other materials and unlit lanes
+#endif
+#if HAS_LIGHT_MAP
+    // SPEC s.1's ka T (Ia + LM): the light map's part added to the sum (zero where a material
+    // has none; unlit lanes keep T).
+    {
+      const vec3N LM = light_map(materials, idx, uniform, u0, v0, u1, v1, packet, n_pixels, tex_info, texels);
+      const vec3N kaT = v3_mul(material_rgb(materials, idx, uniform, M_KA), T);
+      const vec3N lit_color = v3(fma(kaT.x, LM.x, color.x), fma(kaT.y, LM.y, color.y), fma(kaT.z, LM.z, color.z));
+      color = v3_select(color, lit_color, lit);
+    }
 #endif
   }
   finish_packet(out, out_format, srgb_table, base, count, color, g.bg, background);

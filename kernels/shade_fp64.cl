@@ -193,6 +193,71 @@ inline d3 texture_colour_d(__global const float* restrict mat, __global const in
 }
 
 // ---------------------------------------------------------------------------------------------
+// SPEC s.3's roles, as the reference computes them: the light map, and the normal and bump
+// maps' perturbed normal (the bump map's cell in float32 as SPEC s.2 asks).
+
+inline d3 d3_cross(d3 a, d3 b) { return d3_make(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x); }
+
+// LM = strength * texel colour at the map's uv set; 0 without a light map.
+inline d3 light_map_d(__global const float* restrict mat, __global const int4* restrict tex_info,
+                      __global const float4* restrict texels, float u0, float v0, float u1, float v1) {
+  const int t = (int)mat[M_LM_TEX];
+  if (t < 0) return d3_make(0.0, 0.0, 0.0);
+  const bool on_uv1 = mat[M_LM_UV] != 0.0f;
+  return d3_scale(mat[M_LM_STRENGTH], sample_texture_d(tex_info, texels, t, on_uv1 ? u1 : u0, on_uv1 ? v1 : v0));
+}
+
+// One axis of the bump map's cell: i0 from t = x W - 0.5 in float32, the weight from t in double,
+// *slope = W x'(u).
+inline long bump_axis_d(float u, int wrap, int size, double* weight, double* slope) {
+  const float xf = wrap_coordinate_f(u, wrap);
+  const float pf = xf * (float)size;
+  const float tf = pf - 0.5f;
+  const long i0 = (long)floor(tf);
+  *weight = (wrap_coordinate_d((double)u, wrap) * (double)size - 0.5) - (double)i0;
+  double dx = 1.0;
+  if (!FINITE1(u)) {
+    dx = 0.0;
+  } else if (wrap == TEX_CLAMP) {
+    dx = u >= 0.0f && u <= 1.0f ? 1.0 : 0.0;
+  } else if (wrap == TEX_MIRROR) {
+    const double w = (double)u - 2.0 * floor((double)u / 2.0);
+    dx = w < 1.0 ? 1.0 : -1.0;
+  }
+  *slope = (double)size * dx;
+  return i0;
+}
+
+inline d3 mapped_normal_d(__global const float* restrict mat, __global const int4* restrict tex_info,
+                          __global const float4* restrict texels, d3 n0, d3 T, float tw, float u0, float v0) {
+  const int k = (int)mat[M_NM_TEX];
+  if (k < 0 || !d3_finite(T) || d3_max_abs(T) == 0.0) return n0;
+  const d3 Ts = d3_scale(1.0 / d3_max_abs(T), T);
+  const d3 perp = d3_sub(Ts, d3_scale(d3_dot(Ts, n0), n0));
+  if (!(d3_length(perp) / d3_length(Ts) > 1e-4)) return n0;
+  const d3 Tp = d3_normalize_or(perp, d3_make(0.0, 0.0, 0.0));
+  const d3 Bp = d3_scale(tw < 0.0f ? -1.0 : 1.0, d3_cross(n0, Tp));
+  const double scale = mat[M_NM_SCALE];
+  if ((int)mat[M_NM_KIND] == ROLE_NORMAL) {
+    const d3 c = sample_texture_d(tex_info, texels, k, u0, v0);
+    const double x = (2.0 * c.x - 1.0) * scale, y = (2.0 * c.y - 1.0) * scale * (double)mat[M_NM_GREEN];
+    const double z = 2.0 * c.z - 1.0;
+    return d3_normalize_or(d3_add(d3_add(d3_scale(x, Tp), d3_scale(y, Bp)), d3_scale(z, n0)), n0);
+  }
+  const int4 t = tex_info[k];
+  const int wrap = (t.w >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
+  double a, b, su, sv;
+  const long ci = bump_axis_d(u0, wrap, t.x, &a, &su), cj = bump_axis_d(v0, wrap, t.y, &b, &sv);
+  const long i0 = wrap_index_l(ci, t.x, wrap), i1 = wrap_index_l(ci + 1, t.x, wrap);
+  const long j0 = wrap_index_l(cj, t.y, wrap), j1 = wrap_index_l(cj + 1, t.y, wrap);
+  const double h00 = texel_at(texels, t, i0, j0).x, h10 = texel_at(texels, t, i1, j0).x;
+  const double h01 = texel_at(texels, t, i0, j1).x, h11 = texel_at(texels, t, i1, j1).x;
+  const double hu = su * ((1.0 - b) * (h10 - h00) + b * (h11 - h01));
+  const double hv = sv * ((1.0 - a) * (h01 - h00) + a * (h11 - h10));
+  return d3_normalize_or(d3_sub(n0, d3_scale(scale, d3_add(d3_scale(hu, Tp), d3_scale(hv, Bp)))), n0);
+}
+
+// ---------------------------------------------------------------------------------------------
 // SPEC s.1, the lighting model, function for function as in the reference.
 
 // f_att = min(1 / (c1 + c2 d + c3 d^2), 1), 1 for a zero denominator; terms with a zero
@@ -386,6 +451,10 @@ inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PA
 
     SurfaceD sf;
     sf.n = d3_normalize_or(N, N);              // N is non-zero and finite here
+    // SPEC s.3: the normal or bump map's n (M_NM_TEX is -1 without one: the tangent planes are
+    // then stand-ins, never read).
+    if ((int)m[M_NM_TEX] >= 0)
+      sf.n = mapped_normal_d(m, tex_info, texels, sf.n, d3_make(tx[i], ty[i], tz[i]), tw[i], u0[i], v0[i]);
     sf.V = d3_normalize_or(d3_sub(E, P), sf.n);  // an eye at the point: V = n
     const d3 ka = d3_make(m[M_KA], m[M_KA + 1], m[M_KA + 2]);
     const d3 kd = d3_make(m[M_KD], m[M_KD + 1], m[M_KD + 2]);
@@ -399,7 +468,8 @@ inline void shade_packet_fp64(const size_t index, PacketCounts* counts, SHADE_PA
     for (int j = 0; j < 8; ++j) sf.p[j] = m[M_PARAMS + j];
 #endif
 
-    d3 I = d3_mul(d3_mul(Ia, ka), T);
+    // SPEC s.1: ka T (Ia + LM).
+    d3 I = d3_mul(d3_mul(d3_add(Ia, light_map_d(m, tex_info, texels, u0[i], v0[i], u1[i], v1[i])), ka), T);
     for (int j = 0; j < n_point_all; ++j) {
       __global const float* l = point_lights + (size_t)j * POINT_STRIDE;
       d3 L;

@@ -73,6 +73,8 @@ runs=(
   "gltf_fp64|CLSHADE_LANES=16|gltf|--precision fp64"
   "custom_models|CLSHADE_LANES=16|custom|"
   "custom_models_fp64|CLSHADE_LANES=16|custom|--precision fp64"
+  "roles_l16|CLSHADE_LANES=16|roles|"
+  "roles_l1|CLSHADE_LANES=1|roles|"
 )
 
 failed=0

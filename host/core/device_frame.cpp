@@ -1,6 +1,9 @@
 #include "device_frame.hpp"
 
 #include <string>
+#include <utility>
+
+#include "frame_geometry.hpp"
 
 namespace clshade::detail {
 
@@ -9,12 +12,22 @@ std::size_t plane_value_bytes(const KernelConfig& config) {
 }
 
 void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format, const KernelConfig& config,
-                          bool inverse_vp_set, cl::Buffer* planes) {
+                          bool inverse_vp_set, bool tangents, cl::Buffer* planes) {
   if (g.width <= 0 || g.height <= 0) throw InputError("", "gbuffer", "width and height must be at least 1");
   const size_t n = size_t(g.width) * size_t(g.height);
   const bool own_uv1 = g.u1() != nullptr && g.v1() != nullptr;
-  cl::Buffer list[11] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
-                         own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0, g.material};
+  if (tangents) {
+    const std::pair<const cl::Buffer*, const char*> t[] = {{&g.tx, "T.X"}, {&g.ty, "T.Y"}, {&g.tz, "T.Z"}, {&g.tw, "T.W"}};
+    for (const auto& [b, name] : t)
+      if ((*b)() == nullptr)
+        throw InputError("", name,
+                         "the device G-buffer's tangent plane is null: the scene's normal or bump maps read the "
+                         "tangent (tx, ty, tz, tw)");
+  }
+  cl::Buffer list[kInputPlanes] = {g.px, g.py, g.pz, g.nx, g.ny, g.nz, g.u0, g.v0,
+                                   own_uv1 ? g.u1 : g.u0, own_uv1 ? g.v1 : g.v0,
+                                   tangents ? g.tx : g.u0, tangents ? g.ty : g.u0, tangents ? g.tz : g.u0,
+                                   tangents ? g.tw : g.u0, g.material};
   const GBufferLayout& layout = config.layout;
   if (layout.interleaved_half) {
     // Three targets (GBufferLayout): each passed for each of its planes, the kernel taking its
@@ -35,13 +48,13 @@ void check_device_gbuffer(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelF
   // Four bytes a value, but for the half-gbuffer mode's ten half planes and the interleaved
   // targets' four halves a pixel.
   const size_t value_bytes = plane_value_bytes(config);
-  for (int k = 0; k < 11; ++k) {
+  for (int k = 0; k < kInputPlanes; ++k) {
     const cl::Buffer& b = list[k];
     if (b() == nullptr)
       throw InputError("", "gbuffer",
                        layout.interleaved_half ? "a device G-buffer target (px, nx, u0) or the material plane is null"
                                                : "a device G-buffer plane is null (only uv1 may be, and nz with octahedral normals)");
-    if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * (k == 10 ? 4 : value_bytes))
+    if (bytes(b, "clGetMemObjectInfo(G-buffer plane)") < n * (k == kMaterialPlane ? 4 : value_bytes))
       throw InputError("", "gbuffer",
                        layout.interleaved_half ? "a device G-buffer target holds fewer than width * height half RGBA pixels"
                                                : "a device G-buffer plane holds fewer than width * height values");

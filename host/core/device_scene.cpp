@@ -253,6 +253,16 @@ void DeviceScene::upload_materials(const std::vector<Material>& list, const std:
     r[M_CT_NORM] = to_float_clamped(1.0 / (std::numbers::pi * m2));
     // The loop compiled for this material's constant shininess (0: the run-time one).
     r[M_CASE] = float(k < case_of.size() ? case_of[k] : 0);
+    // SPEC s.3's roles; an unlit material applies none of them (it outputs T).
+    const bool lm = m.lit && m.light_map.texture >= 0;
+    r[M_LM_TEX] = lm ? float(m.light_map.texture) : -1.0f;
+    r[M_LM_UV] = float(m.light_map.uv);
+    r[M_LM_STRENGTH] = to_float_clamped(m.light_map.strength);
+    const bool normal = m.lit && m.normal_map.texture >= 0, bump = m.lit && m.bump_map.texture >= 0;
+    r[M_NM_TEX] = normal ? float(m.normal_map.texture) : bump ? float(m.bump_map.texture) : -1.0f;
+    r[M_NM_KIND] = float(normal ? ROLE_NORMAL : bump ? ROLE_BUMP : 0);
+    r[M_NM_SCALE] = float(std::clamp(normal ? m.normal_map.scale : m.bump_map.scale, -double(FLT_MAX), double(FLT_MAX)));
+    r[M_NM_GREEN] = m.normal_map.green_down ? -1.0f : 1.0f;
   }
   write(materials_, materials.data(), materials.size() * sizeof(float), kMinMaterials * MAT_STRIDE * sizeof(float),
         "clCreateBuffer(materials)");

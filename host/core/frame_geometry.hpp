@@ -23,10 +23,19 @@ struct FramePlacement {
 FramePlacement frame_placement(const GBufferLayout& layout, const DeviceScene& scene,
                                const std::array<double, 16>& inverse_vp, int width, int frame_height);
 
+// A frame's input planes in the kernel's argument order: px py pz nx ny nz u0 v0 u1 v1 (as the
+// layout gives them), the tangent's tx ty tz tw (uv0's u0 standing in for each where no role
+// reads them), then the material plane.
+constexpr int kFloatPlanes = 14;
+constexpr int kInputPlanes = 15;
+constexpr int kMaterialPlane = 14;
+constexpr int kFirstTangentPlane = 10;
+constexpr int kU0Plane = 6;
+
 struct Slice {
   int width = 0, rows = 0, row0 = 0;
   int frame_height = 0;      // the whole frame's: slices need it for P
-  const cl::Buffer* planes;  // 11: px py pz nx ny nz u0 v0 u1 v1 (as the layout gives them), material
+  const cl::Buffer* planes;  // kInputPlanes, in the order above
   cl::Buffer out;
   const FramePlacement* placement;
 };

@@ -11,21 +11,39 @@ HostFrame::HostFrame(Context& context) : context_(context) {
   in_place_ = context.is_cpu() && !(host_buffers && std::string(host_buffers) == "copy");
 }
 
-std::array<const std::vector<float>*, 10> host_float_planes(const GBuffer& g, const GBufferLayout& layout) {
-  std::array<const std::vector<float>*, 10> planes = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1};
+bool reads_tangents(const KernelConfig& config, const Scene& scene) {
+  if (!config.tangents()) return false;
+  for (const Material& m : scene.materials)
+    if (m.lit && m.needs_tangent()) return true;
+  return false;
+}
+
+std::array<const std::vector<float>*, kFloatPlanes> host_float_planes(const GBuffer& g, const KernelConfig& config,
+                                                                     bool tangents) {
+  const GBufferLayout& layout = config.layout;
+  std::array<const std::vector<float>*, kFloatPlanes> planes = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0,
+                                                                &g.v0, &g.u1, &g.v1, &g.tx, &g.ty, &g.tz, &g.tw};
   // Empty u1 and v1 mean uv1 = uv0 (SPEC s.5): the kernel reads uv0's planes for them.
   if (g.u1.empty() && g.v1.empty()) planes[8] = &g.u0, planes[9] = &g.v0;
+  // The tangent is read only where a role needs it.
+  if (!tangents)
+    for (int k = kFirstTangentPlane; k < kMaterialPlane; ++k) planes[size_t(k)] = &g.u0;
   if (layout.octahedral_normals) planes[5] = &g.nx;
   if (layout.position != GBufferLayout::Position::Planes) planes[0] = planes[1] = planes[2] = &g.depth;
   return planes;
 }
 
-void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelConfig& config, bool inverse_vp_set) const {
+void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelConfig& config, bool inverse_vp_set,
+                            bool tangents) const {
   const size_t n = g.pixels();
   if (config.layout.interleaved_half)
     throw InputError("", "gbuffer",
                      "this renderer's layout is interleaved half RGBA targets, which only a DeviceGBuffer holds");
-  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
+  if (tangents && !g.has_tangents())
+    throw InputError("", "T.X",
+                     "the G-buffer has no tangent planes (tx, ty, tz, tw), which the scene's normal or bump maps "
+                     "read (GBuffer::add_tangents)");
+  const std::array<const std::vector<float>*, kFloatPlanes> planes = host_float_planes(g, config, tangents);
   if (config.layout.position != GBufferLayout::Position::Planes && g.depth.size() != n)
     throw InputError("", "depth",
                      "the renderer rebuilds P from depth: the G-buffer's depth plane must hold width * height values");
@@ -34,7 +52,8 @@ void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelCo
   // Each plane by its name, as GBuffer calls it.
   const std::pair<const std::vector<float>*, const char*> named[] = {
       {&g.px, "px"}, {&g.py, "py"}, {&g.pz, "pz"}, {&g.nx, "nx"}, {&g.ny, "ny"}, {&g.nz, "nz"},
-      {&g.u0, "u0"}, {&g.v0, "v0"}, {&g.u1, "u1"}, {&g.v1, "v1"}, {&g.depth, "depth"}};
+      {&g.u0, "u0"}, {&g.v0, "v0"}, {&g.u1, "u1"}, {&g.v1, "v1"}, {&g.tx, "tx"}, {&g.ty, "ty"},
+      {&g.tz, "tz"}, {&g.tw, "tw"}, {&g.depth, "depth"}};
   for (const std::vector<float>* p : planes)
     if (p->size() != n)
       for (const auto& [plane, name] : named)
@@ -50,8 +69,9 @@ void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelCo
   if (n == 0) throw InputError("", "gbuffer", "an empty G-buffer (width and height must be at least 1)");
   const bool half = config.precision == Precision::HalfGBuffer;
   const size_t limit = context_.limits().max_host_bytes;
-  const size_t gbuffer_bytes = n * (10 * sizeof(float) + sizeof(int32_t) + g.depth.size() / n * sizeof(float));
-  const size_t image_bytes = n * bytes_per_pixel(format), half_bytes = half ? n * 10 * sizeof(std::uint16_t) : 0;
+  const size_t float_planes = tangents ? kFloatPlanes : kFirstTangentPlane;
+  const size_t gbuffer_bytes = n * (float_planes * sizeof(float) + sizeof(int32_t) + g.depth.size() / n * sizeof(float));
+  const size_t image_bytes = n * bytes_per_pixel(format), half_bytes = half ? n * float_planes * sizeof(std::uint16_t) : 0;
   const size_t need = gbuffer_bytes + image_bytes + half_bytes;
   if (limit > 0 && need > limit)
     throw InputError("", "gbuffer",
@@ -62,13 +82,13 @@ void HostFrame::check_frame(const GBuffer& g, PixelFormat format, const KernelCo
                          "), more than the host's " + std::to_string(limit));
 }
 
-void HostFrame::stage(std::size_t set, const GBuffer& g, const KernelConfig& config) {
+void HostFrame::stage(std::size_t set, const GBuffer& g, const KernelConfig& config, bool tangents) {
   if (config.precision != Precision::HalfGBuffer) return;
   if (half_planes_.size() <= set) half_planes_.resize(set + 1);
   // Kept from frame to frame (used in place on a CPU device like the caller's planes).
-  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
+  const std::array<const std::vector<float>*, kFloatPlanes> planes = host_float_planes(g, config, tangents);
   const size_t n = g.pixels();
-  for (int k = 0; k < 10; ++k) {
+  for (int k = 0; k < (tangents ? kFloatPlanes : kFirstTangentPlane); ++k) {
     std::vector<std::uint16_t>& h = half_planes_[set][size_t(k)];
     h.resize(n);
     const std::vector<float>& f = *planes[size_t(k)];
@@ -98,9 +118,9 @@ const cl::Buffer& HostFrame::plane(std::size_t set, std::size_t slice, int k, co
   return p.buffer;
 }
 
-HostFrame::Buffers HostFrame::slice(std::size_t set, const GBuffer& g, const KernelConfig& config, std::size_t s,
-                                    int rows, void* image, std::size_t bpp) {
-  const std::array<const std::vector<float>*, 10> planes = host_float_planes(g, config.layout);
+HostFrame::Buffers HostFrame::slice(std::size_t set, const GBuffer& g, const KernelConfig& config, bool tangents,
+                                    std::size_t s, int rows, void* image, std::size_t bpp) {
+  const std::array<const std::vector<float>*, kFloatPlanes> planes = host_float_planes(g, config, tangents);
   const bool half = config.precision == Precision::HalfGBuffer;
   const size_t w = size_t(g.width);
   const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
@@ -108,9 +128,14 @@ HostFrame::Buffers HostFrame::slice(std::size_t set, const GBuffer& g, const Ker
   const size_t slot = in_place_ ? s : 0;
   Buffers b;
   const cl::CommandQueue& q = context_.queue();
-  for (int k = 0; k < 11; ++k) {
-    const size_t value = k == 10 ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float);
-    const char* base = k == 10 ? reinterpret_cast<const char*>(g.material.data())
+  for (int k = 0; k < kInputPlanes; ++k) {
+    // The tangent's stand-ins, where no role reads it, are uv0's buffer: nothing made or written.
+    if (k >= kFirstTangentPlane && k < kMaterialPlane && !tangents) {
+      b.in[k] = b.in[kU0Plane];
+      continue;
+    }
+    const size_t value = k == kMaterialPlane ? sizeof(int32_t) : half ? sizeof(std::uint16_t) : sizeof(float);
+    const char* base = k == kMaterialPlane ? reinterpret_cast<const char*>(g.material.data())
                        : half  ? reinterpret_cast<const char*>(half_planes_[set][size_t(k)].data())
                                : reinterpret_cast<const char*>(planes[size_t(k)]->data());
     const void* data = base + first * value;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <utility>
 
 #include "clshade/context.hpp"
 #include "clshade/error.hpp"
@@ -103,6 +104,11 @@ std::string KernelConfig::build_options() const {
   if (gltf) o << " -DHAS_GLTF=1";  // absent otherwise: the options of a scene without gltf lights stay as they were
   if (!custom_models.empty())
     o << " -DN_CUSTOM=" << custom_models.size() << " -DCUSTOM_HASH=" << detail::custom_models_hash(custom_source);
+  // Named only where on (the kernel's default is off), so that a scene without roles has the
+  // build options, and so the kernel, it had before the roles existed.
+  if (light_map) o << " -DHAS_LIGHT_MAP=1";
+  if (normal_map) o << " -DHAS_NORMAL_MAP=1";
+  if (bump_map) o << " -DHAS_BUMP_MAP=1";
   if (precision == Precision::Fast) o << " -cl-fast-relaxed-math";
   for (size_t i = 0; i < cases.size(); ++i)
     o << " -DCASE" << i + 1 << "_MODEL=" << cases[i].model << " -DCASE" << i + 1 << "_S=" << cases[i].shininess;
@@ -158,6 +164,9 @@ std::string KernelConfig::describe() const {
                  : "")
     << "\n";
   o << "unlit materials    " << yes(unlit) << "\n";
+  o << "texture roles      " << (light_map ? "light-map " : "") << (normal_map ? "normal-map " : "")
+    << (bump_map ? "bump-map " : "") << (light_map || tangents() ? "" : "none")
+    << (tangents() ? "(tangent planes read)" : "") << "\n";
   o << "constant shininess ";
   if (cases.empty()) o << "none (read at run time)";
   for (size_t i = 0; i < cases.size(); ++i) o << (i ? ", " : "") << model_name(cases[i].model) << " " << cases[i].shininess;
@@ -224,6 +233,7 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
 
   c.phong = c.blinn_phong = c.cook_torrance = false;
   c.textures = c.two_textures = c.unlit = false;
+  c.light_map = c.normal_map = c.bump_map = false;
   c.linear = c.clamp = c.mirror = false;
   c.point_lights = c.directional_lights = c.spot_lights = false;
   c.constant_attenuation = true;
@@ -248,11 +258,21 @@ KernelConfig kernel_config(const Scene& scene, const Context& context, Variant v
     c.phong |= model == SPEC_PHONG;
     c.blinn_phong |= model == SPEC_BLINN_PHONG;
     c.cook_torrance |= model == SPEC_COOK_TORRANCE;
-    for (int t : {m.texture0, m.texture1}) {
+    // An unlit material applies no role (SPEC s.3): its maps are not sampled.
+    c.light_map |= m.lit && m.light_map.texture >= 0;
+    c.normal_map |= m.lit && m.normal_map.texture >= 0;
+    c.bump_map |= m.lit && m.bump_map.texture >= 0;
+    const int lm = m.lit ? m.light_map.texture : -1;
+    const int nm = m.lit ? std::max(m.normal_map.texture, m.bump_map.texture) : -1;
+    // The role textures' filters and wraps are compiled in as the colour textures' are (the bump
+    // map's filter is not used: it always takes the bilinear footprint's derivatives).
+    const bool bump = m.lit && m.bump_map.texture >= 0;
+    const std::pair<int, bool> used[] = {{m.texture0, true}, {m.texture1, true}, {lm, true}, {nm, !bump}};
+    for (const auto& [t, filtered] : used) {
       if (t < 0 || t >= int(scene.textures.size())) continue;
       const Texture& tex = scene.textures[size_t(t)];
-      c.textures = true;
-      c.linear |= tex.filter == Filter::Linear;
+      c.textures |= t == m.texture0 || t == m.texture1;
+      c.linear |= tex.filter == Filter::Linear && filtered;
       c.clamp |= tex.wrap == Wrap::Clamp;
       c.mirror |= tex.wrap == Wrap::Mirror;
     }

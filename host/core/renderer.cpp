@@ -59,6 +59,8 @@ struct Renderer::Parts {
   Vec3 origin() const {
     return config().layout.position == GBufferLayout::Position::Planes ? Vec3{0, 0, 0} : scene.scene().eye;
   }
+  // Whether frames read the G-buffer's tangent planes (host_frame.hpp).
+  bool reads_tangents() const { return detail::reads_tangents(config(), scene.scene()); }
   bool will_cull() const {
     return culling && culler.any_reach() && scene.n_point() + scene.n_spot() > 0 &&
            config().precision != Precision::Fp64;
@@ -155,6 +157,16 @@ void Renderer::update(const Scene& scene) {
 // changes.
 void Renderer::Parts::check_layout(const Scene& s) const {
   const GBufferLayout& l = config().layout;
+  // The interleaved targets hold position, normal and the uvs, no tangent (docs/DECISIONS.md):
+  // a lit material with a normal or bump map is refused rather than shaded without its map.
+  if (l.interleaved_half)
+    for (std::size_t k = 0; k < s.materials.size(); ++k) {
+      const Material& m = s.materials[k];
+      if (!m.lit || !m.needs_tangent()) continue;
+      throw InputError(s.source, detail::element_key("materials", k) + (m.normal_map.texture >= 0 ? ".normal_map" : ".bump_map"),
+                       "needs the G-buffer's tangent, which the interleaved half RGBA targets "
+                       "(GBufferLayout::interleaved_half) do not carry; shade this scene from float planes");
+    }
   if (config().precision == Precision::Fp64 && !(l == GBufferLayout{}))
     throw Error("GBufferLayout: the fp64 mode reads float position, normal and uv planes only");
   if (l.position == GBufferLayout::Position::Planes) return;
@@ -305,14 +317,22 @@ FrameRing::Slot& Renderer::Parts::launch_device(const DeviceGBuffer& g, const cl
   if (slices == 1) {
     launch_slice(f, Slice{g.width, g.height, 0, g.height, planes, rgba, &placement}, format, wait);
   } else {
+    const bool tangents = reads_tangents();
     for (size_t s = 0; s < slices; ++s) {
       const size_t row0 = s * size_t(rows), h = std::min(size_t(rows), size_t(g.height) - row0);
-      cl::Buffer sub[11];
-      for (int k = 0; k < 11; ++k)
-        sub[k] = detail::sub_rows(planes[k], w, row0, h, k == 10 ? sizeof(cl_int) : value_bytes,
+      cl::Buffer sub[detail::kInputPlanes];
+      for (int k = 0; k < detail::kInputPlanes; ++k) {
+        // The tangent's stand-ins (no role reads them) share uv0's sub-buffer.
+        if (k >= detail::kFirstTangentPlane && k < detail::kMaterialPlane && !tangents) {
+          sub[k] = sub[detail::kU0Plane];
+          continue;
+        }
+        sub[k] = detail::sub_rows(planes[k], w, row0, h, k == detail::kMaterialPlane ? sizeof(cl_int) : value_bytes,
                                   "clCreateSubBuffer(G-buffer plane)");
+        ++sub_buffers;
+      }
       const cl::Buffer out = detail::sub_rows(rgba, w, row0, h, bytes_per_pixel(format), "clCreateSubBuffer(image)");
-      sub_buffers += 12;
+      ++sub_buffers;
       launch_slice(f, Slice{g.width, int(h), int(row0), g.height, sub, out, &placement}, format,
                    s == 0 ? wait : nullptr);
     }
@@ -343,21 +363,21 @@ void fit_image(BasicImage<T>& image, int width, int height) {
 
 void Renderer::shade(const GBuffer& g, Image& image) {
   collect();
-  p_->host.check_frame(g, PixelFormat::RGBA32F, p_->config(), p_->inverse_vp_set);
+  p_->host.check_frame(g, PixelFormat::RGBA32F, p_->config(), p_->inverse_vp_set, p_->reads_tangents());
   fit_image(image, g.width, g.height);
   shade_host(g, image.rgba.data(), PixelFormat::RGBA32F);
 }
 
 void Renderer::shade(const GBuffer& g, ImageHalf& image) {
   collect();
-  p_->host.check_frame(g, PixelFormat::RGBA16F, p_->config(), p_->inverse_vp_set);
+  p_->host.check_frame(g, PixelFormat::RGBA16F, p_->config(), p_->inverse_vp_set, p_->reads_tangents());
   fit_image(image, g.width, g.height);
   shade_host(g, image.rgba.data(), PixelFormat::RGBA16F);
 }
 
 void Renderer::shade(const GBuffer& g, Image8& image) {
   collect();
-  p_->host.check_frame(g, PixelFormat::SRGBA8, p_->config(), p_->inverse_vp_set);
+  p_->host.check_frame(g, PixelFormat::SRGBA8, p_->config(), p_->inverse_vp_set, p_->reads_tangents());
   fit_image(image, g.width, g.height);
   shade_host(g, image.rgba.data(), PixelFormat::SRGBA8);
 }
@@ -373,9 +393,9 @@ FrameRing::Slot& Renderer::Parts::launch_host(const GBuffer& g, void* image, Pix
     const Launch f = begin_frame(rows, slices);
     // The slot's own buffers for a frame in flight; shade()'s set for a frame waited for.
     const size_t set = sync ? detail::HostFrame::kSyncSet : 1 + size_t(f.slot - &ring.slot(0));
-    host.stage(set, g, config());
+    host.stage(set, g, config(), reads_tangents());
     for (size_t s = 0; s < slices; ++s) {
-      const detail::HostFrame::Buffers b = host.slice(set, g, config(), s, rows, image, bpp);
+      const detail::HostFrame::Buffers b = host.slice(set, g, config(), reads_tangents(), s, rows, image, bpp);
       const int row0 = int(s) * rows, h = std::min(rows, g.height - row0);
       launch_slice(f, Slice{g.width, h, row0, g.height, b.in, b.out, &placement}, format, nullptr);
       if (host.in_place()) f.slot->host_images.emplace_back(b.out, size_t(h) * size_t(g.width) * bpp);
@@ -411,7 +431,7 @@ void Renderer::shade_host(const GBuffer& g, void* image, PixelFormat format) {
 
 template <class T>
 cl::Event Renderer::enqueue_host(const GBuffer& g, BasicImage<T>& image, PixelFormat format) {
-  p_->host.check_frame(g, format, p_->config(), p_->inverse_vp_set);
+  p_->host.check_frame(g, format, p_->config(), p_->inverse_vp_set, p_->reads_tangents());
   fit_image(image, g.width, g.height);
   return p_->launch_host(g, image.rgba.data(), format, false).kernels.back();
 }
@@ -422,16 +442,16 @@ cl::Event Renderer::enqueue(const GBuffer& g, Image8& image) { return enqueue_ho
 
 void Renderer::shade(const DeviceGBuffer& g, const cl::Buffer& rgba, PixelFormat format) {
   collect();
-  cl::Buffer planes[11];
-  detail::check_device_gbuffer(g, rgba, format, p_->config(), p_->inverse_vp_set, planes);
+  cl::Buffer planes[detail::kInputPlanes];
+  detail::check_device_gbuffer(g, rgba, format, p_->config(), p_->inverse_vp_set, p_->reads_tangents(), planes);
   p_->ring.wait(p_->launch_device(g, planes, rgba, format, nullptr, true));
   collect();
 }
 
 cl::Event Renderer::enqueue(const DeviceGBuffer& g, const cl::Buffer& rgba, const std::vector<cl::Event>& wait,
                             PixelFormat format) {
-  cl::Buffer planes[11];
-  detail::check_device_gbuffer(g, rgba, format, p_->config(), p_->inverse_vp_set, planes);
+  cl::Buffer planes[detail::kInputPlanes];
+  detail::check_device_gbuffer(g, rgba, format, p_->config(), p_->inverse_vp_set, p_->reads_tangents(), planes);
   return p_->launch_device(g, planes, rgba, format, &wait, false).kernels.back();
 }
 

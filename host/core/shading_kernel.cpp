@@ -144,8 +144,9 @@ cl::Event ShadingKernel::enqueue(const Slice& s, const DeviceScene& scene, const
   const FramePlacement& f = *s.placement;
   ArgBinder<ShadeArg, SA_COUNT> arg(kernel_, "clSetKernelArg(shade)");
   arg(SA_n_pixels, cl_int(n));
-  const ShadeArg planes[11] = {SA_px, SA_py, SA_pz, SA_nx, SA_ny, SA_nz, SA_u0, SA_v0, SA_u1, SA_v1, SA_mat};
-  for (int k = 0; k < 11; ++k) arg(planes[k], s.planes[k]);
+  const ShadeArg planes[kInputPlanes] = {SA_px, SA_py, SA_pz, SA_nx, SA_ny, SA_nz, SA_u0, SA_v0,
+                                         SA_u1, SA_v1, SA_tx, SA_ty, SA_tz, SA_tw, SA_mat};
+  for (int k = 0; k < kInputPlanes; ++k) arg(planes[k], s.planes[k]);
   arg(SA_out, s.out);
   arg(SA_point_lights, scene.point_lights());
   arg(SA_n_point_all, cl_int(scene.n_point()));

@@ -341,6 +341,106 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
   return jump;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Section 3's roles: the light map, and the normal and bump maps' perturbed normal.
+
+V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+// LM = strength * texel colour at the map's uv set (0 without a light map).
+V3 light_map_term(const Scene& scene, const Material& m, float u0, float v0, float u1, float v1) {
+  if (m.light_map.texture < 0) return {};
+  const bool on_uv1 = m.light_map.uv == 1;
+  const RGBA c = reference_sample(texture_at(scene, m.light_map.texture), on_uv1 ? u1 : u0, on_uv1 ? v1 : v0);
+  return m.light_map.strength * V3{c[0], c[1], c[2]};
+}
+
+// What the reference says of a pixel's normal map or bump map beside the bumped normal.
+struct MappedNormal {
+  V3 n;
+  bool near_edge = false;  // near the tangent test's threshold, or at a bump cell's edge
+};
+
+// The bump map's cell on one axis (SPEC s.3): i0 from t = x W - 0.5 in float32, exactly as
+// written (SPEC s.2: the kernels take the same cell), the weight from t in double (continuous),
+// and the wrap's slope W x'(u).
+struct BumpAxis {
+  long long i0 = 0;
+  double weight = 0, slope = 0;
+};
+
+BumpAxis bump_axis(float u, Wrap wrap, int size) {
+  BumpAxis a;
+  const float xf = wrap_coordinate_f(u, wrap);
+  const float pf = xf * static_cast<float>(size);
+  const float tf = pf - 0.5f;
+  a.i0 = static_cast<long long>(std::floor(tf));
+  a.weight = (wrap_coordinate_d(u, wrap) * size - 0.5) - double(a.i0);
+  double dx = 1;  // x'(u)
+  if (!std::isfinite(u)) {
+    dx = 0;
+  } else if (wrap == Wrap::Clamp) {
+    dx = u >= 0 && u <= 1 ? 1 : 0;
+  } else if (wrap == Wrap::Mirror) {
+    const double w = double(u) - 2.0 * std::floor(double(u) / 2.0);
+    dx = w < 1 ? 1 : -1;
+  }
+  a.slope = size * dx;
+  return a;
+}
+
+// The bilinear footprint's first-channel derivatives (h_u, h_v) of SPEC s.3's bump map.
+std::pair<double, double> bump_gradient(const Texture& t, float u, float v, bool* near_edge) {
+  const BumpAxis x = bump_axis(u, t.wrap, t.width), y = bump_axis(v, t.wrap, t.height);
+  const long long i0 = wrap_index(x.i0, t.width, t.wrap), i1 = wrap_index(x.i0 + 1, t.width, t.wrap);
+  const long long j0 = wrap_index(y.i0, t.height, t.wrap), j1 = wrap_index(y.i0 + 1, t.height, t.wrap);
+  const double h00 = texel(t, i0, j0)[0], h10 = texel(t, i1, j0)[0];
+  const double h01 = texel(t, i0, j1)[0], h11 = texel(t, i1, j1)[0];
+  const double a = x.weight, b = y.weight;
+  // The derivative along u jumps where the cell in u changes (a at 0 or 1), and along v where
+  // the cell in v does; float32 and double then take the same cell (SPEC s.2), but a G-buffer
+  // coordinate within a hair of the edge is flagged all the same, as the model's other
+  // discontinuities are.
+  constexpr double kEdge = 1e-6;
+  *near_edge = std::min(std::fabs(a), std::fabs(1 - a)) < kEdge || std::min(std::fabs(b), std::fabs(1 - b)) < kEdge;
+  const double hu = x.slope * ((1 - b) * (h10 - h00) + b * (h11 - h01));
+  const double hv = y.slope * ((1 - a) * (h01 - h00) + a * (h11 - h10));
+  return {hu, hv};
+}
+
+// SPEC s.3: the normal of a lit material with a normal or bump map, n0 where the map is not
+// applied (no tangent, a tangent that is not finite, or one within 1e-4 of parallel to n0).
+// `near_edge` where the tangent test is within a hair of its threshold (float32 may take the
+// other side: the map applied or not) or a bump coordinate at a cell's edge.
+MappedNormal mapped_normal(const Scene& scene, const Material& m, const GBuffer& g, std::size_t i, V3 n0) {
+  MappedNormal out{n0};
+  const bool normal = m.normal_map.texture >= 0, bump = m.bump_map.texture >= 0;
+  if (!(normal || bump) || !g.has_tangents()) return out;
+  const V3 T{g.tx[i], g.ty[i], g.tz[i]};
+  if (!is_finite(T) || max_abs(T) == 0) return out;
+  const V3 Ts = (1 / max_abs(T)) * T;
+  const V3 perp = Ts - dot(Ts, n0) * n0;
+  const double ratio = length(perp) / length(Ts);
+  // The kernels' test is float32 arithmetic on the same inputs, exact to a few u of the ratio.
+  if (std::fabs(ratio / 1e-4 - 1) < 1e-5) out.near_edge = true;
+  if (!(ratio > 1e-4)) return out;
+  const V3 Tp = normalize_or(perp, V3{});
+  const double sgn = g.tw[i] < 0 ? -1 : 1;
+  const V3 Bp = sgn * cross(n0, Tp);
+  if (normal) {
+    const RGBA c = reference_sample(texture_at(scene, m.normal_map.texture), g.u0[i], g.v0[i]);
+    const double tx = (2 * c[0] - 1) * m.normal_map.scale;
+    const double ty = (2 * c[1] - 1) * m.normal_map.scale * (m.normal_map.green_down ? -1 : 1);
+    const double tz = 2 * c[2] - 1;
+    out.n = normalize_or(tx * Tp + ty * Bp + tz * n0, n0);  // a sum of length 0 keeps n0
+  } else {
+    bool edge = false;
+    const auto [hu, hv] = bump_gradient(texture_at(scene, m.bump_map.texture), g.u0[i], g.v0[i], &edge);
+    out.near_edge = out.near_edge || edge;
+    out.n = normalize_or(n0 - m.bump_map.scale * (hu * Tp + hv * Bp), n0);
+  }
+  return out;
+}
+
 }  // namespace
 
 
@@ -463,10 +563,15 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
       continue;
     }
 
-    const V3 n = normalize_or(N, N);  // N is non-zero and finite here
+    // SPEC s.3: a normal or bump map perturbs n, and every rule below uses the perturbed one.
+    const MappedNormal mapped = mapped_normal(scene, m, g, i, normalize_or(N, N));  // N non-zero, finite here
+    const V3 n = mapped.n;
     const double eye_distance = length(E - P);
     const V3 V = normalize_or(E - P, n);  // eye at the point: V = n
-    const V3 ambient_term = Ia * v3(m.ka) * T;
+    // SPEC s.1: ka T (Ia + LM), LM the light map's (zero without one).
+    const V3 LM = own_uv1 ? light_map_term(scene, m, g.u0[i], g.v0[i], g.u1[i], g.v1[i])
+                          : light_map_term(scene, m, g.u0[i], g.v0[i], g.u0[i], g.v0[i]);
+    const V3 ambient_term = (Ia + LM) * v3(m.ka) * T;
     const ModelTwin* twin = nullptr;
     if (m.specular == SpecularModel::Custom) {
       if (options.twins)
@@ -480,12 +585,15 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     PixelSum sum{ambient_term, ambient_term};
     add_lights(scene, m, twin, P, n, V, T, eye_distance, options, sum);
     const V3 I = sum.I, size = sum.size;
-    const double jump = sum.jump;
+    double jump = sum.jump;
     px[0] = I.x, px[1] = I.y, px[2] = I.z;
     if (options.term_size) {
       double* z = &(*options.term_size)[3 * i];
       z[0] = std::fabs(size.x), z[1] = std::fabs(size.y), z[2] = std::fabs(size.z);
     }
+    // Near the tangent test's threshold or a bump cell's edge the map may apply on one side and
+    // not the other: the whole pixel may change.
+    if (mapped.near_edge) jump = std::max(jump, 2 * std::max(max_abs(I), max_abs(size)) + 1);
     // A jump below 1e-6 of the pixel's value is within any stated bound: not worth skipping.
     if (options.near_discontinuity && jump > 1e-6 * std::max(max_abs(I), 1e-300))
       (*options.near_discontinuity)[i] = 1;

@@ -113,6 +113,11 @@ struct KernelConfig {
   bool linear = true;         // any sampled texture filters bilinearly
   bool clamp = true, mirror = true;
   bool unlit = true;          // any material has lit = false
+  // SPEC s.3's roles that some lit material uses; the normal and bump maps read the G-buffer's
+  // tangent planes. Off, a kernel's build options do not name them (a scene without roles
+  // builds the kernel it built before they existed).
+  bool light_map = true, normal_map = true, bump_map = true;
+  bool tangents() const { return normal_map || bump_map; }
   bool point_lights = true, directional_lights = true, spot_lights = true;  // light types present
   bool constant_attenuation = false;  // every point and spot light has c2 = c3 = 0
   bool range = true;                  // some point or spot light has a range (SPEC s.1's window)

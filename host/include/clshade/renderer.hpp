@@ -30,6 +30,12 @@ struct DeviceGBuffer {
   int width = 0;
   int height = 0;
   cl::Buffer px, py, pz, nx, ny, nz, u0, v0, u1, v1, material;
+  // The tangent (SPEC s.5) as float planes (half in the half-gbuffer mode) of width * height
+  // values: x, y, z and the bitangent's sign w. Read only where the scene's lit materials use a
+  // normal or bump map, and then all four are required (null: an InputError naming T.X, or
+  // T.W). May be null otherwise. The interleaved half layout carries no tangent: a renderer in
+  // that layout refuses such a scene.
+  cl::Buffer tx, ty, tz, tw;
 };
 
 // Thread safety: a Renderer is used by one thread at a time (no call of it may overlap another,
