@@ -860,8 +860,10 @@ inline ALWAYS_INLINE void shade_packet(const size_t index, PacketCounts* counts,
   vec3N color = T;  // a packet without a lit surface lane
   if (ANY(shaded)) {
 #if HAS_TANGENT_MAPS
-    // SPEC s.3: the bumped normal is the n of every rule of s.1 (lanes without a map keep N).
-    g.N = mapped_normal(g.N, materials, idx, uniform, u0, v0, tx, ty, tz, tw, packet, n_pixels, tex_info, texels);
+    // SPEC s.3: the bumped normal is the n of every rule of s.1 (lanes without a map keep N);
+    // the ambient term alone (no lights) does not use n.
+    if (lights.n_point + lights.n_directional + lights.n_spot > 0)
+      g.N = mapped_normal(g.N, materials, idx, uniform, u0, v0, tx, ty, tz, tw, packet, n_pixels, tex_info, texels);
 #endif
     // Without lights (a frame may have none: the light count is not part of the variant) the
     // result is the ambient term alone, and n, V and the loops are skipped.

@@ -16,37 +16,63 @@ namespace {
 Texture map_texture(Random& r, int w, int h, bool normal) {
   Texture t = random_texture(r, w, h);
   t.color_space = ColorSpace::Raw;
-  if (normal)  // mostly facing out (t.z > 0), as real maps are; some texels sideways
-    for (size_t k = 0; k < t.texels.size(); k += 4) t.texels[k + 2] = r.uniform(0.3, 1.0);
+  // Facing out, t.z = 2 c.z - 1 >= 0.5, as real maps are: the sum t.x T' + t.y B' + t.z n0 is
+  // then at least 0.5 long, and its direction well conditioned (near a zero sum it is not:
+  // docs/NUMERICS.md).
+  if (normal)
+    for (size_t k = 0; k < t.texels.size(); k += 4) t.texels[k + 2] = r.uniform(0.75, 1.0);
   return t;
 }
 
 // A random scene whose materials take the roles: material 0 a light map on uv0, 1 a light map
 // on uv1 and a normal map ("+y"), 2 a normal map "-y" with a scale, 3 a bump map of scale up to
 // 1e3, 4 a bump map with a light map, 5 none (unlit with maps: SPEC applies none of them).
+// Colours, texels, sizes, positions and scales are random; what the kernel variant depends on
+// (models, integer shininess, filters and wraps, light types) is fixed, so that the tests share
+// one specialised build.
 Scene roles_scene(Random& r, int n_lights) {
-  Scene s = random_scene(r, n_lights, 6, 2);
+  Scene s = random_scene(r, std::max(n_lights, 3), 6, 2);
+  s.textures[0].filter = Filter::Linear, s.textures[0].wrap = Wrap::Repeat;
+  s.textures[1].filter = Filter::Nearest, s.textures[1].wrap = Wrap::Mirror;
   // HDR light map (Quake 3's overbright lightmaps, baked irradiance above 1).
   Texture lm = random_texture(r, r.integer(2, 17), r.integer(2, 17));
+  lm.filter = Filter::Linear, lm.wrap = Wrap::Clamp;
   for (double& v : lm.texels) v *= r.chance(0.3) ? 40.0 : 1.0;
-  s.textures.push_back(lm);                                                   // 2
-  s.textures.push_back(map_texture(r, r.integer(2, 33), r.integer(2, 33), true));   // 3
-  s.textures.push_back(map_texture(r, r.integer(2, 65), r.integer(2, 65), false));  // 4
-  for (Material& m : s.materials) m.lit = true;
+  s.textures.push_back(lm);  // 2
+  Texture nm = map_texture(r, r.integer(2, 33), r.integer(2, 33), true);
+  nm.filter = Filter::Linear, nm.wrap = Wrap::Repeat;
+  s.textures.push_back(nm);  // 3
+  Texture hm = map_texture(r, r.integer(2, 65), r.integer(2, 65), false);
+  hm.filter = Filter::Nearest, hm.wrap = Wrap::Clamp;
+  s.textures.push_back(hm);  // 4
+  const SpecularModel models[] = {SpecularModel::Phong, SpecularModel::BlinnPhong, SpecularModel::CookTorrance,
+                                  SpecularModel::Phong, SpecularModel::None, SpecularModel::Phong};
+  const double shininess[] = {16, 32, 1, 7.5, 1, 16};
+  for (std::size_t k = 0; k < s.materials.size(); ++k) {
+    Material& m = s.materials[k];
+    m.lit = true;
+    m.specular = models[k];
+    m.shininess = shininess[k];
+  }
+  s.materials[0].texture0 = 0, s.materials[0].texture1 = 1;
   s.materials[0].light_map = {2, 0, r.uniform(0, 3)};
   s.materials[1].light_map = {2, 1, r.uniform(0, 3)};
   s.materials[1].normal_map = {3, 1, false};
   s.materials[2].normal_map = {3, r.uniform(-2, 2), true};
   const double scales[] = {0, 1e-3, 0.1, 1, 10, 1e3};
   s.materials[3].bump_map = {4, scales[r.integer(0, 5)] * (r.chance(0.5) ? 1 : -1)};
-  s.materials[4].bump_map = {4, r.uniform(0, 0.2)};
+  s.materials[4].bump_map = {1, r.uniform(0, 0.2)};  // the mirror-wrapped texture
   s.materials[4].light_map = {2, r.integer(0, 1), 1};
   s.materials[5].lit = false;
   s.materials[5].normal_map = {3, 1, false};
   s.materials[5].light_map = {2, 1, 1};
-  std::printf("[ roles    ] bump scale %g, light map %dx%d, normal map %dx%d, height map %dx%d\n",
+  // One light of each type, the point light with a range and a distance term.
+  s.lights[0].type = LightType::Point, s.lights[0].range = r.uniform(2, 8), s.lights[0].attenuation[1] = 0.2;
+  s.lights[1].type = LightType::Directional, s.lights[1].direction = r.unit();
+  s.lights[2].type = LightType::Spot, s.lights[2].cutoff_deg = r.uniform(20, 80);
+  std::printf("[ roles    ] bump scale %g, light map %dx%d, normal map %dx%d, height map %dx%d, %zu lights\n",
               s.materials[3].bump_map.scale, s.textures[2].width, s.textures[2].height, s.textures[3].width,
-              s.textures[3].height, s.textures[4].width, s.textures[4].height);
+              s.textures[3].height, s.textures[4].width, s.textures[4].height, s.lights.size());
   return s;
 }
 

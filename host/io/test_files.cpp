@@ -692,8 +692,8 @@ TEST_F(FilesTest, PositionsFromDepthReproduceTheRayCaster) {
     const GBuffer ray = raycast(s);
     const GBuffer d = depth_only(ray, depth_of(s, ray, 1e10f));
     write_gbuffer(d, path("depth.exr"));
-    EXPECT_EQ(sorted_channels(path("depth.exr")),  // no uv1: the ray-caster's is uv0 (empty planes)
-              (std::vector<std::string>{"N.X", "N.Y", "N.Z", "Z", "mat", "uv0.U", "uv0.V"}));
+    EXPECT_EQ(sorted_channels(path("depth.exr")),  // no uv1: the ray-caster's is uv0 (empty planes); its tangent
+              (std::vector<std::string>{"N.X", "N.Y", "N.Z", "T.W", "T.X", "T.Y", "T.Z", "Z", "mat", "uv0.U", "uv0.V"}));
 
     GBuffer g = read_gbuffer(path("depth.exr"));
     ASSERT_TRUE(needs_positions(g));

@@ -529,6 +529,15 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
                        "holds " + std::to_string(plane->size()) + " values, expected width * height = " +
                            std::to_string(count) + " (or u1 and v1 both empty: uv1 = uv0)");
 
+  // The tangent planes, where there are any, all four and whole (GBuffer::add_tangents).
+  if (g.has_tangents())
+    for (const auto& [plane, name] : {std::pair{&g.tx, "gbuffer.tx"}, std::pair{&g.ty, "gbuffer.ty"},
+                                      std::pair{&g.tz, "gbuffer.tz"}, std::pair{&g.tw, "gbuffer.tw"}})
+      if (plane->size() != count)
+        throw InputError(scene.source, name,
+                         "holds " + std::to_string(plane->size()) + " values, expected width * height = " +
+                             std::to_string(count) + " (or all four tangent planes empty: no tangent)");
+
   for (std::size_t i = 0; i < count; ++i) {
     double* px = &out.rgba[i * 4];
     V3 P;
