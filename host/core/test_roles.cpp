@@ -21,6 +21,10 @@ Texture map_texture(Random& r, int w, int h, bool normal) {
   // docs/NUMERICS.md).
   if (normal)
     for (size_t k = 0; k < t.texels.size(); k += 4) t.texels[k + 2] = r.uniform(0.75, 1.0);
+  // Float texels, as the kernel holds them: a bump map's derivative multiplies each texel's
+  // rounding by W |scale| (62 x 1e3 x 6e-8 = 4e-3 of a normal's length at scale 1e3), an input's
+  // error that no float kernel undoes (docs/NUMERICS.md); the bound is the kernel's own.
+  for (double& v : t.texels) v = double(float(v));
   return t;
 }
 

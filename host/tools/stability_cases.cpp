@@ -544,7 +544,9 @@ Texture code_texture(int w, int h, Wrap wrap, F f) {
     for (int i = 0; i < w; ++i) {
       const Vec3 c = f(i, j);
       double* x = &t.texels[(std::size_t(j) * std::size_t(w) + std::size_t(i)) * 4];
-      x[0] = c[0], x[1] = c[1], x[2] = c[2], x[3] = 1;
+      // Float values, as the kernel holds them (a bump map's derivative multiplies a texel's
+      // rounding by W |scale|: docs/NUMERICS.md).
+      x[0] = float(c[0]), x[1] = float(c[1]), x[2] = float(c[2]), x[3] = 1;
     }
   return t;
 }

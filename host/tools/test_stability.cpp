@@ -46,8 +46,9 @@ TEST(Stability, CatalogueCoversTheIssuesCases) {
     EXPECT_NO_THROW(validate_scene(c.scene)) << c.id;
     EXPECT_NO_THROW(validate_gbuffer(c.gbuffer, c.scene, c.id)) << c.id;
   }
-  // Case 10 is the variants and modes themselves (the tests below); every other is named.
-  EXPECT_EQ(numbers, (std::set<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12}));
+  // Case 10 is the variants and modes themselves (the tests below); every other is named (12: the
+  // glTF falloff, 13: the texture roles).
+  EXPECT_EQ(numbers, (std::set<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13}));
 }
 
 TEST(Stability, CataloguePrecise) {
