@@ -147,6 +147,9 @@ Material read_material(const json& j, const std::string& file, const std::string
   m.lit = r.boolean("lit", m.lit);
   m.roughness = r.number("roughness", m.roughness);
   m.f0 = r.vec3("f0", m.f0);
+  if (r.has("light_map")) m.light_map = read_light_map(r.at("light_map"), file, r.key("light_map"));
+  if (r.has("normal_map")) m.normal_map = read_normal_map(r.at("normal_map"), file, r.key("normal_map"));
+  if (r.has("bump_map")) m.bump_map = read_bump_map(r.at("bump_map"), file, r.key("bump_map"));
   // SPEC s.1: a custom model's name and up to 8 numbers (missing ones 0); their ranges are the
   // model file's, checked with the other fields.
   if (r.has("model")) m.model = r.string("model");
@@ -410,6 +413,23 @@ ordered_json material_json(const Material& m) {
     ordered_json p = ordered_json::array();
     for (double x : m.params) p.push_back(x);
     j["params"] = p;
+  }
+  if (m.has_light_map()) {
+    ordered_json& lm = j["light_map"];
+    lm["texture"] = m.light_map.texture;
+    lm["uv"] = m.light_map.uv;
+    lm["strength"] = m.light_map.strength;
+  }
+  if (m.normal_map.texture >= 0) {
+    ordered_json& nm = j["normal_map"];
+    nm["texture"] = m.normal_map.texture;
+    nm["scale"] = m.normal_map.scale;
+    nm["green"] = name_of(kGreens, m.normal_map.green_down);
+  }
+  if (m.bump_map.texture >= 0) {
+    ordered_json& bm = j["bump_map"];
+    bm["texture"] = m.bump_map.texture;
+    bm["scale"] = m.bump_map.scale;
   }
   return j;
 }
