@@ -28,7 +28,10 @@ namespace clshade {
 namespace {
 
 using RGBA = std::array<double, 4>;
+using detail::bump_gradient;
+using detail::light_map_term;
 using detail::texture_colour;
+using detail::texture_sample;
 
 // ---------------------------------------------------------------------------------------------
 // A tiny double vector, local to the reference.
@@ -342,70 +345,15 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
 }
 
 // ---------------------------------------------------------------------------------------------
-// Section 3's roles: the light map, and the normal and bump maps' perturbed normal.
+// Section 3's normal and bump maps: the perturbed normal (their texels in reference_texture.cpp).
 
 V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-
-// LM = strength * texel colour at the map's uv set (0 without a light map).
-V3 light_map_term(const Scene& scene, const Material& m, float u0, float v0, float u1, float v1) {
-  if (m.light_map.texture < 0) return {};
-  const bool on_uv1 = m.light_map.uv == 1;
-  const RGBA c = reference_sample(texture_at(scene, m.light_map.texture), on_uv1 ? u1 : u0, on_uv1 ? v1 : v0);
-  return m.light_map.strength * V3{c[0], c[1], c[2]};
-}
 
 // What the reference says of a pixel's normal map or bump map beside the bumped normal.
 struct MappedNormal {
   V3 n;
   bool near_edge = false;  // near the tangent test's threshold, or at a bump cell's edge
 };
-
-// The bump map's cell on one axis (SPEC s.3): i0 from t = x W - 0.5 in float32, exactly as
-// written (SPEC s.2: the kernels take the same cell), the weight from t in double (continuous),
-// and the wrap's slope W x'(u).
-struct BumpAxis {
-  long long i0 = 0;
-  double weight = 0, slope = 0;
-};
-
-BumpAxis bump_axis(float u, Wrap wrap, int size) {
-  BumpAxis a;
-  const float xf = wrap_coordinate_f(u, wrap);
-  const float pf = xf * static_cast<float>(size);
-  const float tf = pf - 0.5f;
-  a.i0 = static_cast<long long>(std::floor(tf));
-  a.weight = (wrap_coordinate_d(u, wrap) * size - 0.5) - double(a.i0);
-  double dx = 1;  // x'(u)
-  if (!std::isfinite(u)) {
-    dx = 0;
-  } else if (wrap == Wrap::Clamp) {
-    dx = u >= 0 && u <= 1 ? 1 : 0;
-  } else if (wrap == Wrap::Mirror) {
-    const double w = double(u) - 2.0 * std::floor(double(u) / 2.0);
-    dx = w < 1 ? 1 : -1;
-  }
-  a.slope = size * dx;
-  return a;
-}
-
-// The bilinear footprint's first-channel derivatives (h_u, h_v) of SPEC s.3's bump map.
-std::pair<double, double> bump_gradient(const Texture& t, float u, float v, bool* near_edge) {
-  const BumpAxis x = bump_axis(u, t.wrap, t.width), y = bump_axis(v, t.wrap, t.height);
-  const long long i0 = wrap_index(x.i0, t.width, t.wrap), i1 = wrap_index(x.i0 + 1, t.width, t.wrap);
-  const long long j0 = wrap_index(y.i0, t.height, t.wrap), j1 = wrap_index(y.i0 + 1, t.height, t.wrap);
-  const double h00 = texel(t, i0, j0)[0], h10 = texel(t, i1, j0)[0];
-  const double h01 = texel(t, i0, j1)[0], h11 = texel(t, i1, j1)[0];
-  const double a = x.weight, b = y.weight;
-  // The derivative along u jumps where the cell in u changes (a at 0 or 1), and along v where
-  // the cell in v does; float32 and double then take the same cell (SPEC s.2), but a G-buffer
-  // coordinate within a hair of the edge is flagged all the same, as the model's other
-  // discontinuities are.
-  constexpr double kEdge = 1e-6;
-  *near_edge = std::min(std::fabs(a), std::fabs(1 - a)) < kEdge || std::min(std::fabs(b), std::fabs(1 - b)) < kEdge;
-  const double hu = x.slope * ((1 - b) * (h10 - h00) + b * (h11 - h01));
-  const double hv = y.slope * ((1 - a) * (h01 - h00) + a * (h11 - h10));
-  return {hu, hv};
-}
 
 // SPEC s.3: the normal of a lit material with a normal or bump map, n0 where the map is not
 // applied (no tangent, a tangent that is not finite, or one within 1e-4 of parallel to n0).
@@ -427,14 +375,14 @@ MappedNormal mapped_normal(const Scene& scene, const Material& m, const GBuffer&
   const double sgn = g.tw[i] < 0 ? -1 : 1;
   const V3 Bp = sgn * cross(n0, Tp);
   if (normal) {
-    const RGBA c = reference_sample(texture_at(scene, m.normal_map.texture), g.u0[i], g.v0[i]);
+    const RGBA c = texture_sample(scene, m.normal_map.texture, g.u0[i], g.v0[i]);
     const double tx = (2 * c[0] - 1) * m.normal_map.scale;
     const double ty = (2 * c[1] - 1) * m.normal_map.scale * (m.normal_map.green_down ? -1 : 1);
     const double tz = 2 * c[2] - 1;
     out.n = normalize_or(tx * Tp + ty * Bp + tz * n0, n0);  // a sum of length 0 keeps n0
   } else {
     bool edge = false;
-    const auto [hu, hv] = bump_gradient(texture_at(scene, m.bump_map.texture), g.u0[i], g.v0[i], &edge);
+    const auto [hu, hv] = bump_gradient(scene, m.bump_map.texture, g.u0[i], g.v0[i], &edge);
     out.near_edge = out.near_edge || edge;
     out.n = normalize_or(n0 - m.bump_map.scale * (hu * Tp + hv * Bp), n0);
   }
@@ -442,7 +390,6 @@ MappedNormal mapped_normal(const Scene& scene, const Material& m, const GBuffer&
 }
 
 }  // namespace
-
 
 namespace {
 
@@ -578,8 +525,8 @@ ImageD reference_shade(const Scene& scene, const GBuffer& g, const ReferenceOpti
     const double eye_distance = length(E - P);
     const V3 V = normalize_or(E - P, n);  // eye at the point: V = n
     // SPEC s.1: ka T (Ia + LM), LM the light map's (zero without one).
-    const V3 LM = own_uv1 ? light_map_term(scene, m, g.u0[i], g.v0[i], g.u1[i], g.v1[i])
-                          : light_map_term(scene, m, g.u0[i], g.v0[i], g.u0[i], g.v0[i]);
+    const V3 LM = v3(own_uv1 ? light_map_term(scene, m, g.u0[i], g.v0[i], g.u1[i], g.v1[i])
+                             : light_map_term(scene, m, g.u0[i], g.v0[i], g.u0[i], g.v0[i]));
     const V3 ambient_term = (Ia + LM) * v3(m.ka) * T;
     const ModelTwin* twin = nullptr;
     if (m.specular == SpecularModel::Custom) {

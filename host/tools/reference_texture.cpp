@@ -124,6 +124,34 @@ const Texture& texture_at(const Scene& scene, int index) {
   return scene.textures[std::size_t(index)];
 }
 
+// The bump map's cell on one axis (SPEC s.3): i0 from t = x W - 0.5 in float32, exactly as
+// written (SPEC s.2: the kernels take the same cell), the weight from t in double (continuous),
+// and the wrap's slope W x'(u).
+struct BumpAxis {
+  long long i0 = 0;
+  double weight = 0, slope = 0;
+};
+
+BumpAxis bump_axis(float u, Wrap wrap, int size) {
+  BumpAxis a;
+  const float xf = wrap_coordinate_f(u, wrap);
+  const float pf = xf * static_cast<float>(size);
+  const float tf = pf - 0.5f;
+  a.i0 = static_cast<long long>(std::floor(tf));
+  a.weight = (wrap_coordinate_d(u, wrap) * size - 0.5) - double(a.i0);
+  double dx = 1;  // x'(u)
+  if (!std::isfinite(u)) {
+    dx = 0;
+  } else if (wrap == Wrap::Clamp) {
+    dx = u >= 0 && u <= 1 ? 1 : 0;
+  } else if (wrap == Wrap::Mirror) {
+    const double w = double(u) - 2.0 * std::floor(double(u) / 2.0);
+    dx = w < 1 ? 1 : -1;
+  }
+  a.slope = size * dx;
+  return a;
+}
+
 }  // namespace
 
 std::array<double, 4> reference_sample(const Texture& texture, float u, float v) {
@@ -148,6 +176,39 @@ std::array<double, 4> texture_colour(const Scene& scene, const Material& m, floa
   if (has0) return reference_sample(texture_at(scene, m.texture0), u0, v0);
   if (has1) return reference_sample(texture_at(scene, m.texture1), u1, v1);
   return {1, 1, 1, 1};
+}
+
+std::array<double, 4> texture_sample(const Scene& scene, int texture, float u, float v) {
+  return reference_sample(texture_at(scene, texture), u, v);
+}
+
+// LM = strength * texel colour at the map's uv set (0 without a light map).
+std::array<double, 3> light_map_term(const Scene& scene, const Material& m, float u0, float v0, float u1, float v1) {
+  if (m.light_map.texture < 0) return {};
+  const bool on_uv1 = m.light_map.uv == 1;
+  const RGBA c = reference_sample(texture_at(scene, m.light_map.texture), on_uv1 ? u1 : u0, on_uv1 ? v1 : v0);
+  const double k = m.light_map.strength;
+  return {k * c[0], k * c[1], k * c[2]};
+}
+
+// The bilinear footprint's first-channel derivatives (h_u, h_v) of SPEC s.3's bump map.
+std::pair<double, double> bump_gradient(const Scene& scene, int texture, float u, float v, bool* near_edge) {
+  const Texture& t = texture_at(scene, texture);
+  const BumpAxis x = bump_axis(u, t.wrap, t.width), y = bump_axis(v, t.wrap, t.height);
+  const long long i0 = wrap_index(x.i0, t.width, t.wrap), i1 = wrap_index(x.i0 + 1, t.width, t.wrap);
+  const long long j0 = wrap_index(y.i0, t.height, t.wrap), j1 = wrap_index(y.i0 + 1, t.height, t.wrap);
+  const double h00 = texel(t, i0, j0)[0], h10 = texel(t, i1, j0)[0];
+  const double h01 = texel(t, i0, j1)[0], h11 = texel(t, i1, j1)[0];
+  const double a = x.weight, b = y.weight;
+  // The derivative along u jumps where the cell in u changes (a at 0 or 1), and along v where
+  // the cell in v does; float32 and double then take the same cell (SPEC s.2), but a G-buffer
+  // coordinate within a hair of the edge is flagged all the same, as the model's other
+  // discontinuities are.
+  constexpr double kEdge = 1e-6;
+  *near_edge = std::min(std::fabs(a), std::fabs(1 - a)) < kEdge || std::min(std::fabs(b), std::fabs(1 - b)) < kEdge;
+  const double hu = x.slope * ((1 - b) * (h10 - h00) + b * (h11 - h01));
+  const double hv = y.slope * ((1 - a) * (h01 - h00) + a * (h11 - h10));
+  return {hu, hv};
 }
 
 }  // namespace detail
