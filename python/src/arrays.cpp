@@ -42,12 +42,15 @@ bool has_shape(const py::array& a, std::initializer_list<py::ssize_t> shape) {
 }
 
 // A plane of C channels: planar (C, H, W) or interleaved (H, W, C); planar where both read
-// (C = H = W).
-void add_channels(FrameArrays& f, const py::dict& d, const char* key, int first, py::ssize_t channels) {
+// (C = H = W). `fewer`: C - 1 channels are taken too (the tangent without its w); returns the
+// channel count taken.
+py::ssize_t add_channels(FrameArrays& f, const py::dict& d, const char* key, int first, py::ssize_t channels,
+                         bool fewer = false) {
   const std::string k = std::string("gbuffer.") + key;
   py::array a = checked_array(d[key], k, "float32");
   const py::ssize_t h = f.height, w = f.width;
   const auto* data = static_cast<const float*>(a.data());
+  if (fewer && (has_shape(a, {channels - 1, h, w}) || has_shape(a, {h, w, channels - 1}))) --channels;
   if (has_shape(a, {channels, h, w})) {
     for (py::ssize_t c = 0; c < channels; ++c) {
       f.plane[size_t(first + c)] = data + size_t(c) * f.pixels();
@@ -62,19 +65,21 @@ void add_channels(FrameArrays& f, const py::dict& d, const char* key, int first,
   } else {
     const std::string c = std::to_string(channels), hs = std::to_string(h), ws = std::to_string(w);
     throw InputError("", k, "shape " + shape_text(a) + ", expected (" + c + ", " + hs + ", " + ws + ") planar or (" + hs +
-                                ", " + ws + ", " + c + ") interleaved (height and width from gbuffer.material)");
+                                ", " + ws + ", " + c + ") interleaved" + (fewer ? " (or " + std::to_string(channels - 1) + " channels)" : "") +
+                                " (height and width from gbuffer.material)");
   }
   f.keep.push_back(a);
+  return channels;
 }
 
 }  // namespace
 
 FrameArrays frame_arrays(const py::dict& d) {
-  static const std::set<std::string> known = {"position", "normal", "uv0", "uv1", "material", "depth"};
+  static const std::set<std::string> known = {"position", "normal", "uv0", "uv1", "material", "depth", "tangent"};
   for (const auto& item : d) {
     const std::string key = py::str(item.first).cast<std::string>();
     if (!known.count(key))
-      throw InputError("", "gbuffer." + key, "unknown key: expected position (or depth), normal, uv0, material, uv1");
+      throw InputError("", "gbuffer." + key, "unknown key: expected position (or depth), normal, uv0, material, uv1, tangent");
   }
   for (const char* key : {"normal", "uv0", "material"})
     if (!d.contains(key)) throw InputError("", std::string("gbuffer.") + key, "missing");
@@ -108,6 +113,10 @@ FrameArrays frame_arrays(const py::dict& d) {
   add_channels(f, d, "uv0", U0, 2);
   f.has_uv1 = d.contains("uv1");
   if (f.has_uv1) add_channels(f, d, "uv1", U1, 2);
+  // SPEC s.5's T.X T.Y T.Z T.W: x, y, z and the bitangent's sign; without w, +1. The kernel reads
+  // four planes, so a three-channel tangent takes the copying path, which fills w.
+  f.has_tangent = d.contains("tangent");
+  if (f.has_tangent && add_channels(f, d, "tangent", TX, 4, true) == 3) f.planar = false;
   return f;
 }
 
@@ -115,8 +124,9 @@ void copy_to_gbuffer(const FrameArrays& f, GBuffer& g) {
   const size_t n = f.pixels();
   g.width = f.width;
   g.height = f.height;
-  std::vector<float>* planes[11] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0, &g.u1, &g.v1, &g.depth};
-  for (size_t k = 0; k < 11; ++k) {
+  std::vector<float>* planes[15] = {&g.px, &g.py, &g.pz, &g.nx, &g.ny, &g.nz, &g.u0, &g.v0,
+                                    &g.u1, &g.v1, &g.depth, &g.tx, &g.ty, &g.tz, &g.tw};
+  for (size_t k = 0; k < 15; ++k) {
     std::vector<float>& p = *planes[k];
     const float* src = f.plane[k];
     if (!src) {
@@ -129,6 +139,7 @@ void copy_to_gbuffer(const FrameArrays& f, GBuffer& g) {
     else
       for (size_t i = 0; i < n; ++i) p[i] = src[i * s];
   }
+  if (f.has_tangent && !f.plane[TW]) g.tw.assign(n, 1.0f);
   g.material.assign(f.material, f.material + n);
 }
 
@@ -159,6 +170,7 @@ py::dict gbuffer_dict(const GBuffer& g) {
   d["normal"] = planes_array({&g.nx, &g.ny, &g.nz}, h, w);
   d["uv0"] = planes_array({&g.u0, &g.v0}, h, w);
   if (g.has_uv1()) d["uv1"] = planes_array({&g.u1, &g.v1}, h, w);
+  if (g.has_tangents()) d["tangent"] = planes_array({&g.tx, &g.ty, &g.tz, &g.tw}, h, w);
   py::array_t<std::int32_t> m({py::ssize_t(h), py::ssize_t(w)});
   std::memcpy(m.mutable_data(), g.material.data(), g.material.size() * sizeof(std::int32_t));
   d["material"] = m;

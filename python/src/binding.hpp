@@ -25,25 +25,27 @@ namespace py = pybind11;
 // so the pointers outlive a call that releases the GIL.
 struct FrameArrays {
   int width = 0, height = 0;
-  // px, py, pz, nx, ny, nz, u0, v0, u1, v1, depth; null where absent (position with depth,
-  // uv1, depth).
-  std::array<const float*, 11> plane{};
-  std::array<std::size_t, 11> stride{};
+  // px, py, pz, nx, ny, nz, u0, v0, u1, v1, depth, tx, ty, tz, tw; null where absent (position
+  // with depth, uv1, depth, the tangent; tw alone where the tangent has three channels).
+  std::array<const float*, 15> plane{};
+  std::array<std::size_t, 15> stride{};
   const std::int32_t* material = nullptr;
-  bool has_position = false, has_depth = false, has_uv1 = false;
+  bool has_position = false, has_depth = false, has_uv1 = false, has_tangent = false;
   bool planar = true;  // every float plane is a plane of its own (no copy needed)
   std::vector<py::object> keep;
 
   std::size_t pixels() const { return std::size_t(width) * std::size_t(height); }
 };
-enum Plane { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, DEPTH };
+enum Plane { PX, PY, PZ, NX, NY, NZ, U0, V0, U1, V1, DEPTH, TX, TY, TZ, TW };
 
 // Checks the dict (keys, dtypes, shapes, contiguity, sizes); throws InputError naming the key.
 FrameArrays frame_arrays(const py::dict& d);
-// The frame copied into `g`'s planes (resized; position or depth as given, uv1 only if given).
+// The frame copied into `g`'s planes (resized; position or depth as given, uv1 and the tangent
+// only if given; a three-channel tangent's w +1, as a file without T.W).
 void copy_to_gbuffer(const FrameArrays& f, GBuffer& g);
 // A host G-buffer as a dict of planar arrays (copies): position (3, H, W) or depth (H, W),
-// normal (3, H, W), uv0 (2, H, W), uv1 where it has planes of its own, material (H, W).
+// normal (3, H, W), uv0 (2, H, W), uv1 where it has planes of its own, tangent (4, H, W) where
+// it has one, material (H, W).
 py::dict gbuffer_dict(const GBuffer& g);
 
 // An (H, W, 4) array of the format's dtype: `out` checked (named `key`; writeable where asked)

@@ -134,7 +134,9 @@ shade(gbuffer, pixel_format="float", out=None) -> numpy array (H, W, 4): float32
 float16 ("half") or uint8 ("srgb8": sRGB colour, linear alpha, the PNG's bytes). gbuffer is a
 dict of numpy arrays: position (3, H, W) or (H, W, 3) float32, or depth (H, W) float32 with
 the scene's camera (SPEC s.5); normal (3, H, W) or (H, W, 3); uv0 (2, H, W) or (H, W, 2);
-optional uv1 (absent: uv1 = uv0); material (H, W) int32. All C-contiguous. Planar arrays on
+optional uv1 (absent: uv1 = uv0); optional tangent (4, H, W) or (H, W, 4): x, y, z and the
+bitangent's sign w (three channels: w = +1), needed by normal and bump maps (SPEC s.3);
+material (H, W) int32. All C-contiguous. Planar arrays on
 a CPU device are read in place; interleaved ones are copied. out: an array of the result's
 shape and dtype to write into (kept from frame to frame it saves an allocation).
 

@@ -170,6 +170,12 @@ void PyRenderer::shade_in_place(const FrameArrays& f, void* image, PixelFormat f
     g.u1 = wrap(f.plane[U1], plane, CL_MEM_READ_ONLY);
     g.v1 = wrap(f.plane[V1], plane, CL_MEM_READ_ONLY);
   }
+  if (f.has_tangent) {  // four planes here: a three-channel tangent takes the copying path
+    g.tx = wrap(f.plane[TX], plane, CL_MEM_READ_ONLY);
+    g.ty = wrap(f.plane[TY], plane, CL_MEM_READ_ONLY);
+    g.tz = wrap(f.plane[TZ], plane, CL_MEM_READ_ONLY);
+    g.tw = wrap(f.plane[TW], plane, CL_MEM_READ_ONLY);
+  }
   g.material = wrap(f.material, n * sizeof(std::int32_t), CL_MEM_READ_ONLY);
   const size_t bytes = n * bytes_per_pixel(format);
   cl::Buffer out = wrap(image, bytes, CL_MEM_WRITE_ONLY);
@@ -192,6 +198,15 @@ py::array PyRenderer::shade(const py::dict& gbuffer, const std::string& pixel_fo
   if (!parse_pixel_format(pixel_format, &format))
     throw InputError("", "pixel_format", "\"" + pixel_format + "\": expected float, half or srgb8");
   const FrameArrays f = frame_arrays(gbuffer);
+  // A scene whose lit materials have a normal or bump map needs the tangent (SPEC s.3); said
+  // here with the dict's key rather than the file channel's name the library uses.
+  if (!f.has_tangent)
+    for (size_t i = 0; i < scene_.materials.size(); ++i)
+      if (scene_.materials[i].lit && scene_.materials[i].needs_tangent())
+        throw InputError("", "gbuffer.tangent",
+                         std::string("missing: materials[") + std::to_string(i) + "] has a " +
+                             (scene_.materials[i].normal_map.texture >= 0 ? "normal_map" : "bump_map") +
+                             ", which needs the tangent (4, H, W) or (H, W, 4): x, y, z and the bitangent's sign");
   py::array image = image_array(format, f.width, f.height, out);
   void* data = image.mutable_data();
   {

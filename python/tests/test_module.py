@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import clshade
-from conftest import GOLDEN_CASES, golden, run_cli, seed
+from conftest import GOLDEN_CASES, SOURCE_DIR, golden, run_cli, seed
 
 
 def poisoned(g, pixel_format="float"):
@@ -25,8 +25,13 @@ def poisoned(g, pixel_format="float"):
 
 def allowed_skips(scene, pixels):
     # As the C++ tests (tests/common.hpp): each light puts a pixel near one of its
-    # discontinuities with a probability of about 1e-4; twice that per light, 0.2% and 3 pixels.
-    return (0.002 + 2e-4 * scene.light_count) * pixels + 3
+    # discontinuities with a probability of about 1e-4, a lecture spot's cone edge up to about
+    # 5e-3; twice those per light, 0.2% and 3 pixels.
+    share = 0.002
+    for light in scene.to_dict()["lights"]:
+        cone = light["type"] == "spot" and light.get("falloff", "lecture") == "lecture" and light.get("cutoff_deg", 180) != 180
+        share += 1e-2 if cone else 2e-4
+    return share * pixels + 3
 
 
 def expect_within_bound(scene, g, img, what):
@@ -111,6 +116,33 @@ def test_interleaved_and_copied_same_bits_as_planar(context):
     a = r.shade(no_uv1, out=poisoned(g))
     assert np.array_equal(a.view(np.uint32), r.shade(same, out=poisoned(g)).view(np.uint32))
     assert not np.array_equal(a, planar)  # this case's uv1 differs from its uv0
+
+
+def test_tangent_for_normal_and_bump_maps(context):
+    # examples/roles: a normal-mapped box, a bump-mapped sphere, a light-mapped floor; the
+    # ray-caster gives the tangent (SPEC s.4), as the fourth plane the bitangent's sign.
+    scene = clshade.load_scene(os.path.join(SOURCE_DIR, "examples", "roles", "scene.json"))
+    g = clshade.raycast(scene)
+    h, w = g["material"].shape
+    assert g["tangent"].shape == (4, h, w) and g["tangent"].dtype == np.float32
+    r = clshade.Renderer(context, scene)
+    planar = r.shade(g, out=poisoned(g))
+    expect_within_bound(scene, g, planar, "roles example from the ray-caster's arrays")
+    inter = r.shade(interleaved(g), out=poisoned(g))
+    assert np.array_equal(planar.view(np.uint32), inter.view(np.uint32))
+    # Three channels mean w = +1 (a file without T.W): the bits of four with w = +1.
+    xyz = np.ascontiguousarray(g["tangent"][:3])
+    plus = dict(g, tangent=np.concatenate([xyz, np.ones((1, h, w), np.float32)]))
+    a = r.shade(dict(g, tangent=xyz), out=poisoned(g))
+    assert np.array_equal(a.view(np.uint32), r.shade(plus, out=poisoned(g)).view(np.uint32))
+    # The bitangent's sign matters: -1 everywhere mirrors the normal map's y.
+    minus = dict(g, tangent=np.concatenate([xyz, -np.ones((1, h, w), np.float32)]))
+    assert not np.array_equal(a, r.shade(minus, out=poisoned(g)))
+    no_tangent = {k: v for k, v in g.items() if k != "tangent"}
+    with pytest.raises(clshade.InputError, match=r"gbuffer\.tangent.*materials\[0\].*normal_map"):
+        r.shade(no_tangent)
+    with pytest.raises(clshade.InputError, match=r"gbuffer\.tangent.*shape \(2, "):
+        r.shade(dict(g, tangent=np.zeros((2, h, w), np.float32)))
 
 
 @pytest.mark.parametrize("pixel_format,ext", [("float", "exr"), ("half", "exr"), ("srgb8", "png")])
