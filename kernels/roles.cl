@@ -140,29 +140,8 @@ inline intN bump_cell(floatN u, intN wrap, floatN size, floatN* weight, floatN* 
 // channel at (u0, v0), whatever its filter.
 inline ALWAYS_INLINE void bump_gradient(intN tex, floatN u, floatN v, __global const int4* restrict tex_info,
                                         __global const float4* restrict texels, floatN* hu, floatN* hv) {
-  int id[LANES];
-  VSTOREI(tex, 0, id);
-  intN W, H, flags, offset;
-  if (ALL(tex == id[0])) {
-    const int4 t = tex_info[max(id[0], 0)];
-    W = (intN)(t.x);
-    H = (intN)(t.y);
-    flags = (intN)(t.w);
-    offset = (intN)(t.z);
-  } else {
-    int w[LANES], h[LANES], off[LANES], fl[LANES];
-    for (int k = 0; k < LANES; ++k) {
-      const int4 t = tex_info[max(id[k], 0)];
-      w[k] = t.x;
-      h[k] = t.y;
-      off[k] = t.z;
-      fl[k] = t.w;
-    }
-    W = VLOADI(0, w);
-    H = VLOADI(0, h);
-    flags = VLOADI(0, fl);
-    offset = VLOADI(0, off);
-  }
+  const TexRecord r = texture_record(tex, tex_info);
+  const intN W = r.W, H = r.H, flags = r.flags, offset = r.offset;
   const intN wrap = (flags >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
   const intN flip = (flags & TEX_FLIP_Y) != 0;
   floatN a, b, su, sv;

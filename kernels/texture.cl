@@ -127,24 +127,26 @@ inline ALWAYS_INLINE vec3N gather_texels(__global const float4* restrict texels,
 // One texture per lane (`tex` < 0: that lane has none and gets 1). Returns linear RGB.
 // Packets whose lanes all sample one texture (most of an image) read its description once and
 // branch on its filter; mixed packets gather the descriptions lane by lane.
-// The coordinates are read from their planes here, after the test for a packet without the
-// texture: most pixels of a scene sample one texture, and their second slot's two planes are
-// then never read.
-inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restrict u_plane,
-                                          __global const gplane* restrict v_plane, int packet, int n_pixels,
-                                          __global const int4* restrict tex_info,
-                                          __global const float4* restrict texels) {
+// The textures' records (width, height, texel offset, flags) of a packet's lanes: one load where
+// every lane names the same texture (most packets), else one per lane (a lane without a texture,
+// -1, reads record 0, which its caller masks). `none`: every lane names no texture.
+typedef struct {
+  intN W, H, flags, offset;
+  bool none;
+} TexRecord;
+
+inline ALWAYS_INLINE TexRecord texture_record(intN tex, __global const int4* restrict tex_info) {
   int id[LANES];
   VSTOREI(tex, 0, id);
-  const bool uniform = ALL(tex == id[0]);
-  intN W, H, flags, offset;
-  if (uniform) {
-    if (id[0] < 0) return v3s(1.0f, 1.0f, 1.0f);
-    const int4 t = tex_info[id[0]];
-    W = (intN)(t.x);
-    H = (intN)(t.y);
-    flags = (intN)(t.w);
-    offset = (intN)(t.z);
+  TexRecord r;
+  r.none = false;
+  if (ALL(tex == id[0])) {
+    r.none = id[0] < 0;
+    const int4 t = tex_info[max(id[0], 0)];
+    r.W = (intN)(t.x);
+    r.H = (intN)(t.y);
+    r.flags = (intN)(t.w);
+    r.offset = (intN)(t.z);
   } else {
     int w[LANES], h[LANES], off[LANES], fl[LANES];
     for (int k = 0; k < LANES; ++k) {
@@ -154,11 +156,24 @@ inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restr
       off[k] = t.z;
       fl[k] = t.w;
     }
-    W = VLOADI(0, w);
-    H = VLOADI(0, h);
-    flags = VLOADI(0, fl);
-    offset = VLOADI(0, off);
+    r.W = VLOADI(0, w);
+    r.H = VLOADI(0, h);
+    r.flags = VLOADI(0, fl);
+    r.offset = VLOADI(0, off);
   }
+  return r;
+}
+
+// The coordinates are read from their planes here, after the test for a packet without the
+// texture: most pixels of a scene sample one texture, and their second slot's two planes are
+// then never read.
+inline ALWAYS_INLINE vec3N sample_texture(intN tex, __global const gplane* restrict u_plane,
+                                          __global const gplane* restrict v_plane, int packet, int n_pixels,
+                                          __global const int4* restrict tex_info,
+                                          __global const float4* restrict texels) {
+  const TexRecord r = texture_record(tex, tex_info);
+  if (r.none) return v3s(1.0f, 1.0f, 1.0f);
+  const intN W = r.W, H = r.H, flags = r.flags, offset = r.offset;
   floatN u = load_plane(u_plane, packet, n_pixels), v = load_plane(v_plane, packet, n_pixels);
   const intN wrap = (flags >> TEX_WRAP_SHIFT) & TEX_WRAP_MASK;
   const intN flip = (flags & TEX_FLIP_Y) != 0;
