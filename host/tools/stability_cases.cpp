@@ -642,7 +642,7 @@ std::vector<StabilityCase> roles() {
       }
     Pixels px;
     for (int m = 0; m < 6; ++m)
-      for (int k = 0; k < 8; ++k) px.add({0, 0, 0}, {0, 0, 1}, m, (k + 0.5f) / 8, (7 - k + 0.5f) / 8);
+      for (int k = 0; k < 8; ++k) px.add({0, 0, 0}, {0, 0, 1}, m, (float(k) + 0.5f) / 8, (float(7 - k) + 0.5f) / 8);
     out.push_back(make("13c", 13, "light maps: HDR texels 1e-3 .. 1e4, strength 0 .. 1e3, either uv set",
                        "1: ka T (Ia + LM) is a sum of non-negative terms",
                        "The light map adds a non-negative term to the ambient one; float's rounding stays "
