@@ -250,11 +250,18 @@ TEST(KernelRandom, SpecialisedVariantAgreesWithGeneralAndReference) {
 
 // The constant power alone, at every integer shininess that changes its code path, on a
 // highlight that sweeps from its peak to nothing: one directional light, Phong and Blinn-Phong.
+// Up to eight shininesses share a scene (one material and one constant case each, one row of
+// the G-buffer each: a packet never straddles two), so that 19 values take 3 kernel builds per
+// model instead of 19; each case is the same constant power a one-material scene compiles.
 TEST(KernelSpecialised, ConstantShininessHoldsTheBound) {
   Random r("KernelConstantShininess");
+  const std::vector<int> all = {1, 2, 3, 4, 7, 8, 9, 15, 16, 17, 63, 64, 127, 128, 129, 1023, 2048, 4095, 4096};
   for (SpecularModel model : {SpecularModel::Phong, SpecularModel::BlinnPhong})
-    for (int sh : {1, 2, 3, 4, 7, 8, 9, 15, 16, 17, 63, 64, 127, 128, 129, 1023, 2048, 4095, 4096}) {
-      Scene s = one_material_scene(shiny(model, sh));
+    for (size_t first = 0; first < all.size(); first += 8) {
+      const std::vector<int> group(all.begin() + std::ptrdiff_t(first),
+                                   all.begin() + std::ptrdiff_t(std::min(first + 8, all.size())));
+      Scene s = one_material_scene(shiny(model, group[0]));
+      for (size_t k = 1; k < group.size(); ++k) s.materials.push_back(shiny(model, group[k]));
       Light l;
       l.type = LightType::Directional;
       l.direction = {0, 0, -1};
@@ -262,19 +269,25 @@ TEST(KernelSpecialised, ConstantShininessHoldsTheBound) {
       s.lights.push_back(l);
       s.eye = {0, 0, 1e3};
       // A plane z = 0 seen from far above: n = (0, 0, 1), normals tilted a little per pixel so
-      // that R.V (or n.H) runs from 1 down to well past the highlight's edge.
-      GBuffer g(256, 1);
+      // that R.V (or n.H) runs from 1 down to well past the highlight's edge; row k has
+      // material k and its shininess's sweep.
+      GBuffer g(256, int(group.size()));
       for (size_t i = 0; i < g.pixels(); ++i) {
-        const double a = std::sqrt(double(i) / 255.0) * 4 / std::sqrt(double(sh));
+        const size_t x = i % 256, k = i / 256;
+        const double a = std::sqrt(double(x) / 255.0) * 4 / std::sqrt(double(group[k]));
         g.px[i] = g.py[i] = g.pz[i] = 0;
         g.nx[i] = float(std::sin(a));
         g.ny[i] = float(r.uniform(-1e-3, 1e-3));
         g.nz[i] = float(std::cos(a));
+        g.material[i] = int(k);
       }
       const KernelConfig c = kernel_config(s, context());
-      ASSERT_EQ(c.cases.size(), 1u);
-      ASSERT_EQ(c.cases[0].shininess, sh);
-      expect_agreement(s, g, std::string(model == SpecularModel::Phong ? "phong " : "blinn-phong ") + std::to_string(sh), &c);
+      ASSERT_EQ(c.cases.size(), group.size());
+      for (size_t k = 0; k < group.size(); ++k) ASSERT_EQ(c.cases[size_t(c.case_of[k] - 1)].shininess, group[k]);
+      EXPECT_FALSE(c.runtime_loops) << c.build_options();
+      std::string what = model == SpecularModel::Phong ? "phong" : "blinn-phong";
+      for (int sh : group) what += " " + std::to_string(sh);
+      expect_agreement(s, g, what, &c);
     }
 }
 
