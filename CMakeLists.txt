@@ -135,6 +135,7 @@ clshade_library(clshade_tools tools
   host/tools/judge.cpp
   host/tools/stability.cpp
   host/tools/stability_cases.cpp
+  host/tools/stability_roles.cpp
   host/tools/stability_random.cpp
   host/tools/formulations.cpp
   host/tools/sequence_render.cpp

@@ -116,4 +116,7 @@ inline StabilityCase make(std::string id, int number, std::string name, std::str
   return c;
 }
 
+// Case 13, SPEC s.3's texture roles (stability_roles.cpp).
+std::vector<StabilityCase> role_cases();
+
 }  // namespace clshade::catalogue
