@@ -145,6 +145,23 @@ def test_tangent_for_normal_and_bump_maps(context):
         r.shade(dict(g, tangent=np.zeros((2, h, w), np.float32)))
 
 
+def test_custom_model_as_the_builtin(context):
+    # examples/models/blinn_phong: Blinn-Phong as a user's model (docs/CUSTOM-MODELS.md) and the
+    # same scene with the built-in model. A custom model has no double reference here (its
+    # reference is its fp64 build), but this one computes the built-in's S, so its image holds
+    # the stated bound against the built-in scene's reference.
+    d = os.path.join(SOURCE_DIR, "examples", "models", "blinn_phong")
+    custom = clshade.load_scene(os.path.join(d, "scene.json"))
+    builtin = clshade.load_scene(os.path.join(d, "builtin.json"))
+    g = clshade.raycast(builtin)
+    with clshade.Renderer(context, custom) as r:
+        img = r.shade(g, out=poisoned(g))
+        assert "custom:blinn_phong" in r.config["describe"]
+    expect_within_bound(builtin, g, img, "custom Blinn-Phong against the built-in's reference")
+    with clshade.Renderer(context, builtin) as r:
+        assert not np.array_equal(img, r.shade(g))  # a custom model's own arithmetic, not the built-in's
+
+
 @pytest.mark.parametrize("pixel_format,ext", [("float", "exr"), ("half", "exr"), ("srgb8", "png")])
 def test_same_bits_as_cli(context, tmp_path, pixel_format, ext):
     scene, gpath = golden("lecture")
