@@ -430,14 +430,18 @@ inline ALWAYS_INLINE void shade_lights_checked(const Surface* sf, vec3N P, const
 // The packet's point lights and spots: its tile's lists where the frame is culled (cull.cl)
 // and the packet lies in one tile (always, where the width is a multiple of LANES), those of
 // them whose row marks have one of the packet's rows; else all of them. Pixels [base, last]
-// are the packet's.
+// are the packet's. A packet that runs past a row's end into the next row lies in one tile
+// only where the frame is one tile wide: elsewhere it crosses the row's last tiles and the next
+// row's first ones, whatever tiles its first and last pixels are in (a packet from x = 8 of one
+// row to x = 0 of the next, in a frame 23 wide, holds pixels of both tile columns).
 inline ALWAYS_INLINE void choose_lights(int base, int last, int width, int culled,
                                         __global const int* restrict tile_heads,
                                         __global const int* restrict tile_lists, Lights* lights) {
   if (culled) {
     const int y0 = base / width, y1 = last / width;
     const int tx0 = (base - y0 * width) / CULL_TILE, tx1 = (last - y1 * width) / CULL_TILE;
-    if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1) {
+    const bool one_column = width <= CULL_TILE;
+    if (y0 / CULL_TILE == y1 / CULL_TILE && tx0 == tx1 && (y0 == y1 || one_column)) {
       const int tile = (y0 / CULL_TILE) * ((width - 1) / CULL_TILE + 1) + tx0;
       __global const int* head = tile_heads + CULL_HEAD_INTS * tile;
       lights->n_point = head[H_POINTS];

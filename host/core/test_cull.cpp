@@ -134,6 +134,29 @@ TEST(CullLists, RowMarks) {
   }
 }
 
+// A packet that runs past a row's end: in a frame 23 pixels wide (two tile columns, the second
+// 7 wide), the packet of pixels 32-47 starts at x = 9 of row 1 and ends at x = 1 of row 2, both
+// in the first tile column, and holds x = 16-22 of row 1 in the second. Every pixel but those is
+// 100 units away; a light of range 0.5 reaches pixel (20, 1) alone. The packet takes every light
+// (neither tile's list is all of its pixels'), so that pixel gets the light as with culling off.
+// Taking the first tile's list, as the test of the packet's first and last pixels alone did, left
+// it out (a random scene of 1000 lights on a 23 x 11 frame, CLSHADE_TEST_SEED=4753941343044865843,
+// KernelRandom.CombinationsAgreeWithReference, found it).
+TEST(CullLists, PacketAcrossARowEnd) {
+  Scene s = floor_scene({20, 1, 5});
+  s.lights.push_back(ranged({20, 1, 0.2}, 0.5));
+  s.lights.push_back(ranged({100, 100, 0.2}, 0.5));  // reaches the far pixels' tile alone
+  const GBuffer g = gbuffer(23, 3, [](int x, int y) {
+    return x == 20 && y == 1 ? Vec3{20, 1, 0} : Vec3{100 + 0.01 * x, 100 + 0.01 * y, 0};
+  });
+  Renderer culled(context(), s, kernel_config(s, context()));
+  Image a(g.width, g.height);
+  expect_same_as_unculled(culled, s, g, "a packet across a row end", &a);
+  // The light is in the pixel's value (more than the ambient term ka Ia alone).
+  const float* px = &a.rgba[(1 * 23 + 20) * 4];
+  EXPECT_GT(px[0], 0.3f * 0.1f * 1.5f) << px[0];
+}
+
 // The list buffer is sized by the first frame's lists, grows (once, within twice the entries)
 // for a frame that needs more, and stays: frames whose lists fit allocate nothing, whether they
 // need fewer entries or as many again.
