@@ -245,6 +245,36 @@ void check_planes(const GBuffer& g, const std::string& name) {
 
 }  // namespace
 
+namespace {
+
+// The channels that come in groups: a coordinate pair whole or absent, and (SPEC s.5) the tangent
+// T.X T.Y T.Z together (T.W alone, without them, means nothing and is left unread); some but not
+// all of a group is an error naming the first missing one.
+void check_pairs_and_tangent(LayerChannels& lc, const std::string& chosen, const std::string& path) {
+  // A coordinate pair is one thing: half of it is more likely a broken file than "absent".
+  for (int s : {U0, U1}) {
+    if ((lc.channel[s] < 0) != (lc.channel[s + 1] < 0)) {
+      int missing = lc.channel[s] < 0 ? s : s + 1;
+      throw InputError(path, expected_name(chosen, lc, missing),
+                       "missing channel (its pair " + lc.name[missing == s ? s + 1 : s] + " is present)");
+    }
+  }
+  if (lc.has_group(kGroups[4])) {
+    for (int s = TX; s <= TZ; ++s)
+      if (lc.channel[s] < 0) {
+        std::string present;
+        for (int t = TX; t <= TZ; ++t)
+          if (lc.channel[t] >= 0) present += (present.empty() ? "" : ", ") + lc.name[t];
+        throw InputError(path, expected_name(chosen, lc, s),
+                         "missing channel (the tangent is T.X T.Y T.Z together; the file has " + present + ")");
+      }
+  } else {
+    lc.channel[TW] = -1;
+  }
+}
+
+}  // namespace
+
 GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   using namespace OIIO;
   // An EXR's magic number and header take more than 8 bytes; 64 GiB is 16 float planes of a
@@ -301,28 +331,7 @@ GBuffer read_gbuffer(const std::string& path, const std::string& layer) {
   }
   for (int s = NX; s <= NZ; ++s)
     if (lc.channel[s] < 0) throw InputError(path, expected_name(chosen, lc, s), "missing channel (required)");
-  // A coordinate pair is one thing: half of it is more likely a broken file than "absent".
-  for (int s : {U0, U1}) {
-    if ((lc.channel[s] < 0) != (lc.channel[s + 1] < 0)) {
-      int missing = lc.channel[s] < 0 ? s : s + 1;
-      throw InputError(path, expected_name(chosen, lc, missing),
-                       "missing channel (its pair " + lc.name[missing == s ? s + 1 : s] + " is present)");
-    }
-  }
-  // SPEC s.5: the tangent is T.X T.Y T.Z together (T.W alone, without them, means nothing and is
-  // left unread); some but not all of the three is an error naming the first missing one.
-  if (lc.has_group(kGroups[4])) {
-    for (int s = TX; s <= TZ; ++s)
-      if (lc.channel[s] < 0) {
-        std::string present;
-        for (int t = TX; t <= TZ; ++t)
-          if (lc.channel[t] >= 0) present += (present.empty() ? "" : ", ") + lc.name[t];
-        throw InputError(path, expected_name(chosen, lc, s),
-                         "missing channel (the tangent is T.X T.Y T.Z together; the file has " + present + ")");
-      }
-  } else {
-    lc.channel[TW] = -1;
-  }
+  check_pairs_and_tangent(lc, chosen, path);
 
   // Read only the span of channels we use, as float whatever the file stores (half or float), in
   // bands of rows (image_rows.hpp): the planes grow with what the file really holds.
