@@ -63,7 +63,13 @@ inline ALWAYS_INLINE floatN blinn_phong_specular(vec3N D, floatN d, floatN nD, v
     // The odd factor as n.W / |W|, accurate where c is small (sqrt(1 - u2) is not).
     if (si & 1) p = p * (nW * rsqrt_fast(fmax(h2, 0x1p-126f)));
   } else {
-    p = pow_one_minus(u2, 0.5f * s);
+    // Where c is small, fl(1 - u2) knows c^2 only to 6e-8 (c to 2.4e-4: c < 1.7e-4 gave 0), and
+    // a shininess below 2 turns that into an error of its own size ((c^2)^(s/2), s = 1e-39: 0
+    // against 1). There c^2 is taken directly, nW^2 / |W|^2, as accurate as nW (about 1e-7 of
+    // |W|); clamped to the least normal (log2_of_either's domain): a c below 1e-19, where
+    // float's inputs cannot tell c from 0 in any case.
+    const floatN c2 = fmax(nW * nW * (1.0f / h2), 0x1p-126f);
+    p = pow_of_either(u2, c2, 0.5f * s);
   }
   const intN zero_power = si == 0 || (si < 0 && s == 0.0f) ? (intN)(-1) : (intN)(0);
   return select((floatN)(0.0f), p, (h2 > 0.0f) & ((nW > 0.0f) | zero_power));

@@ -151,8 +151,10 @@ inline floatN log2_normal(floatN u) {
 // above. Where u >= 1/sqrt2 (e = 0: the highlights that matter) x is -t itself: no cancellation
 // in 1 - t, so a highlight near its peak keeps full relative accuracy in t, which s then
 // multiplies (pow_one_minus). u = 0 gives -inf.
-inline floatN log2_one_minus(floatN t) {
-  const floatN u = 1.0f - t;
+// `u` is 1 - t as the caller has it: fl(1 - t) (log2_one_minus), or a value the caller forms
+// directly where t is close to 1 and fl(1 - t) keeps only its absolute accuracy, 6e-8 (Blinn-Phong's
+// c^2 for small c: brdf.cl). It is read only where t > 1 - 1/sqrt2, and must be 0 or normal.
+inline floatN log2_of_either(floatN t, floatN u) {
   const intN near_one = t <= 0.29289322f;  // u >= 1 / sqrt(2)
   // Elsewhere split u by its bits (u is 0 or at least 2^-24: no subnormals).
   intN e;
@@ -174,6 +176,7 @@ inline floatN log2_one_minus(floatN t) {
   // any s >= 2.4e-38 (exponent_to_float's least) still takes below 2^-150.
   return select(l, (floatN)(LOG2_OF_ZERO), u == 0.0f);
 }
+inline floatN log2_one_minus(floatN t) { return log2_of_either(t, 1.0f - t); }
 
 // 2^x for x <= 0 (-inf included), vectorized: PoCL's exp2 built-in works on half vectors and
 // cost 0.19 ns per lane here, more than a whole light without it. x = k + f, k = round(x),
@@ -228,18 +231,20 @@ inline floatN exp2_neg(floatN x) {
 //    (its bound is absolute, host/core/test_precision.cpp). One division, no log or exp.
 // Both apply to the constant integer powers as well (pow_one_minus_int), so that a mode's
 // figures show the approximation and not the squaring.
-inline floatN pow_one_minus(floatN t, floatN s) {
+// pow_of_either takes x both ways, t = 1 - x and u = x (log2_of_either): each is read where it
+// is the accurate one.
+inline floatN pow_of_either(floatN t, floatN u, floatN s) {
 #if POW_MODE == 2
-  const floatN c = 1.0f - t;
-  return select(c / fma(s, t, c), (floatN)(1.0f), s == 0.0f);
+  return select(u / fma(s, t, u), (floatN)(1.0f), s == 0.0f);
 #elif FAST_MATH
   // No infinities here (finite-math-only): s capped at 1e30 keeps the product finite; 0^s = 0
   // for s > 0 and 1^s = 1 follow as in the precise mode.
-  return select(exp2_neg(fmin(s, 1e30f) * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
+  return select(exp2_neg(fmin(s, 1e30f) * log2_of_either(t, u)), (floatN)(1.0f), s == 0.0f);
 #else
-  return select(exp2_neg(s * log2_one_minus(t)), (floatN)(1.0f), s == 0.0f);
+  return select(exp2_neg(s * log2_of_either(t, u)), (floatN)(1.0f), s == 0.0f);
 #endif
 }
+inline floatN pow_one_minus(floatN t, floatN s) { return pow_of_either(t, 1.0f - t, s); }
 
 // (1 - t)^S for an integer S >= 0, a compile-time constant (a material's shininess in a
 // specialised kernel) or a per-packet value (below):

@@ -133,6 +133,51 @@ TEST(KernelFeature, EachAloneAgreesWithReference) {
   }
 }
 
+// Blinn-Phong's c = n.H close to 0 (a back face lit from its front: n.L > 0 > n.V), with a
+// shininess below 2, where (c^2)^(s/2) is steep at 0: c^2 taken as fl(1 - u2) knew c only to
+// 2.4e-4 and gave 0 for every c below 1.7e-4 (1 against 0 at s = 1e-39, c^0.5 = 3e-3 against 0
+// at c = 1e-5). Each pixel's normal is n0 + c W / |W|, n0 across W = L + V, so that n.H = c
+// (to the normal's float rounding, 6e-8, far below the smallest c here); P = 0 for all, the light
+// and eye far enough that L and V are the same at every pixel. Both variants (the specialised
+// kernel's shininess is a constant, the general one's read per pixel).
+TEST(KernelFeature, BlinnPhongNearZeroCosineWithSmallShininess) {
+  const double L[3] = {0.6, 0.0, 0.8}, Vd[3] = {-0.48, 0.6, -0.64};  // unit, L.V = -0.8
+  double W[3], Wl = 0;
+  for (int k = 0; k < 3; ++k) W[k] = L[k] + Vd[k], Wl += W[k] * W[k];
+  Wl = std::sqrt(Wl);
+  for (double& w : W) w /= Wl;
+  const double LW = L[0] * W[0] + L[1] * W[1] + L[2] * W[2];
+  double n0[3], n0l = 0;
+  for (int k = 0; k < 3; ++k) n0[k] = L[k] - LW * W[k], n0l += n0[k] * n0[k];
+  n0l = std::sqrt(n0l);
+  for (double& v : n0) v /= n0l;
+  const std::vector<double> cosines = {3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 1e-2, 0.1};
+  const std::vector<double> shininess = {1e-39, 0.5, 1.5};
+  Scene s;
+  s.eye = {10 * Vd[0], 10 * Vd[1], 10 * Vd[2]};
+  s.ambient = {0, 0, 0};
+  for (double sh : shininess) {
+    Material m = shiny(SpecularModel::BlinnPhong, sh);
+    m.kd = {0, 0, 0};  // the highlight alone
+    s.materials.push_back(m);
+  }
+  s.lights.push_back(point({10 * L[0], 10 * L[1], 10 * L[2]}, {1, 0, 0}));
+  GBuffer g(int(cosines.size()), int(shininess.size()));
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const std::size_t i = std::size_t(y) * std::size_t(g.width) + std::size_t(x);
+      const double c = cosines[std::size_t(x)], a = std::sqrt(1 - c * c);
+      g.nx[i] = float(a * n0[0] + c * W[0]);
+      g.ny[i] = float(a * n0[1] + c * W[1]);
+      g.nz[i] = float(a * n0[2] + c * W[2]);
+      g.material[i] = y;
+    }
+  for (Variant v : {Variant::Specialised, Variant::General}) {
+    const KernelConfig config = kernel_config(s, context(), v);
+    const Judgement a = expect_agreement(s, g, v == Variant::General ? "general" : "specialised", &config);
+  }
+}
+
 TEST(KernelFeature, TexturesAloneAgreeWithReference) {
   Random r("KernelTextures");
   for (Filter f : {Filter::Nearest, Filter::Linear})

@@ -339,6 +339,22 @@ double discontinuity_jump(const Light& light, const Material& m, V3 P, V3 n, V3 
   if (m.specular == SpecularModel::BlinnPhong || m.specular == SpecularModel::CookTorrance) {
     if (length(in.L + V) < margin) jump = std::max(jump, in.factor * ip * spec);
   }
+  // x^s for s < 1 rises from 0 (x = 0, SPEC's 0^s = 0) to b^s within b of it (all of 1 at
+  // s = 1e-39): float may take x on either side of 0, or a tiny x as 0. The band b is ten times
+  // a float cosine's error: 1e-6 for Phong's R.V (unit vectors, a few roundings of 6e-8), and
+  // 1e-6 / |L + V| for Blinn-Phong's n.H (H's direction: halfway_sensitivity), at most `margin`.
+  // For s >= 1 x^s is continuous with a bounded slope, and the term size covers its error.
+  if ((m.specular == SpecularModel::Phong || m.specular == SpecularModel::BlinnPhong) && m.shininess > 0 &&
+      m.shininess < 1 && dot(n, in.L) > -margin) {  // (no highlight from behind)
+    double x = 1, band = std::min(margin, 1e-6);
+    if (m.specular == SpecularModel::Phong) {
+      x = dot((2 * dot(n, in.L)) * n - in.L, V);
+    } else if (const double lv = length(in.L + V); lv > 0) {  // (L + V = 0: the jump above)
+      x = dot(n, (1.0 / lv) * (in.L + V));
+      band = std::min(margin, 1e-6 / lv);
+    }
+    if (std::fabs(x) < band) jump = std::max(jump, in.factor * ip * max_abs(v3(m.ks)) * std::pow(band, m.shininess));
+  }
   if (m.specular == SpecularModel::CookTorrance && std::fabs(dot(n, V)) < margin)
     jump = std::max(jump, in.factor * ip * spec);  // D F G / (4 n.V) does not go to 0 as n.V -> 0
   return jump;
