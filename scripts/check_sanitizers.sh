@@ -48,5 +48,21 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 # at a time (-j): a test spends most of its time on one thread (PoCL's LLVM, the host code under
 # ASan), so a second one uses the other core; the COST of each (tests/CMakeLists.txt) starts the
 # longest first.
-ctest --test-dir "$build" --output-on-failure -LE slow --timeout 240 -j"$jobs"
+# LeakSanitizer's exit-time tracer itself crashes now and then while it suspends the process's
+# threads ("Tracer caught signal 11" then "LeakSanitizer has encountered a fatal error", after a
+# test whose body passed: google/sanitizers#1353; seen once here, in model_oren_nayar, among
+# PoCL's worker threads). A failed run whose log holds that and no report of any sanitizer's
+# own (an ASan error, a leak, a UBSan runtime error) reruns its failed tests once; anything
+# else fails as it stands.
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+if ! ctest --test-dir "$build" --output-on-failure -LE slow --timeout 240 -j"$jobs" 2>&1 | tee "$log"; then
+  if grep -q "LeakSanitizer has encountered a fatal error" "$log" &&
+     ! grep -qE "ERROR: (AddressSanitizer|LeakSanitizer: detected)|runtime error:" "$log"; then
+    echo "check_sanitizers: LeakSanitizer's tracer failed (not a report); the failed tests once more"
+    ctest --test-dir "$build" --output-on-failure --rerun-failed --timeout 240 -j"$jobs"
+  else
+    exit 1
+  fi
+fi
 echo "check_sanitizers: build $((built - start)) s, tests $((SECONDS - built)) s"

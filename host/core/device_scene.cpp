@@ -22,6 +22,10 @@ namespace {
 // type, or materials, before a buffer is made again (then capacities double).
 constexpr std::size_t kMinLights = 16, kMinMaterials = 8;
 
+// The fewest point lights (or spots) that space_order() sorts: four of culling's groups of 16;
+// fewer are tested in a few groups whatever their order.
+constexpr std::size_t kSpaceOrderMin = 64;
+
 // An exponent in (0, 2 FLT_MIN) would become 0 or a subnormal that the device flushes to 0 (or
 // whose half, Blinn-Phong's s / 2, is one), and the kernel would then take 0^0 = 1 where SPEC
 // gives 0^s = 0. 2 FLT_MIN changes x^s by less than float's rounding for any x the kernel can
@@ -165,16 +169,67 @@ void DeviceScene::write(DeviceArray& array, const void* data, std::size_t bytes,
   buffers_created_ += write_array(context_, array, data, bytes, min_bytes, what);
 }
 
+// Point lights and spots in space order (a Morton curve over their bounding box, 10 bits an
+// axis) where a type has more than kSpaceOrderMin of them. Light culling tests groups of 16
+// consecutive lights against a tile or block of tiles at once, and leaves out a group none of
+// whose lights reaches it: in the scene's order a group's lights are anywhere, and nearly every
+// group holds one that reaches a large tile; in space order a group is a small cluster, and the
+// groups that reach a tile hold mostly lights that do. Measured on bench_cull's horizon frame at
+// 16,384 lights: the count pass 10.4 to 2.3 ms, the fill pass 8.1 to 2.7 (docs/PERFORMANCE.md).
+// The order is the sum's order too, so an image may differ by rounding from one made in the
+// scene's order (within the stated bound); culled and unculled frames take the same order.
+// Ties (equal codes) keep the scene's order; the sort is O(n log n) on the host per upload.
+namespace {
+std::vector<std::size_t> space_order(const std::vector<Light>& lights, std::vector<std::size_t> which) {
+  if (which.size() <= kSpaceOrderMin) return which;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t i : which)
+    for (std::size_t c = 0; c < 3; ++c)
+      if (std::isfinite(lights[i].position[c])) {
+        lo[c] = std::min(lo[c], lights[i].position[c]);
+        hi[c] = std::max(hi[c], lights[i].position[c]);
+      }
+  // Bit k of v at bit 3k (v below 2^10).
+  auto spread = [](std::uint64_t v) {
+    v &= 0x3ff;
+    v = (v | v << 16) & 0x30000ff;
+    v = (v | v << 8) & 0x300f00f;
+    v = (v | v << 4) & 0x30c30c3;
+    return (v | v << 2) & 0x9249249;
+  };
+  std::vector<std::uint64_t> keyed;  // code << 32 | place in `which`
+  keyed.reserve(which.size());
+  for (std::size_t k = 0; k < which.size(); ++k) {
+    std::uint64_t code = 0;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double extent = hi[c] - lo[c];
+      const double t = extent > 0 ? (lights[which[k]].position[c] - lo[c]) / extent : 0.0;
+      // NaN and positions beyond the finite ones' box go to the box's ends.
+      const double cell = std::isnan(t) ? 0.0 : std::clamp(t, 0.0, 1.0) * 1023.0;
+      code |= spread(std::uint64_t(cell)) << c;
+    }
+    keyed.push_back(code << 32 | std::uint64_t(k));
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::size_t> out(which.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) out[k] = which[keyed[k] & 0xffffffffu];
+  return out;
+}
+}  // namespace
+
 void DeviceScene::upload_lights(const std::vector<Light>& lights, const Vec3& origin) {
   settle(point_lights_, "clEnqueueWriteBuffer(point lights)");
   settle(directional_lights_, "clEnqueueWriteBuffer(directional lights)");
   settle(spot_lights_, "clEnqueueWriteBuffer(spot lights)");
-  // Sorted by type so the kernel's loops have no branch on it.
+  // Sorted by type so the kernel's loops have no branch on it; point lights and spots each in
+  // space order (space_order).
   std::vector<float>& points = point_staging_, &directionals = directional_staging_, &spots = spot_staging_;
   points.clear();
   directionals.clear();
   spots.clear();
-  for (const Light& l : lights) {
+  std::vector<std::size_t> point_of, spot_of;
+  for (std::size_t i = 0; i < lights.size(); ++i) {
+    const Light& l = lights[i];
     if (l.type == LightType::Directional) {
       float* r = new_record(directionals, DIRECTIONAL_STRIDE);
       const Vec3 L = unit(l.direction);  // L = -D / |D|
@@ -182,14 +237,21 @@ void DeviceScene::upload_lights(const std::vector<Light>& lights, const Vec3& or
         r[LD_L + k] = float(-L[size_t(k)]);
         r[LD_IP + k] = to_float_clamped(l.intensity[size_t(k)]);
       }
-    } else if (!has_cone(l)) {
+    } else {
       // SPEC: a spot with cutoff 180 has factor 1 whatever its exponent: a point light.
-      write_position_and_attenuation(new_record(points, POINT_STRIDE), l, origin);
-    } else if (l.falloff == Falloff::Gltf) {
-      float* r = new_record(spots, SPOT_STRIDE);
-      write_position_and_attenuation(r, l, origin);
-      const Vec3 D = unit(l.direction);
-      for (int k = 0; k < 3; ++k) r[LS_DIR + k] = float(D[size_t(k)]);
+      (has_cone(l) ? spot_of : point_of).push_back(i);
+    }
+  }
+  point_source_ = space_order(lights, std::move(point_of));
+  spot_source_ = space_order(lights, std::move(spot_of));
+  for (std::size_t i : point_source_) write_position_and_attenuation(new_record(points, POINT_STRIDE), lights[i], origin);
+  for (std::size_t i : spot_source_) {
+    const Light& l = lights[i];
+    float* r = new_record(spots, SPOT_STRIDE);
+    write_position_and_attenuation(r, l, origin);
+    const Vec3 D = unit(l.direction);
+    for (int k = 0; k < 3; ++k) r[LS_DIR + k] = float(D[size_t(k)]);
+    if (l.falloff == Falloff::Gltf) {
       // 1 - cos(x) as 2 sin^2(x / 2), for the outer angle (where a reaches 0) and the slope
       // s = 1 / max(1e-3, cos(inner) - cos(outer)), whose difference then has no cancellation.
       auto one_minus_cos = [](double deg) {
@@ -200,10 +262,6 @@ void DeviceScene::upload_lights(const std::vector<Light>& lights, const Vec3& or
       r[LS_T_CUT] = float(t_outer);
       r[LS_SLOPE] = float(1.0 / std::max(1e-3, t_outer - t_inner));
     } else {
-      float* r = new_record(spots, SPOT_STRIDE);
-      write_position_and_attenuation(r, l, origin);
-      const Vec3 D = unit(l.direction);
-      for (int k = 0; k < 3; ++k) r[LS_DIR + k] = float(D[size_t(k)]);
       // 1 - cos(cutoff) as 2 sin^2(cutoff / 2): no cancellation for narrow cones.
       const double half = l.cutoff_deg * std::numbers::pi / 360.0;
       r[LS_T_CUT] = float(2.0 * std::sin(half) * std::sin(half));

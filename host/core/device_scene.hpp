@@ -1,5 +1,6 @@
 #pragma once
-// The scene on the device: its lights (sorted by type into three record arrays), materials and
+// The scene on the device: its lights (sorted by type into three record arrays, point lights and
+// spots in space order), materials and
 // textures as kernels/layout.h lays them out, the host staging each array is written from, and
 // the frame's constants (eye, ambient, background) as the kernel takes them. It also keeps the
 // scene as last given, without the texels, for the checks and decisions of later changes.
@@ -52,9 +53,12 @@ class DeviceScene {
   const cl::Buffer& materials() const { return materials_.buffer; }
   const cl::Buffer& texture_info() const { return texture_info_.buffer; }
   const cl::Buffer& texels() const { return texels_.buffer; }
-  // The records as written (the culling planes are made from them).
+  // The records as written (the culling planes are made from them), and the scene light each
+  // point and spot record holds (the records are in space order: device_scene.cpp).
   const std::vector<float>& point_records() const { return point_staging_; }
   const std::vector<float>& spot_records() const { return spot_staging_; }
+  const std::vector<std::size_t>& point_sources() const { return point_source_; }
+  const std::vector<std::size_t>& spot_sources() const { return spot_source_; }
   float max_texel() const { return max_texel_; }  // the largest R, G or B of the uploaded texels
   // The eye as float pairs, and the ambient and background colours as float.
   cl_float4 eye_hi() const { return {{eye_hi_[0], eye_hi_[1], eye_hi_[2], 0}}; }
@@ -75,6 +79,7 @@ class DeviceScene {
   Scene scene_;  // without the texels: texel_staging_ holds them as uploaded
   DeviceArray point_lights_, directional_lights_, spot_lights_, materials_, texture_info_, texels_;
   std::vector<float> point_staging_, directional_staging_, spot_staging_, material_staging_;
+  std::vector<std::size_t> point_source_, spot_source_;
   std::vector<cl_int4> info_staging_;     // also what is on the device: compared by upload_textures()
   std::vector<cl_float4> texel_staging_;  // likewise
   int n_point_ = 0, n_directional_ = 0, n_spot_ = 0;

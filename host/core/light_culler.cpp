@@ -71,7 +71,7 @@ void LightCuller::reach_stats(SceneStats& s) const {
 // The culling planes of kernels/cull.cl: per point light x, y, z (hi + lo in float: the
 // culling slack covers its rounding) and 1/reach; per spot the same and its axis D, cos w and
 // sin w. Each plane is padded to a multiple of CULL_PAD with lights that reach nothing
-// (1/reach = FLT_MAX at infinity). Lights are taken in the scene's record order.
+// (1/reach = FLT_MAX at infinity). Lights are taken in the records' order.
 void LightCuller::upload_planes(const DeviceScene& scene) {
   settle(planes_, "clEnqueueWriteBuffer(culling planes)");
   // The cutoff's largest response of a lit material: R_c = kd_c T + ks_c (Renderer's
@@ -116,17 +116,20 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
   reach_.lights_with_reach = 0;
   reach_.reach_min = INFINITY;
   reach_.reach_max = 0;
+  // Per record, in the records' order (DeviceScene's space order).
   std::vector<double> point_reach, spot_reach;
-  for (const Light& l : scene.scene().lights) {
-    if (l.type == LightType::Directional) continue;
-    const double reach = std::isfinite(l.range) ? l.range : budget_reach(l);
-    if (std::isfinite(reach)) {
-      ++reach_.lights_with_reach;
-      reach_.reach_min = std::min(reach_.reach_min, reach);
-      reach_.reach_max = std::max(reach_.reach_max, reach);
+  const std::vector<Light>& lights = scene.scene().lights;
+  for (auto [sources, out] : {std::pair{&scene.point_sources(), &point_reach}, {&scene.spot_sources(), &spot_reach}})
+    for (std::size_t i : *sources) {
+      const Light& l = lights[i];
+      const double reach = std::isfinite(l.range) ? l.range : budget_reach(l);
+      if (std::isfinite(reach)) {
+        ++reach_.lights_with_reach;
+        reach_.reach_min = std::min(reach_.reach_min, reach);
+        reach_.reach_max = std::max(reach_.reach_max, reach);
+      }
+      out->push_back(reach);
     }
-    (has_cone(l) ? spot_reach : point_reach).push_back(reach);
-  }
   if (reach_.lights_with_reach == 0) reach_.reach_min = 0;
   // 1/reach as the kernel tests it: a range's own float 1/r (the window's, from the record); a
   // budget's rounded (its 1e-5 margin covers that); FLT_MAX for a reach of 0 or below float's
@@ -280,8 +283,11 @@ LightCuller::Launch LightCuller::enqueue(const Slice& s, int n_point, int n_spot
   k(KA_n_spot, cl_int(n_spot));
   k(KA_groups, block_groups_);
   k.check_all();
-  const size_t block_global = (blocks + group - 1) / group * group;
-  check(q.enqueueNDRangeKernel(kernels_.blocks, cl::NullRange, cl::NDRange(block_global), cl::NDRange(group)),
+  // A frame has few blocks (135 at 960x540): groups of at most a sixteenth of them, so that
+  // every compute unit gets some (in groups of 64 the two cores here took three groups, 2 to 1).
+  const size_t block_group = std::max<size_t>(1, std::min(group, blocks / 16));
+  const size_t block_global = (blocks + block_group - 1) / block_group * block_group;
+  check(q.enqueueNDRangeKernel(kernels_.blocks, cl::NullRange, cl::NDRange(block_global), cl::NDRange(block_group)),
         "clEnqueueNDRangeKernel(block_marks)");
   ArgBinder<ListsArg, LA_COUNT> l(kernels_.lists, "clSetKernelArg(tile_lights)");
   l(LA_n_tiles, cl_int(tiles));
