@@ -118,6 +118,33 @@ inline int16 row_surface(__global const gplane* restrict px, __global const gpla
   return (lane < count) & (background == 0);
 }
 
+// Software prefetch (x86 CPU devices, whose global pointers are plain addresses): a tile reads
+// 16 rows of 6 planes, 96 lines of 64 bytes at a row's stride apart, and the next work-items'
+// tiles read the lines after them. The hardware prefetcher keeps ahead of few of those streams,
+// so each row's lines are fetched CULL_PF_AHEAD tiles ahead (docs/PERFORMANCE.md).
+#ifndef CULL_PREFETCH
+#if defined(__x86_64__)
+#define CULL_PREFETCH 1
+#else
+#define CULL_PREFETCH 0
+#endif
+#endif
+#ifndef CULL_PF_AHEAD
+#define CULL_PF_AHEAD 2
+#endif
+inline void prefetch_row(__global const gplane* px, __global const gplane* py, __global const gplane* pz,
+                         __global const gplane* nx, __global const gplane* ny, __global const gplane* nz, size_t i) {
+#if CULL_PREFETCH
+  const size_t j = i + (size_t)(CULL_PF_AHEAD * CULL_TILE);
+  __builtin_prefetch((const void*)(size_t)(px + GAT(j)));
+  __builtin_prefetch((const void*)(size_t)(py + GAT(j)));
+  __builtin_prefetch((const void*)(size_t)(pz + GAT(j)));
+  __builtin_prefetch((const void*)(size_t)(nx + GAT(j)));
+  __builtin_prefetch((const void*)(size_t)(ny + GAT(j)));
+  __builtin_prefetch((const void*)(size_t)(nz + GAT(j)));
+#endif
+}
+
 // One work-item per tile, a row of 16 pixels at a time (as the shading kernel's packets).
 __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
@@ -141,6 +168,7 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   __global float* b = bounds + CULL_BOX_FLOATS * tile;
   __global int* head = heads + CULL_HEAD_INTS * tile;
   for (int y = y0; y < y1; ++y) {
+    prefetch_row(px, py, pz, nx, ny, nz, (size_t)y * (size_t)width + (size_t)x0);
     float16 p_x, p_y, p_z;
     const int16 surface = row_surface(px, py, pz, nx, ny, nz, width, x0, y, count, eye_hi, eye_lo, recon_hi, recon_lo,
                                       row0, frame_height, &p_x, &p_y, &p_z);
@@ -576,6 +604,7 @@ __kernel void pixel_reach(REACH_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
   uint reached = 0;
   for (int y = y0; y < y1; ++y) {
+    prefetch_row(px, py, pz, nx, ny, nz, (size_t)y * (size_t)width + (size_t)x0);
     float16 p_x, p_y, p_z;
     const int16 surface = row_surface(px, py, pz, nx, ny, nz, width, x0, y, count, eye_hi, eye_lo, recon_hi, recon_lo,
                                       row0, frame_height, &p_x, &p_y, &p_z);
