@@ -236,12 +236,13 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
 //           order, then each entry's row mark (layout.h); the counts written again as filled
 //           (never past the room counted).
 //
-// `planes` holds, each padded to a multiple of 16 (renderer.cpp pads with lights that reach
+// `planes` holds, each padded to a multiple of 16 (light_culler.cpp pads with lights that reach
 // nothing): the point lights' x, y, z and 1/reach (0: no reach) as four planes of n_point
 // rounded up, then the spots' x, y, z, 1/reach, D.x, D.y, D.z, cos w and sin w as nine planes
-// of n_spot rounded up. A reach is a light's range, or the distance its --light-cutoff budget
-// gives (renderer.cpp); w is the spot's cutoff widened by the kernel's rounding of its cone
-// test (renderer.cpp), so that a spot the cone test leaves out adds exactly +0.
+// of n_spot rounded up, then each group of 16's sphere (CULL_GROUP_FLOATS: group_misses). A
+// reach is a light's range, or the distance its --light-cutoff budget gives (light_culler.cpp);
+// w is the spot's cutoff widened by the kernel's rounding of its cone test (light_culler.cpp),
+// so that a spot the cone test leaves out adds exactly +0.
 //
 // The frame's statistics (the fill pass's) go to the shading kernel's counter lines (layout.h's
 // C_ slots) of line tile & (COUNTER_LINES - 1).
@@ -259,6 +260,20 @@ inline int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, fl
   const float16 q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
   const float16 slack = 4e-7f * (q_size + box_size);
   return (inv_r == 0.0f) | ((dist - slack) * inv_r <= 1.0f + 1e-5f);
+}
+
+// Whether the box [lo, hi] lies beyond a group's sphere (CULL_GROUP_FLOATS at gs: centre,
+// radius; light_culler.cpp): then every light of the group fails sphere_reaches for it, since a
+// light's distance to the box is at least the centre's less its own distance from the centre,
+// which the radius holds with the light's reach. The slack, 1e-6 of the sizes involved, holds
+// each light's own slack (4e-7 of its and the box's size) and this test's rounding.
+inline bool group_misses(float3 lo, float3 hi, float box_size, __global const float* gs) {
+  const float cx = gs[0], cy = gs[1], cz = gs[2], R = gs[3];
+  const float ox = fmax(fmax(lo.x - cx, cx - hi.x), 0.0f), oy = fmax(fmax(lo.y - cy, cy - hi.y), 0.0f);
+  const float oz = fmax(fmax(lo.z - cz, cz - hi.z), 0.0f);
+  const float dist = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
+  const float slack = 1e-6f * (fmax(fmax(fabs(cx), fabs(cy)), fabs(cz)) + fabs(R) + box_size);
+  return dist - slack > R;
 }
 
 // A tile's depth cells (tile_bounds).
@@ -295,13 +310,16 @@ inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz,
   return (inv_r == 0.0f) | (overlaps & ((span & (uint16)(t->cells)) != (uint16)(0u)));
 }
 
-// Counts the lanes of `keep` (lights first + k, those below n).
-inline int count_kept(int16 keep, int first, int n, int count) {
-  int r[16];
-  vstore16(keep, 0, r);
-  for (int k = 0; k < 16; ++k) count += r[k] && first + k < n;
-  return count;
+// The lanes of `keep` as bits (bit k: light first + k), those below n only.
+inline uint kept_bits(int16 keep, int first, int n) {
+  const uint16 bit = (uint16)(1u) << (uint16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const uint bits = or16(select((uint16)(0u), bit, keep));
+  const int valid = n - first;
+  return valid >= 16 ? bits : valid <= 0 ? 0u : bits & ((1u << valid) - 1u);
 }
+
+// Counts the lanes of `keep` (lights first + k, those below n).
+inline int count_kept(int16 keep, int first, int n, int count) { return count + (int)popcount(kept_bits(keep, first, n)); }
 
 // A tile's rows (CULL_ROW_BOX): each row's box of surface positions, and its own depth cells
 // (CULL_CELLS of its pixels' distances [zmin, zmax], as a tile's).
@@ -341,23 +359,21 @@ inline int16 row_hits(const TileRows* r, float box_size, float qx, float qy, flo
 inline int append_rows(int16 keep, const DepthSpan* span, __global const float* q, int padded, int first, int n,
                        int count, int room, __global int* list, __global ushort* rows, const TileRows* r,
                        float box_size, int16* row_lights) {
-  int kept[16];
   float z0[16], z1[16];
-  vstore16(keep, 0, kept);
   vstore16(span->z0, 0, z0);
   vstore16(span->z1, 0, z1);
   const int16 bit = (int16)(1 << 0, 1 << 1, 1 << 2, 1 << 3, 1 << 4, 1 << 5, 1 << 6, 1 << 7, 1 << 8, 1 << 9, 1 << 10,
                             1 << 11, 1 << 12, 1 << 13, 1 << 14, 1 << 15);
-  for (int k = 0; k < 16; ++k) {
-    if (kept[k] && first + k < n) {
-      if (count >= room) break;
-      const int16 hit =
-          row_hits(r, box_size, q[k], q[padded + k], q[2 * padded + k], q[3 * padded + k], z0[k], z1[k]);
-      *row_lights -= hit;  // a lane of a comparison is -1 where it holds
-      rows[count] = (ushort)or16(as_uint16(hit & bit));
-      list[count] = first + k;
-      ++count;
-    }
+  // The kept lanes in ascending order, by their bits: one branch a kept light, not one a lane
+  // whose outcome follows the tests.
+  for (uint bits = kept_bits(keep, first, n); bits != 0; bits &= bits - 1) {
+    if (count >= room) break;
+    const int k = 31 - (int)clz(bits & (0u - bits));
+    const int16 hit = row_hits(r, box_size, q[k], q[padded + k], q[2 * padded + k], q[3 * padded + k], z0[k], z1[k]);
+    *row_lights -= hit;  // a lane of a comparison is -1 where it holds
+    rows[count] = (ushort)or16(as_uint16(hit & bit));
+    list[count] = first + k;
+    ++count;
   }
   return count;
 }
@@ -422,6 +438,7 @@ __kernel void block_marks(BLOCK_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   const int padded_spot = (n_spot + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
+  __global const float* spheres = sp + CULL_SPOT_PLANES * padded_spot;
   const int point_groups = padded_point / 16, all_groups = point_groups + padded_spot / 16;
   __global uint* marks = groups + (size_t)block * (size_t)((all_groups + 31) / 32);
   const bool empty = !(lo.x <= hi.x);  // no surface pixel in the block: nothing to mark
@@ -429,7 +446,7 @@ __kernel void block_marks(BLOCK_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
       fmax(fmax(fmax(fabs(lo.x), fabs(lo.y)), fabs(lo.z)), fmax(fmax(fabs(hi.x), fabs(hi.y)), fabs(hi.z)));
   uint word = 0;
   for (int g = 0; g < all_groups; ++g) {
-    if (!empty) {
+    if (!empty && !group_misses(lo, hi, box_size, spheres + CULL_GROUP_FLOATS * g)) {
       __global const float* q = g < point_groups ? planes + 16 * g : sp + 16 * (g - point_groups);
       const int padded = g < point_groups ? padded_point : padded_spot;
       const float16 qx = vload16(0, q), qy = vload16(0, q + padded), qz = vload16(0, q + 2 * padded);
@@ -470,6 +487,7 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int padded_point = (n_point + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   const int padded_spot = (n_spot + CULL_PAD - 1) / CULL_PAD * CULL_PAD;
   __global const float* sp = planes + CULL_POINT_PLANES * padded_point;
+  __global const float* spheres = sp + CULL_SPOT_PLANES * padded_spot;
   const int point_groups = padded_point / 16, all_groups = point_groups + padded_spot / 16;
   __global uint* marks = groups + (size_t)tile * (size_t)((all_groups + 31) / 32);
   int n = 0, m = 0;
@@ -483,6 +501,7 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
       uint word = 0;
       for (uint bits = coarse[w]; bits != 0; bits &= bits - 1) {
         const int j = 31 - (int)clz(bits & (0u - bits)), g = 32 * w + j;
+        if (group_misses(t.lo, t.hi, t.box_size, spheres + CULL_GROUP_FLOATS * g)) continue;
         const int16 keep = g < point_groups ? point_group(&t, planes, padded_point, 16 * g, &span)
                                             : spot_group(&t, sp, padded_spot, 16 * (g - point_groups), &span);
         if (!any(keep)) continue;

@@ -145,6 +145,9 @@ enum {
   // spots' x, y, z, 1/reach, D.x, D.y, D.z, cos w, sin w.
   CULL_POINT_PLANES = 4,
   CULL_SPOT_PLANES = 9,
+  // After the planes, per group of 16 (the point lights' groups, then the spots'): a sphere that
+  // holds every light's sphere of its reach, x, y, z, radius (FLT_MAX: a light without a reach).
+  CULL_GROUP_FLOATS = 4,
 
   // --- Output formats (the shading kernel's out_format argument) ----------------------------------
   OUT_FLOAT4 = 0,     // float RGBA, 16 bytes a pixel

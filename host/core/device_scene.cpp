@@ -182,7 +182,7 @@ void DeviceScene::write(DeviceArray& array, const void* data, std::size_t bytes,
 namespace {
 std::vector<std::size_t> space_order(const std::vector<Light>& lights, std::vector<std::size_t> which) {
   if (which.size() <= kSpaceOrderMin) return which;
-  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  Vec3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   for (std::size_t i : which)
     for (std::size_t c = 0; c < 3; ++c)
       if (std::isfinite(lights[i].position[c])) {

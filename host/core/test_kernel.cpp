@@ -635,8 +635,10 @@ TEST(KernelCulling, SameImageAsUnculledBitForBit) {
   struct Case {
     int lights, w, h;
   };
+  // 600 lights: many groups of 16, in space order (device_scene.cpp), whose spheres
+  // (cull.cl's group_misses) leave out whole groups for blocks and tiles.
   for (const Case c : {Case{0, 64, 32}, Case{1, 64, 32}, Case{40, 64, 48}, Case{40, 37, 29}, Case{120, 64, 48},
-                       Case{1, 17, 1}, Case{12, 1, 40}}) {
+                       Case{600, 96, 64}, Case{1, 17, 1}, Case{12, 1, 40}}) {
     const int materials = r.integer(1, 4);
     Scene s = random_scene(r, c.lights, materials, r.integer(0, 2));
     bool any_range = false;
