@@ -55,7 +55,8 @@ inline ALWAYS_INLINE floatN blinn_phong_specular(vec3N D, floatN d, floatN nD, v
   const floatN h2 = v3_dot(Hv, Hv);
   const floatN nW = fma(nV, d, nD);
   const vec3N Wt = v3_fma(n, -nW, Hv);
-  const floatN u2 = fmin(v3_dot(Wt, Wt) * (1.0f / h2), 1.0f);
+  const floatN inv_h2 = 1.0f / h2;
+  const floatN u2 = fmin(v3_dot(Wt, Wt) * inv_h2, 1.0f);
   floatN p;
   const int si = S >= 0 ? S : s_int;
   if (si >= 0) {
@@ -68,7 +69,7 @@ inline ALWAYS_INLINE floatN blinn_phong_specular(vec3N D, floatN d, floatN nD, v
     // against 1). There c^2 is taken directly, nW^2 / |W|^2, as accurate as nW (about 1e-7 of
     // |W|); clamped to the least normal (log2_of_either's domain): a c below 1e-19, where
     // float's inputs cannot tell c from 0 in any case.
-    const floatN c2 = fmax(nW * nW * (1.0f / h2), 0x1p-126f);
+    const floatN c2 = fmax(nW * nW * inv_h2, 0x1p-126f);
     p = pow_of_either(u2, c2, 0.5f * s);
   }
   const intN zero_power = si == 0 || (si < 0 && s == 0.0f) ? (intN)(-1) : (intN)(0);

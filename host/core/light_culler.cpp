@@ -22,6 +22,38 @@ constexpr std::size_t kMinLights = 16;
 
 std::size_t padded(std::size_t n) { return (n + CULL_PAD - 1) / CULL_PAD * CULL_PAD; }
 
+// Each group of CULL_PAD lights' sphere (CULL_GROUP_FLOATS) into `out`, from one type's planes
+// (x, y, z `padded` apart; n real lights) and reaches: centred on the middle of its lights'
+// positions' box, of radius the largest |Q - c| + reach (1 + 1e-5), in double and rounded up by
+// 1e-6 of itself, so that a box the sphere misses (by cull.cl's group_misses) every light's own
+// test misses too (the triangle inequality: a light's distance to the box is at least the
+// centre's less |Q - c|). Padding lights (at FLT_MAX, reaching nothing) are not in it; a group
+// of padding alone has radius -1 and misses every box.
+void group_spheres(const float* planes, std::size_t padded, std::size_t n, const std::vector<double>& reach,
+                   float* out) {
+  for (std::size_t k0 = 0; k0 < padded; k0 += CULL_PAD, out += CULL_GROUP_FLOATS) {
+    const std::size_t k1 = std::min(n, k0 + CULL_PAD);
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (std::size_t k = k0; k < k1; ++k)
+      for (std::size_t c = 0; c < 3; ++c) {
+        lo[c] = std::min(lo[c], double(planes[c * padded + k]));
+        hi[c] = std::max(hi[c], double(planes[c * padded + k]));
+      }
+    double centre[3], radius = k1 > k0 ? 0.0 : -1.0;
+    for (std::size_t c = 0; c < 3; ++c) centre[c] = k1 > k0 ? 0.5 * (lo[c] + hi[c]) : 0.0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      double d2 = 0;
+      for (std::size_t c = 0; c < 3; ++c) {
+        const double e = double(planes[c * padded + k]) - centre[c];
+        d2 += e * e;
+      }
+      radius = std::max(radius, std::sqrt(d2) + reach[k] * (1 + 1e-5));  // an infinite reach: infinite
+    }
+    for (std::size_t c = 0; c < 3; ++c) out[c] = float(centre[c]);
+    out[3] = std::isfinite(radius) && radius * (1 + 1e-6) < double(FLT_MAX) ? float(radius * (1 + 1e-6)) : FLT_MAX;
+  }
+}
+
 }  // namespace
 
 LightCuller::Kernels LightCuller::kernels(Context& context, const cl::Program& program) {
@@ -143,7 +175,7 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
   const size_t pp = padded(n_point), ps = padded(n_spot);
   const std::vector<float>& points = scene.point_records();
   const std::vector<float>& spots = scene.spot_records();
-  staging_.assign(CULL_POINT_PLANES * pp + CULL_SPOT_PLANES * ps, 0.0f);
+  staging_.assign(CULL_POINT_PLANES * pp + CULL_SPOT_PLANES * ps + CULL_GROUP_FLOATS * (pp + ps) / CULL_PAD, 0.0f);
   for (size_t k = 0; k < pp; ++k) {
     const bool real = k < n_point;
     const float* l = real ? points.data() + k * POINT_STRIDE : nullptr;
@@ -165,40 +197,9 @@ void LightCuller::upload_planes(const DeviceScene& scene) {
     sp[7 * ps + k] = real ? float(std::cos(w)) : 1.0f;
     sp[8 * ps + k] = real ? float(std::sin(w)) : 0.0f;
   }
-  // Each group's sphere (CULL_GROUP_FLOATS): centred on the middle of its lights' positions'
-  // box, of radius the largest |Q - c| + reach (1 + 1e-5), in double and rounded up by 1e-6 of
-  // itself, so that a box the sphere misses (by cull.cl's group_misses) every light's own test
-  // misses too (the triangle inequality: a light's distance to the box is at least the
-  // centre's less |Q - c|). Padding lights (at FLT_MAX, reaching nothing) are not in it; a group
-  // of padding alone has radius -1 and misses every box.
-  const size_t point_groups = pp / CULL_PAD, spot_groups = ps / CULL_PAD;
-  const size_t group_base = staging_.size();
-  staging_.resize(group_base + CULL_GROUP_FLOATS * (point_groups + spot_groups), 0.0f);
-  auto group_sphere = [&](const std::vector<float>& records, size_t stride, const std::vector<double>& reach, size_t n,
-                          size_t g, float* out) {
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    const size_t k0 = g * CULL_PAD, k1 = std::min(n, k0 + CULL_PAD);
-    auto position = [&](size_t k, size_t c) {
-      const float* l = records.data() + k * stride;
-      return double(l[LP_POS_HI + c] + l[LP_POS_LO + c]);  // as the planes hold it
-    };
-    for (size_t k = k0; k < k1; ++k)
-      for (size_t c = 0; c < 3; ++c) lo[c] = std::min(lo[c], position(k, c)), hi[c] = std::max(hi[c], position(k, c));
-    double centre[3], radius = k1 > k0 ? 0.0 : -1.0;
-    for (size_t c = 0; c < 3; ++c) centre[c] = k1 > k0 ? 0.5 * (lo[c] + hi[c]) : 0.0;
-    for (size_t k = k0; k < k1; ++k) {
-      double d2 = 0;
-      for (size_t c = 0; c < 3; ++c) d2 += (position(k, c) - centre[c]) * (position(k, c) - centre[c]);
-      radius = std::max(radius, std::sqrt(d2) + reach[k] * (1 + 1e-5));  // an infinite reach: infinite
-    }
-    for (size_t c = 0; c < 3; ++c) out[c] = float(centre[c]);
-    out[3] = std::isfinite(radius) && radius * (1 + 1e-6) < double(FLT_MAX) ? float(radius * (1 + 1e-6)) : FLT_MAX;
-  };
-  for (size_t g = 0; g < point_groups; ++g)
-    group_sphere(points, POINT_STRIDE, point_reach, n_point, g, &staging_[group_base + CULL_GROUP_FLOATS * g]);
-  for (size_t g = 0; g < spot_groups; ++g)
-    group_sphere(spots, SPOT_STRIDE, spot_reach, n_spot, g,
-                 &staging_[group_base + CULL_GROUP_FLOATS * (point_groups + g)]);
+  float* spheres = sp + CULL_SPOT_PLANES * ps;
+  group_spheres(staging_.data(), pp, n_point, point_reach, spheres);
+  group_spheres(sp, ps, n_spot, spot_reach, spheres + CULL_GROUP_FLOATS * (pp / CULL_PAD));
   buffers_created_ += write_array(context_, planes_, staging_.data(), staging_.size() * sizeof(float),
                                   kMinLights * (CULL_POINT_PLANES + CULL_SPOT_PLANES) * sizeof(float),
                                   "clCreateBuffer(culling planes)");
