@@ -145,6 +145,40 @@ inline void prefetch_row(__global const gplane* px, __global const gplane* py, _
 #endif
 }
 
+// A row's segment (CULL_ROW_PLANES): from A, its first surface pixel's position, to B, its last's,
+// and e, the largest distance of its surface pixels from the segment, written at r, CULL_TILE
+// floats apart. The row's pixels lie along the line where the row's plane of view meets the
+// surface, so for a smooth surface e is small, and a light reaches none of them where its
+// distance from the segment passes e and its reach (row_hits): a box around a slanted row, as
+// the box test has, holds far more than the row. e is an upper bound: the distance is taken to
+// a point of the segment (the nearest as rounded), and 4e-6 of the row's size covers its
+// rounding (a few ulp of the coordinates). A row without a surface pixel writes zeros.
+inline void row_segment(float16 p_x, float16 p_y, float16 p_z, int16 surface, float3 row_lo, float3 row_hi,
+                        __global float* r) {
+  const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const uint bits = or16(select((uint16)(0u), (uint16)(1u) << as_uint16(lane), surface));
+  float a[7] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}, e = 0.0f;
+  if (bits != 0u) {
+    const int first = 31 - (int)clz(bits & (0u - bits)), last = 31 - (int)clz(bits);
+    float xs[16], ys[16], zs[16];
+    vstore16(p_x, 0, xs), vstore16(p_y, 0, ys), vstore16(p_z, 0, zs);
+    const float3 A = (float3)(xs[first], ys[first], zs[first]);
+    const float3 AB = (float3)(xs[last], ys[last], zs[last]) - A;
+    const float l2 = dot(AB, AB);
+    const float inv_l2 = l2 > 1e-30f ? 1.0f / l2 : 0.0f;
+    const float16 ax = p_x - A.x, ay = p_y - A.y, az = p_z - A.z;
+    const float16 t = clamp(fma(ax, AB.x, fma(ay, AB.y, az * AB.z)) * inv_l2, 0.0f, 1.0f);
+    const float16 ox = fma(-t, AB.x, ax), oy = fma(-t, AB.y, ay), oz = fma(-t, AB.z, az);
+    const float16 dev = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
+    const float size = fmax(fmax(fmax(fabs(row_lo.x), fabs(row_lo.y)), fabs(row_lo.z)),
+                            fmax(fmax(fabs(row_hi.x), fabs(row_hi.y)), fabs(row_hi.z)));
+    e = max16(select((float16)(0.0f), dev, surface)) * (1.0f + 1e-6f) + 4e-6f * size;
+    a[0] = A.x, a[1] = A.y, a[2] = A.z, a[3] = AB.x, a[4] = AB.y, a[5] = AB.z, a[6] = inv_l2;
+  }
+  for (int c = 0; c < 7; ++c) r[c * CULL_TILE] = a[c];
+  r[7 * CULL_TILE] = e;
+}
+
 // One work-item per tile, a row of 16 pixels at a time (as the shading kernel's packets).
 __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int tiles_x = (width - 1) / CULL_TILE + 1, tiles_y = (height - 1) / CULL_TILE + 1;
@@ -196,6 +230,7 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     __global float* r = b + CULL_ROW_BOX + (y - y0);
     r[0] = row_lo.x, r[CULL_TILE] = row_lo.y, r[2 * CULL_TILE] = row_lo.z;
     r[3 * CULL_TILE] = row_hi.x, r[4 * CULL_TILE] = row_hi.y, r[5 * CULL_TILE] = row_hi.z;
+    row_segment(p_x, p_y, p_z, surface, row_lo, row_hi, r + 9 * CULL_TILE);
     head[H_ROW_PIXELS + (y - y0)] = row_pixels;
   }
   // One cell where the range is within rounding of its distance: the cells would not separate
@@ -219,7 +254,7 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   // Rows past the frame's last: no surface pixel.
   for (int y = y1; y < y0 + CULL_TILE; ++y) {
     __global float* r = b + CULL_ROW_BOX + (y - y0);
-    for (int c = 0; c < 9; ++c) r[c * CULL_TILE] = 0.0f;
+    for (int c = 0; c < CULL_ROW_PLANES; ++c) r[c * CULL_TILE] = 0.0f;
     head[H_ROW_PIXELS + (y - y0)] = 0;
     head[H_ROW_CELLS + (y - y0)] = 0;
   }
@@ -325,6 +360,7 @@ inline int count_kept(int16 keep, int first, int n, int count) { return count + 
 // (CULL_CELLS of its pixels' distances [zmin, zmax], as a tile's).
 typedef struct {
   float16 lo_x, lo_y, lo_z, hi_x, hi_y, hi_z, zmin, zmax, scale;
+  float16 a_x, a_y, a_z, ab_x, ab_y, ab_z, inv_l2, dev;  // the row's segment (row_segment)
   uint16 cells;  // 0: the row has no surface pixel
 } TileRows;
 
@@ -341,7 +377,16 @@ inline int16 row_hits(const TileRows* r, float box_size, float qx, float qy, flo
   const float16 ox = fmax(fmax(r->lo_x - qx, qx - r->hi_x), 0.0f), oy = fmax(fmax(r->lo_y - qy, qy - r->hi_y), 0.0f);
   const float16 oz = fmax(fmax(r->lo_z - qz, qz - r->hi_z), 0.0f);
   const float16 dist = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
-  const float slack = 4e-7f * (fmax(fmax(fabs(qx), fabs(qy)), fabs(qz)) + box_size);
+  const float q_size = fmax(fmax(fabs(qx), fabs(qy)), fabs(qz));
+  const float slack = 4e-7f * (q_size + box_size);
+  // The segment: a pixel p of the row lies within dev of it, so |q - p| >= dist(q, segment) -
+  // dev. The distance is taken to the segment's point at the rounded t, which passes the nearest
+  // point's distance by at most the rounding of t times |B - A| (a few ulp of |q - A|), and is
+  // rounded itself: 4e-6 of the sizes holds both.
+  const float16 sx = qx - r->a_x, sy = qy - r->a_y, sz = qz - r->a_z;
+  const float16 t = clamp(fma(sx, r->ab_x, fma(sy, r->ab_y, sz * r->ab_z)) * r->inv_l2, 0.0f, 1.0f);
+  const float16 wx = fma(-t, r->ab_x, sx), wy = fma(-t, r->ab_y, sy), wz = fma(-t, r->ab_z, sz);
+  const float16 seg = sqrt(fma(wx, wx, fma(wy, wy, wz * wz))) - r->dev - 4e-6f * (q_size + box_size);
   // The cells as depth_meets takes them, a row's in each lane.
   const int16 overlaps = (z1 >= r->zmin) & (z0 <= r->zmax);
   const float16 f0 = DEPTH_CELL_F(fmax(z0, r->zmin), r->zmin, r->scale) - 1e-4f;
@@ -349,7 +394,8 @@ inline int16 row_hits(const TileRows* r, float box_size, float qx, float qy, flo
   const int16 c0 = convert_int16(fmax(f0, 0.0f)), c1 = convert_int16(fmin(f1, (float)(CULL_CELLS - 1)));
   const uint16 span =
       ((uint16)(0xFFFFFFFFu) >> as_uint16((CULL_CELLS - 1) - c1)) & ((uint16)(0xFFFFFFFFu) << as_uint16(c0));
-  return surface & ((dist - slack) * inv_r <= 1.0f + 1e-5f) & overlaps & ((r->cells & span) != (uint16)(0u));
+  return surface & ((dist - slack) * inv_r <= 1.0f + 1e-5f) & (seg * inv_r <= 1.0f + 1e-5f) & overlaps &
+         ((r->cells & span) != (uint16)(0u));
 }
 
 // Appends the lanes of `keep` (lights first + k, those below n; q: the first of their planes,
@@ -528,6 +574,10 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   r.hi_y = vload16(0, b + CULL_ROW_BOX + 4 * CULL_TILE), r.hi_z = vload16(0, b + CULL_ROW_BOX + 5 * CULL_TILE);
   r.zmin = vload16(0, b + CULL_ROW_BOX + 6 * CULL_TILE), r.zmax = vload16(0, b + CULL_ROW_BOX + 7 * CULL_TILE);
   r.scale = vload16(0, b + CULL_ROW_BOX + 8 * CULL_TILE);
+  r.a_x = vload16(0, b + CULL_ROW_BOX + 9 * CULL_TILE), r.a_y = vload16(0, b + CULL_ROW_BOX + 10 * CULL_TILE);
+  r.a_z = vload16(0, b + CULL_ROW_BOX + 11 * CULL_TILE), r.ab_x = vload16(0, b + CULL_ROW_BOX + 12 * CULL_TILE);
+  r.ab_y = vload16(0, b + CULL_ROW_BOX + 13 * CULL_TILE), r.ab_z = vload16(0, b + CULL_ROW_BOX + 14 * CULL_TILE);
+  r.inv_l2 = vload16(0, b + CULL_ROW_BOX + 15 * CULL_TILE), r.dev = vload16(0, b + CULL_ROW_BOX + 16 * CULL_TILE);
   r.cells = as_uint16(vload16(0, head + H_ROW_CELLS));
   int16 row_lights = (int16)(0);
   for (int w = 0; w < words; ++w) {

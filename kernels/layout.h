@@ -93,10 +93,13 @@ enum {
   // A tile's box: lo.x, lo.y, lo.z, hi.x, hi.y, hi.z; then its surface pixels' distances from the
   // eye, zmin and zmax, and the depth cells' scale CULL_CELLS / (zmax - zmin) (0: one cell); from
   // CULL_ROW_BOX on, its rows' boxes and depth ranges as nine planes of CULL_TILE floats (lo.x of
-  // rows 0 .. 15, lo.y, lo.z, hi.x, hi.y, hi.z, zmin, zmax, scale; a row without a surface pixel
-  // has them all 0).
+  // rows 0 .. 15, lo.y, lo.z, hi.x, hi.y, hi.z, zmin, zmax, scale), then each row's segment from
+  // its first surface pixel's position A to its last's, as A.x, A.y, A.z, (B - A).x, .y, .z,
+  // 1 / |B - A|^2 (0 for a point) and the largest distance of a surface pixel from it: eight
+  // planes more (cull.cl, row_hits). A row without a surface pixel has them all 0.
   CULL_ROW_BOX = 16,
-  CULL_BOX_FLOATS = CULL_ROW_BOX + 9 * CULL_TILE,
+  CULL_ROW_PLANES = 17,
+  CULL_BOX_FLOATS = CULL_ROW_BOX + CULL_ROW_PLANES * CULL_TILE,
   CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
   // A tile's header: CULL_HEAD_INTS ints. Its lists are its point lights' indices from
   // H_OFFSET on, then its spots', each in ascending light order, then a 16-bit row mark per
