@@ -34,7 +34,10 @@
 
 // tile_bounds and tile_lights run one work-item per tile: a few thousand per frame; on a CPU
 // their loops are 16 pixels (a tile's row) or 16 lights wide, and they cost a fraction of one
-// light's pass over the frame.
+// light's pass over the frame. Their helpers are always inlined (ALWAYS_INLINE): left to
+// itself, PoCL's compiler called row_segment, row_surface and point_group out of line, with
+// their 16-lane vectors passed through the stack (`perf`: row_segment took as long as the rest
+// of tile_bounds).
 
 // The depth cell of a distance d in [zmin, zmax]: the same operations in tile_bounds (a
 // pixel's) and tile_lights (a light interval's ends, widened there by a fraction of a cell for
@@ -43,7 +46,7 @@
 
 // A tile row's 16 values of plane p from pixel i on, `count` of them in the frame (the lanes
 // past them repeat the last one; the caller leaves them out).
-inline float16 row_plane(__global const gplane* restrict p, size_t i, int count) {
+inline ALWAYS_INLINE float16 row_plane(__global const gplane* restrict p, size_t i, int count) {
 #if GSTRIDE == 1
 #if HALF_GBUFFER
   if (count == CULL_TILE) return vload_half16(0, p + i);
@@ -74,19 +77,20 @@ inline float16 row_plane(__global const gplane* restrict p, size_t i, int count)
   const CLS_CAT(T, 2) c_ = OP(b_.lo, b_.hi);         \
   return OP(c_.x, c_.y)
 #endif
-inline float min16(float16 v) { REDUCE16(float, v, fmin); }
-inline float max16(float16 v) { REDUCE16(float, v, fmax); }
-inline uint or16(uint16 v) { REDUCE16(uint, v, OR_OP); }
-inline uint sum16(uint16 v) { REDUCE16(uint, v, ADD_OP); }
+inline ALWAYS_INLINE float min16(float16 v) { REDUCE16(float, v, fmin); }
+inline ALWAYS_INLINE float max16(float16 v) { REDUCE16(float, v, fmax); }
+inline ALWAYS_INLINE uint or16(uint16 v) { REDUCE16(uint, v, OR_OP); }
+inline ALWAYS_INLINE uint sum16(uint16 v) { REDUCE16(uint, v, ADD_OP); }
 #define float16_SUFFIX 16  // FINITE_T (gbuffer.cl) on a row
 
 // Row y's positions from pixel x0 on (count of them in the frame) and its surface lanes: SPEC
 // s.1's background (no light reaches it) and the lanes past the frame are not surface.
-inline int16 row_surface(__global const gplane* restrict px, __global const gplane* restrict py,
-                         __global const gplane* restrict pz, __global const gplane* restrict nx,
-                         __global const gplane* restrict ny, __global const gplane* restrict nz, int width, int x0,
-                         int y, int count, float4 eye_hi, float4 eye_lo, float16 recon_hi, float16 recon_lo,
-                         int row0, int frame_height, float16* p_x_out, float16* p_y_out, float16* p_z_out) {
+inline ALWAYS_INLINE int16 row_surface(__global const gplane* restrict px, __global const gplane* restrict py,
+                                       __global const gplane* restrict pz, __global const gplane* restrict nx,
+                                       __global const gplane* restrict ny, __global const gplane* restrict nz,
+                                       int width, int x0, int y, int count, float4 eye_hi, float4 eye_lo,
+                                       float16 recon_hi, float16 recon_lo, int row0, int frame_height, float16* p_x_out,
+                                       float16* p_y_out, float16* p_z_out) {
   const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const size_t i = (size_t)y * (size_t)width + (size_t)x0;
   float16 p_x, p_y, p_z;
@@ -132,8 +136,9 @@ inline int16 row_surface(__global const gplane* restrict px, __global const gpla
 #ifndef CULL_PF_AHEAD
 #define CULL_PF_AHEAD 2
 #endif
-inline void prefetch_row(__global const gplane* px, __global const gplane* py, __global const gplane* pz,
-                         __global const gplane* nx, __global const gplane* ny, __global const gplane* nz, size_t i) {
+inline ALWAYS_INLINE void prefetch_row(__global const gplane* px, __global const gplane* py, __global const gplane* pz,
+                                       __global const gplane* nx, __global const gplane* ny, __global const gplane* nz,
+                                       size_t i) {
 #if CULL_PREFETCH
   const size_t j = i + (size_t)(CULL_PF_AHEAD * CULL_TILE);
   __builtin_prefetch((const void*)(size_t)(px + GAT(j)));
@@ -153,8 +158,8 @@ inline void prefetch_row(__global const gplane* px, __global const gplane* py, _
 // the box test has, holds far more than the row. e is an upper bound: the distance is taken to
 // a point of the segment (the nearest as rounded), and 4e-6 of the row's size covers its
 // rounding (a few ulp of the coordinates). A row without a surface pixel writes zeros.
-inline void row_segment(float16 p_x, float16 p_y, float16 p_z, int16 surface, float3 row_lo, float3 row_hi,
-                        __global float* r) {
+inline ALWAYS_INLINE void row_segment(float16 p_x, float16 p_y, float16 p_z, int16 surface, float3 row_lo,
+                                      float3 row_hi, __global float* r) {
   const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const uint bits = or16(select((uint16)(0u), (uint16)(1u) << as_uint16(lane), surface));
   float a[7] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}, e = 0.0f;
@@ -287,8 +292,8 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
 // (each within 2^-23 of their size) and of the length (a few ulp), against the reach with
 // 1e-5 to spare, so the shading kernel's q = d^2 / r^2 is at least 1 wherever a light is left
 // out.
-inline int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, float16 qy, float16 qz,
-                            float16 inv_r) {
+inline ALWAYS_INLINE int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, float16 qy, float16 qz,
+                                          float16 inv_r) {
   const float16 ox = fmax(fmax(lo.x - qx, qx - hi.x), 0.0f), oy = fmax(fmax(lo.y - qy, qy - hi.y), 0.0f);
   const float16 oz = fmax(fmax(lo.z - qz, qz - hi.z), 0.0f);
   const float16 dist = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
@@ -302,7 +307,7 @@ inline int16 sphere_reaches(float3 lo, float3 hi, float box_size, float16 qx, fl
 // light's distance to the box is at least the centre's less its own distance from the centre,
 // which the radius holds with the light's reach. The slack, 1e-6 of the sizes involved, holds
 // each light's own slack (4e-7 of its and the box's size) and this test's rounding.
-inline bool group_misses(float3 lo, float3 hi, float box_size, __global const float* gs) {
+inline ALWAYS_INLINE bool group_misses(float3 lo, float3 hi, float box_size, __global const float* gs) {
   const float cx = gs[0], cy = gs[1], cz = gs[2], R = gs[3];
   const float ox = fmax(fmax(lo.x - cx, cx - hi.x), 0.0f), oy = fmax(fmax(lo.y - cy, cy - hi.y), 0.0f);
   const float oz = fmax(fmax(lo.z - cz, cz - hi.z), 0.0f);
@@ -328,7 +333,8 @@ typedef struct {
 typedef struct {
   float16 z0, z1;
 } DepthSpan;
-inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz, float16 inv_r, DepthSpan* span_out) {
+inline ALWAYS_INLINE int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz, float16 inv_r,
+                                       DepthSpan* span_out) {
   const float16 vx = (qx - t->e_hi.x) - t->e_lo.x, vy = (qy - t->e_hi.y) - t->e_lo.y;
   const float16 vz = (qz - t->e_hi.z) - t->e_lo.z;
   const float16 dq = sqrt(fma(vx, vx, fma(vy, vy, vz * vz)));
@@ -346,7 +352,7 @@ inline int16 depth_meets(const TileDepth* t, float16 qx, float16 qy, float16 qz,
 }
 
 // The lanes of `keep` as bits (bit k: light first + k), those below n only.
-inline uint kept_bits(int16 keep, int first, int n) {
+inline ALWAYS_INLINE uint kept_bits(int16 keep, int first, int n) {
   const uint16 bit = (uint16)(1u) << (uint16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const uint bits = or16(select((uint16)(0u), bit, keep));
   const int valid = n - first;
@@ -354,7 +360,9 @@ inline uint kept_bits(int16 keep, int first, int n) {
 }
 
 // Counts the lanes of `keep` (lights first + k, those below n).
-inline int count_kept(int16 keep, int first, int n, int count) { return count + (int)popcount(kept_bits(keep, first, n)); }
+inline ALWAYS_INLINE int count_kept(int16 keep, int first, int n, int count) {
+  return count + (int)popcount(kept_bits(keep, first, n));
+}
 
 // A tile's rows (CULL_ROW_BOX): each row's box of surface positions, and its own depth cells
 // (CULL_CELLS of its pixels' distances [zmin, zmax], as a tile's).
@@ -370,8 +378,8 @@ typedef struct {
 // row's cells. A light left out of a row is left out by the tile's own argument (above) applied
 // to the row's pixels, so the row's packets would take +0 from it. A light without a reach
 // reaches every row with a surface pixel.
-inline int16 row_hits(const TileRows* r, float box_size, float qx, float qy, float qz, float inv_r, float z0,
-                      float z1) {
+inline ALWAYS_INLINE int16 row_hits(const TileRows* r, float box_size, float qx, float qy, float qz, float inv_r,
+                                    float z0, float z1) {
   const int16 surface = r->cells != (uint16)(0u);
   if (inv_r == 0.0f) return surface;
   const float16 ox = fmax(fmax(r->lo_x - qx, qx - r->hi_x), 0.0f), oy = fmax(fmax(r->lo_y - qy, qy - r->hi_y), 0.0f);
@@ -402,9 +410,9 @@ inline int16 row_hits(const TileRows* r, float box_size, float qx, float qy, flo
 // `padded` apart) to `list` up to `room` entries, and each one's row mark (bit y: it reaches row
 // y, row_hits) to `rows`; *row_lights counts per row the lights marked. Returns the new count,
 // which never passes room.
-inline int append_rows(int16 keep, const DepthSpan* span, __global const float* q, int padded, int first, int n,
-                       int count, int room, __global int* list, __global ushort* rows, const TileRows* r,
-                       float box_size, int16* row_lights) {
+inline ALWAYS_INLINE int append_rows(int16 keep, const DepthSpan* span, __global const float* q, int padded, int first,
+                                     int n, int count, int room, __global int* list, __global ushort* rows,
+                                     const TileRows* r, float box_size, int16* row_lights) {
   float z0[16], z1[16];
   vstore16(span->z0, 0, z0);
   vstore16(span->z1, 0, z1);
@@ -431,7 +439,8 @@ typedef struct {
   TileDepth depth;
 } TileTest;
 
-inline int16 point_group(const TileTest* t, __global const float* planes, int padded, int i, DepthSpan* span) {
+inline ALWAYS_INLINE int16 point_group(const TileTest* t, __global const float* planes, int padded, int i,
+                                       DepthSpan* span) {
   const float16 qx = vload16(0, planes + i), qy = vload16(0, planes + padded + i);
   const float16 qz = vload16(0, planes + 2 * padded + i), inv_r = vload16(0, planes + 3 * padded + i);
   const int16 keep = sphere_reaches(t->lo, t->hi, t->box_size, qx, qy, qz, inv_r);
@@ -444,7 +453,7 @@ inline int16 point_group(const TileTest* t, __global const float* planes, int pa
 // surface, |V| sin(theta - w) = y cos w - x sin w with V = c - Q, x = V.D, y = |V x D|,
 // passes R: true for any w up to 180 degrees (beyond the apex it underestimates the distance,
 // which only keeps more). y is taken as |V x D|, not sqrt(|V|^2 - x^2), which cancels.
-inline int16 spot_group(const TileTest* t, __global const float* sp, int padded, int i, DepthSpan* span) {
+inline ALWAYS_INLINE int16 spot_group(const TileTest* t, __global const float* sp, int padded, int i, DepthSpan* span) {
   const float16 qx = vload16(0, sp + i), qy = vload16(0, sp + padded + i);
   const float16 qz = vload16(0, sp + 2 * padded + i), inv_r = vload16(0, sp + 3 * padded + i);
   const float16 dx = vload16(0, sp + 4 * padded + i), dy = vload16(0, sp + 5 * padded + i);
