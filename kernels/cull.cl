@@ -374,8 +374,9 @@ typedef struct {
 
 // The rows of the tile that a listed light (at q, 1/reach inv_r, its depth interval [z0, z1])
 // reaches, as a lane per row: the sphere test against the row's box, with the slack of the
-// tile's box (whose largest coordinate bounds the row's), and the light's interval against the
-// row's cells. A light left out of a row is left out by the tile's own argument (above) applied
+// tile's box (whose largest coordinate bounds the row's), the same against the row's segment
+// widened by its pixels' largest distance from it (row_segment), and the light's interval
+// against the row's cells. A light left out of a row is left out by the tile's own argument (above) applied
 // to the row's pixels, so the row's packets would take +0 from it. A light without a reach
 // reaches every row with a surface pixel.
 inline ALWAYS_INLINE int16 row_hits(const TileRows* r, float box_size, float qx, float qy, float qz, float inv_r,
