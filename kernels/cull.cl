@@ -174,10 +174,12 @@ inline ALWAYS_INLINE void row_segment(float16 p_x, float16 p_y, float16 p_z, int
     const float16 ax = p_x - A.x, ay = p_y - A.y, az = p_z - A.z;
     const float16 t = clamp(fma(ax, AB.x, fma(ay, AB.y, az * AB.z)) * inv_l2, 0.0f, 1.0f);
     const float16 ox = fma(-t, AB.x, ax), oy = fma(-t, AB.y, ay), oz = fma(-t, AB.z, az);
-    const float16 dev = sqrt(fma(ox, ox, fma(oy, oy, oz * oz)));
+    // The largest squared distance, then one square root (monotone and correctly rounded: the
+    // same as the largest of the roots).
+    const float16 dev2 = fma(ox, ox, fma(oy, oy, oz * oz));
     const float size = fmax(fmax(fmax(fabs(row_lo.x), fabs(row_lo.y)), fabs(row_lo.z)),
                             fmax(fmax(fabs(row_hi.x), fabs(row_hi.y)), fabs(row_hi.z)));
-    e = max16(select((float16)(0.0f), dev, surface)) * (1.0f + 1e-6f) + 4e-6f * size;
+    e = sqrt(max16(select((float16)(0.0f), dev2, surface))) * (1.0f + 1e-6f) + 4e-6f * size;
     a[0] = A.x, a[1] = A.y, a[2] = A.z, a[3] = AB.x, a[4] = AB.y, a[5] = AB.z, a[6] = inv_l2;
   }
   for (int c = 0; c < 7; ++c) r[c * CULL_TILE] = a[c];
