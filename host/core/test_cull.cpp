@@ -1,7 +1,8 @@
 // Light culling's lists (kernels/cull.cl, host/core/light_culler.cpp): variable-length lists
 // with no cap (a tile reached by every light, one reached by none), the list buffer growing
-// between frames and staying once it fits, and the depth cells (a near surface before a far one
-// inside a tile, lights whose depth interval ends at a cell's boundary). Every culled image is
+// between frames and staying once it fits, the rows' segments (a light inside a slanted row's
+// box but away from the row), and the depth cells (a near surface before a far one inside a
+// tile, lights whose depth interval ends at a cell's boundary). Every culled image is
 // compared byte for byte with the same frame shaded with culling off.
 #include <algorithm>
 #include <cmath>
@@ -132,6 +133,27 @@ TEST(CullLists, RowMarks) {
     EXPECT_TRUE(c.reach_counted);
     EXPECT_EQ(c.pixel_reach, 64u * size_t(w)) << "width " << w;
   }
+}
+
+// Row segments: each row of a tile runs diagonally, pixel x of row y at (0.1 x, 3 y + 0.1 x, 0),
+// so that its box is a 1.5 x 1.5 square of which the row is the diagonal. Each row has a light on
+// its diagonal (reaching pixels 6-9, range 0.3) and one in the box's far corner, 0.05 above the
+// row's plane and 0.71 from the diagonal (reaching none). The box holds both; the row's segment
+// leaves the second out: 16 pixel-lights a row, where the box alone gives 32.
+TEST(CullLists, RowSegmentsLeaveOutWhatARowsBoxHolds) {
+  Scene s = floor_scene({0.75, 24, 10});
+  for (int y = 0; y < 16; ++y) {
+    s.lights.push_back(ranged({0.75, 3.0 * y + 0.75, 0.05}, 0.3));
+    s.lights.push_back(ranged({1.2, 3.0 * y + 0.2, 0.05}, 0.3));
+  }
+  const GBuffer g = gbuffer(16, 16, [](int x, int y) { return Vec3{0.1 * x, 3.0 * y + 0.1 * x, 0}; });
+  Renderer culled(context(), s, kernel_config(s, context()));
+  culled.set_cull_efficiency(true);
+  expect_same_as_unculled(culled, s, g, "diagonal rows");
+  const CullStats& c = culled.stats().frame.cull;
+  EXPECT_TRUE(c.reach_counted);
+  EXPECT_EQ(c.pixel_reach, 16u * 4u);
+  EXPECT_EQ(c.pixel_lights, 16u * 16u);
 }
 
 // A packet that runs past a row's end: in a frame 23 pixels wide (two tile columns, the second
