@@ -83,6 +83,20 @@ inline ALWAYS_INLINE uint or16(uint16 v) { REDUCE16(uint, v, OR_OP); }
 inline ALWAYS_INLINE uint sum16(uint16 v) { REDUCE16(uint, v, ADD_OP); }
 #define float16_SUFFIX 16  // FINITE_T (gbuffer.cl) on a row
 
+// The lanes of a 16-lane comparison (each 0 or -1) as 16 bits, lane k in bit k: on AVX-512 the
+// mask register the comparison already is (vpmovd2m), elsewhere the bits ORed over the lanes.
+#if defined(__AVX512F__) && defined(__has_builtin) && !(defined(NO_VECTOR_REDUCE) && NO_VECTOR_REDUCE)
+#if __has_builtin(__builtin_ia32_cvtd2mask512)
+typedef int cls_v16si __attribute__((vector_size(64)));
+#define LANE_BITS16(m) ((uint)__builtin_ia32_cvtd2mask512((cls_v16si)(m)))
+#endif
+#endif
+#ifndef LANE_BITS16
+#define LANE_BITS16(m)                                                                                \
+  or16(select((uint16)(0u), (uint16)(1u) << (uint16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15), \
+              (int16)(m)))
+#endif
+
 // Row y's positions from pixel x0 on (count of them in the frame) and its surface lanes: SPEC
 // s.1's background (no light reaches it) and the lanes past the frame are not surface.
 inline ALWAYS_INLINE int16 row_surface(__global const gplane* restrict px, __global const gplane* restrict py,
@@ -160,8 +174,7 @@ inline ALWAYS_INLINE void prefetch_row(__global const gplane* px, __global const
 // rounding (a few ulp of the coordinates). A row without a surface pixel writes zeros.
 inline ALWAYS_INLINE void row_segment(float16 p_x, float16 p_y, float16 p_z, int16 surface, float3 row_lo,
                                       float3 row_hi, __global float* r) {
-  const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const uint bits = or16(select((uint16)(0u), (uint16)(1u) << as_uint16(lane), surface));
+  const uint bits = LANE_BITS16(surface);
   float a[7] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}, e = 0.0f;
   if (bits != 0u) {
     const int first = 31 - (int)clz(bits & (0u - bits)), last = 31 - (int)clz(bits);
@@ -197,7 +210,6 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   const int count = x1 - x0;
   CHANNELS_OF(py, pz);
   CHANNELS_OF(ny, nz);
-  const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   // Each row's distances from the eye and its surface lanes, for the cells' pass after the range.
   float16 dist[CULL_TILE];
   int16 surface_of[CULL_TILE];
@@ -219,7 +231,7 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
                              min16(select(big, p_z, surface)));
     float3 row_hi = (float3)(max16(select(small, p_x, surface)), max16(select(small, p_y, surface)),
                              max16(select(small, p_z, surface)));
-    const int row_pixels = (int)popcount(or16(select((uint16)(0u), (uint16)(1u) << as_uint16(lane), surface)));
+    const int row_pixels = (int)popcount(LANE_BITS16(surface));
     const float16 vx = (p_x - eye_hi.x) - eye_lo.x, vy = (p_y - eye_hi.y) - eye_lo.y;
     const float16 vz = (p_z - eye_hi.z) - eye_lo.z;
     const float16 d = sqrt(fma(vx, vx, fma(vy, vy, vz * vz)));
@@ -355,8 +367,7 @@ inline ALWAYS_INLINE int16 depth_meets(const TileDepth* t, float16 qx, float16 q
 
 // The lanes of `keep` as bits (bit k: light first + k), those below n only.
 inline ALWAYS_INLINE uint kept_bits(int16 keep, int first, int n) {
-  const uint16 bit = (uint16)(1u) << (uint16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const uint bits = or16(select((uint16)(0u), bit, keep));
+  const uint bits = LANE_BITS16(keep);
   const int valid = n - first;
   return valid >= 16 ? bits : valid <= 0 ? 0u : bits & ((1u << valid) - 1u);
 }
@@ -419,8 +430,6 @@ inline ALWAYS_INLINE int append_rows(int16 keep, const DepthSpan* span, __global
   float z0[16], z1[16];
   vstore16(span->z0, 0, z0);
   vstore16(span->z1, 0, z1);
-  const int16 bit = (int16)(1 << 0, 1 << 1, 1 << 2, 1 << 3, 1 << 4, 1 << 5, 1 << 6, 1 << 7, 1 << 8, 1 << 9, 1 << 10,
-                            1 << 11, 1 << 12, 1 << 13, 1 << 14, 1 << 15);
   // The kept lanes in ascending order, by their bits: one branch a kept light, not one a lane
   // whose outcome follows the tests.
   for (uint bits = kept_bits(keep, first, n); bits != 0; bits &= bits - 1) {
@@ -428,7 +437,7 @@ inline ALWAYS_INLINE int append_rows(int16 keep, const DepthSpan* span, __global
     const int k = 31 - (int)clz(bits & (0u - bits));
     const int16 hit = row_hits(r, box_size, q[k], q[padded + k], q[2 * padded + k], q[3 * padded + k], z0[k], z1[k]);
     *row_lights -= hit;  // a lane of a comparison is -1 where it holds
-    rows[count] = (ushort)or16(as_uint16(hit & bit));
+    rows[count] = (ushort)LANE_BITS16(hit);
     list[count] = first + k;
     ++count;
   }
