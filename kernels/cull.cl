@@ -192,7 +192,10 @@ inline ALWAYS_INLINE void row_segment(float16 p_x, float16 p_y, float16 p_z, int
     const float16 dev2 = fma(ox, ox, fma(oy, oy, oz * oz));
     const float size = fmax(fmax(fmax(fabs(row_lo.x), fabs(row_lo.y)), fabs(row_lo.z)),
                             fmax(fmax(fabs(row_hi.x), fabs(row_hi.y)), fabs(row_hi.z)));
-    e = sqrt(max16(select((float16)(0.0f), dev2, surface))) * (1.0f + 1e-6f) + 4e-6f * size;
+    // A segment or a deviation past float's range (a row spanning 1e38) bounds nothing: FLT_MAX
+    // (not an infinity, for the fast mode's finite-math-only) keeps every light for the row.
+    const float m = max16(select((float16)(0.0f), dev2, surface));
+    e = l2 <= FLT_MAX && m <= FLT_MAX ? sqrt(m) * (1.0f + 1e-6f) + 4e-6f * size : FLT_MAX;
     a[0] = A.x, a[1] = A.y, a[2] = A.z, a[3] = AB.x, a[4] = AB.y, a[5] = AB.z, a[6] = inv_l2;
   }
   for (int c = 0; c < 7; ++c) r[c * CULL_TILE] = a[c];
@@ -408,7 +411,12 @@ inline ALWAYS_INLINE int16 row_hits(const TileRows* r, float box_size, float qx,
   const float16 sx = qx - r->a_x, sy = qy - r->a_y, sz = qz - r->a_z;
   const float16 t = clamp(fma(sx, r->ab_x, fma(sy, r->ab_y, sz * r->ab_z)) * r->inv_l2, 0.0f, 1.0f);
   const float16 wx = fma(-t, r->ab_x, sx), wy = fma(-t, r->ab_y, sy), wz = fma(-t, r->ab_z, sz);
-  const float16 seg = sqrt(fma(wx, wx, fma(wy, wy, wz * wz))) - r->dev - 4e-6f * (q_size + box_size);
+  const float16 w2 = fma(wx, wx, fma(wy, wy, wz * wz));
+  const float16 seg = sqrt(w2) - r->dev - 4e-6f * (q_size + box_size);
+  // Left out by the segment only where its distance is a finite number past the reach: a
+  // distance past float's range (a light 1e38 from the row's first pixel) or not a number (an
+  // infinite B - A times t = 0) keeps the light, as the box test decides alone.
+  const int16 seg_misses = (w2 <= FLT_MAX) & (seg * inv_r > 1.0f + 1e-5f);
   // The cells as depth_meets takes them, a row's in each lane.
   const int16 overlaps = (z1 >= r->zmin) & (z0 <= r->zmax);
   const float16 f0 = DEPTH_CELL_F(fmax(z0, r->zmin), r->zmin, r->scale) - 1e-4f;
@@ -416,7 +424,7 @@ inline ALWAYS_INLINE int16 row_hits(const TileRows* r, float box_size, float qx,
   const int16 c0 = convert_int16(fmax(f0, 0.0f)), c1 = convert_int16(fmin(f1, (float)(CULL_CELLS - 1)));
   const uint16 span =
       ((uint16)(0xFFFFFFFFu) >> as_uint16((CULL_CELLS - 1) - c1)) & ((uint16)(0xFFFFFFFFu) << as_uint16(c0));
-  return surface & ((dist - slack) * inv_r <= 1.0f + 1e-5f) & (seg * inv_r <= 1.0f + 1e-5f) & overlaps &
+  return surface & ((dist - slack) * inv_r <= 1.0f + 1e-5f) & (seg_misses == 0) & overlaps &
          ((r->cells & span) != (uint16)(0u));
 }
 

@@ -156,6 +156,21 @@ TEST(CullLists, RowSegmentsLeaveOutWhatARowsBoxHolds) {
   EXPECT_EQ(c.pixel_lights, 16u * 16u);
 }
 
+// A row whose segment's length overflows float: pixel x of the row at ((x - 8) 3.7e37, 0, 0),
+// from -3e38 to 2.6e38, and a light of range 0.3 just above pixel 8, at the origin. The row's
+// B - A is infinite; the segment test must keep the light (its distance from the segment is not
+// a number there), as the box does.
+TEST(CullLists, RowSegmentLongerThanFloat) {
+  Scene s = floor_scene({0, -2, 5});
+  s.lights.push_back(ranged({0, 0, 0.05}, 0.3));
+  const GBuffer g = gbuffer(16, 1, [](int x, int) { return Vec3{(x - 8) * 3.7e37, 0, 0}; });
+  Renderer culled(context(), s, kernel_config(s, context()));
+  Image a(g.width, g.height);
+  expect_same_as_unculled(culled, s, g, "a row longer than float", &a);
+  const float* px = &a.rgba[8 * 4];
+  EXPECT_GT(px[0], 0.3f * 0.1f * 1.5f) << px[0];  // the light is in the pixel
+}
+
 // A packet that runs past a row's end: in a frame 23 pixels wide (two tile columns, the second
 // 7 wide), the packet of pixels 32-47 starts at x = 9 of row 1 and ends at x = 1 of row 2, both
 // in the first tile column, and holds x = 16-22 of row 1 in the second. Every pixel but those is
