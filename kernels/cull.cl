@@ -164,9 +164,9 @@ inline ALWAYS_INLINE void prefetch_row(__global const gplane* px, __global const
 #endif
 }
 
-// A row's segment (CULL_ROW_PLANES): from A, its first surface pixel's position, to B, its last's,
-// and e, the largest distance of its surface pixels from the segment, written at r, CULL_TILE
-// floats apart. The row's pixels lie along the line where the row's plane of view meets the
+// A row's segment (layout.h's planes from CULL_ROW_SEGMENT on): from A, its first surface
+// pixel's position, to B, its last's, and e, the largest distance of its surface pixels from the
+// segment, written at r, CULL_TILE floats apart. The row's pixels lie along the line where the row's plane of view meets the
 // surface, so for a smooth surface e is small, and a light reaches none of them where its
 // distance from the segment passes e and its reach (row_hits): a box around a slanted row, as
 // the box test has, holds far more than the row. e is an upper bound: the distance is taken to
@@ -252,7 +252,7 @@ __kernel void tile_bounds(BOUNDS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
     __global float* r = b + CULL_ROW_BOX + (y - y0);
     r[0] = row_lo.x, r[CULL_TILE] = row_lo.y, r[2 * CULL_TILE] = row_lo.z;
     r[3 * CULL_TILE] = row_hi.x, r[4 * CULL_TILE] = row_hi.y, r[5 * CULL_TILE] = row_hi.z;
-    row_segment(p_x, p_y, p_z, surface, row_lo, row_hi, r + 9 * CULL_TILE);
+    row_segment(p_x, p_y, p_z, surface, row_lo, row_hi, r + CULL_ROW_SEGMENT * CULL_TILE);
     head[H_ROW_PIXELS + (y - y0)] = row_pixels;
   }
   // One cell where the range is within rounding of its distance: the cells would not separate
@@ -392,9 +392,9 @@ typedef struct {
 // reaches, as a lane per row: the sphere test against the row's box, with the slack of the
 // tile's box (whose largest coordinate bounds the row's), the same against the row's segment
 // widened by its pixels' largest distance from it (row_segment), and the light's interval
-// against the row's cells. A light left out of a row is left out by the tile's own argument (above) applied
-// to the row's pixels, so the row's packets would take +0 from it. A light without a reach
-// reaches every row with a surface pixel.
+// against the row's cells. A light left out of a row is left out by the tile's own argument
+// (above) applied to the row's pixels, so the row's packets would take +0 from it. A light
+// without a reach reaches every row with a surface pixel.
 inline ALWAYS_INLINE int16 row_hits(const TileRows* r, float box_size, float qx, float qy, float qz, float inv_r,
                                     float z0, float z1) {
   const int16 surface = r->cells != (uint16)(0u);
@@ -603,10 +603,10 @@ __kernel void tile_lights(LISTS_ARG_LIST(ARG_PARAM, ARG_COMMA)) {
   r.hi_y = vload16(0, b + CULL_ROW_BOX + 4 * CULL_TILE), r.hi_z = vload16(0, b + CULL_ROW_BOX + 5 * CULL_TILE);
   r.zmin = vload16(0, b + CULL_ROW_BOX + 6 * CULL_TILE), r.zmax = vload16(0, b + CULL_ROW_BOX + 7 * CULL_TILE);
   r.scale = vload16(0, b + CULL_ROW_BOX + 8 * CULL_TILE);
-  r.a_x = vload16(0, b + CULL_ROW_BOX + 9 * CULL_TILE), r.a_y = vload16(0, b + CULL_ROW_BOX + 10 * CULL_TILE);
-  r.a_z = vload16(0, b + CULL_ROW_BOX + 11 * CULL_TILE), r.ab_x = vload16(0, b + CULL_ROW_BOX + 12 * CULL_TILE);
-  r.ab_y = vload16(0, b + CULL_ROW_BOX + 13 * CULL_TILE), r.ab_z = vload16(0, b + CULL_ROW_BOX + 14 * CULL_TILE);
-  r.inv_l2 = vload16(0, b + CULL_ROW_BOX + 15 * CULL_TILE), r.dev = vload16(0, b + CULL_ROW_BOX + 16 * CULL_TILE);
+  __global const float* seg = b + CULL_ROW_BOX + CULL_ROW_SEGMENT * CULL_TILE;  // row_segment's order
+  r.a_x = vload16(0, seg), r.a_y = vload16(1, seg), r.a_z = vload16(2, seg);
+  r.ab_x = vload16(3, seg), r.ab_y = vload16(4, seg), r.ab_z = vload16(5, seg);
+  r.inv_l2 = vload16(6, seg), r.dev = vload16(7, seg);
   r.cells = as_uint16(vload16(0, head + H_ROW_CELLS));
   int16 row_lights = (int16)(0);
   for (int w = 0; w < words; ++w) {

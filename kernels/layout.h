@@ -98,7 +98,8 @@ enum {
   // 1 / |B - A|^2 (0 for a point) and the largest distance of a surface pixel from it: eight
   // planes more (cull.cl, row_hits). A row without a surface pixel has them all 0.
   CULL_ROW_BOX = 16,
-  CULL_ROW_PLANES = 17,
+  CULL_ROW_SEGMENT = 9,  // the first of the segment's planes, after the box's nine
+  CULL_ROW_PLANES = CULL_ROW_SEGMENT + 8,
   CULL_BOX_FLOATS = CULL_ROW_BOX + CULL_ROW_PLANES * CULL_TILE,
   CULL_PAD = 16,      // the culling planes' light count is padded to a multiple of this (16-wide tests)
   // A tile's header: CULL_HEAD_INTS ints. Its lists are its point lights' indices from
