@@ -166,8 +166,12 @@ TEST(GltfFalloff, CulledWithRangeBitIdentical) {
 TEST(GltfFalloff, CutoffBudgetBound) {
   Random r("GltfCutoff");
   Scene s = random_scene(r, 0, 2, 0);
-  for (Material& m : s.materials)
+  // Lit materials: an unlit one takes no light, and a scene of unlit materials alone (1 in 100
+  // seeds; CLSHADE_TEST_SEED=12093776350201964548) left nothing for the bound to measure.
+  for (Material& m : s.materials) {
+    m.lit = true;
     if (m.specular == SpecularModel::CookTorrance) m.specular = SpecularModel::Phong;
+  }
   for (int i = 0; i < 150; ++i) {
     Light l;
     l.falloff = Falloff::Gltf;

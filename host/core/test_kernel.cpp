@@ -834,8 +834,12 @@ TEST(KernelCulling, CutoffBudgetBound) {
   for (int round = 0; round < 3; ++round) {
     const int materials = 3;
     Scene s = random_scene(r, 0, materials, 2);
-    for (Material& m : s.materials)
+    // Lit materials: an unlit one takes no light, and with every material unlit the bound would
+    // have nothing to measure (as GltfFalloff.CutoffBudgetBound met).
+    for (Material& m : s.materials) {
+      m.lit = true;
       if (m.specular == SpecularModel::CookTorrance) m.specular = SpecularModel::BlinnPhong;
+    }
     for (int i = 0; i < 200; ++i) {
       Light l = point_light({r.uniform(-4, 4), r.uniform(-3, 3), r.uniform(0.05, 1)}, 1);
       l.intensity = r.vec(0.001, 0.02);
